@@ -1,0 +1,328 @@
+r"""The h-series of the continuum yield point and of the prefactors near it.
+
+End Matter, "Yield strain gamma_c and critical angle theta_c" and "Expansion
+near yielding": gamma_c(h), theta_c(h) solve det Lambda_2 = 0 and
+d_theta det Lambda_2 = 0 (eqmain:lambda_0, eqmain:lambda_theta_0); at that
+point the paper expands d_gamma Omega_2, d_theta^2 Omega_2 and Omega_4
+(eqmain:O2g ... eqmain:O4). Here these are *solved* order by order in h for a
+power-law contact (force kappa xi^alpha, alpha > 1; Hertz is alpha = 3/2).
+
+How it works
+------------
+Near gamma_c the 60-degree bond (q' = 2) almost opens: its overlap xi_2 is
+O(h^{1 + beta}), beta = 1/(alpha - 1) (h^3 for Hertz), so a naive ansatz
+gamma = g_1 h + g_2 h^2 + ... makes xi_2^{alpha-1} non-analytic. Instead the
+unknowns are
+
+* u(h) = xi_2^{alpha-1} / h^alpha (the scaled stiffness of bond 2), and
+* tau(h) = theta - pi/2,
+
+both power series in e = h^{1/D} (D the denominator of beta; D = 1 for Hertz).
+Given u, xi_2 = h^{1+beta} u^beta, and gamma follows exactly from
+|R_2(gamma)| = d - xi_2. Dividing every bond block by the common h^{alpha-1}
+makes all entries power series in e; det Lambda_2 / h^{alpha} and
+d_theta det Lambda_2 / h^{alpha} are then series whose coefficient of e^j is,
+for j >= 1, linear in the new unknowns (u_j, t_{j+D}) with the same 2x2
+matrix, and for j = 0 linear in u_0, t_D. Solving j = 0, 1, ..., K gives
+gamma_c to h^{1 + beta + K/D} and theta_c to h^{1 + K/D} (K = 1 is the
+paper's print: gamma_c to h^4, theta_c to h^2).
+
+Derived quantities are evaluated on the same series: d_gamma at fixed theta
+and h is d/du_0 divided by d gamma/du_0 (u_0 shifts u uniformly). A term is
+reported only if it does not depend on an unknown that is not yet solved, so
+a truncation can never leak into a printed coefficient.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from yieldphonon.errors import ParameterError, check_int
+from yieldphonon.symbolic.potential import Potential, get_potential
+from yieldphonon.symbolic.series import EXPR, HSeries, RingDomain, Term, TSeries
+from yieldphonon.symbolic.symbols import d, kappa, m
+
+SERIES_NAMES = ("gamma_c", "theta_c", "dgamma_Omega2", "dtheta2_Omega2", "Omega4", "vdos_prefactor")
+
+
+@dataclass
+class YieldSeries:
+    """Exact h-series at the continuum yield point.
+
+    Attributes
+    ----------
+    potential : str
+    alpha : sympy.Rational
+        Exponent of the contact force.
+    order : int
+        Perturbation orders solved beyond the leading one (1 = the paper's print).
+    series : dict of str to list of Term
+        ``gamma_c``, ``theta_c`` (radians), ``dgamma_Omega2``,
+        ``dtheta2_Omega2``, ``Omega4`` (units kappa, d, m kept as symbols) and
+        ``vdos_prefactor`` (coefficient of omega^{1/2} in D(omega)).
+    unknowns : dict of sympy.Symbol to sympy.Expr
+        The solved coefficients u_j, t_j of the ansatz.
+    """
+
+    potential: str
+    alpha: sp.Expr
+    order: int
+    series: dict = field(default_factory=dict)
+    unknowns: dict = field(default_factory=dict)
+
+    def expr(self, name, variable=None, units=True):
+        """The truncated series ``name`` as a SymPy expression in h."""
+        from yieldphonon.symbolic.symbols import h
+
+        var = h if variable is None else variable
+        out = sum((t.coefficient * var**t.power for t in self.series[name]), sp.Integer(0))
+        if not units:
+            out = out.subs({kappa: 1, d: 1, m: 1})
+        return out
+
+    def leading(self, name) -> Term:
+        """The lowest-power term of ``name``."""
+        return self.series[name][0]
+
+
+def _check_alpha(potential: Potential):
+    a = potential.exponent
+    if a is None:
+        raise ParameterError(
+            "potential", f"h-series need a power-law contact (hertz, powerlaw:ALPHA), got {potential.name!r}"
+        )
+    if a.is_number and not a > 1:
+        raise ParameterError("potential", f"h-series need a contact exponent alpha > 1 (softening at contact), got {a}")
+    if not a.is_Rational:
+        raise ParameterError("potential", f"h-series need a rational exponent alpha, got {a}")
+    return sp.Rational(a)
+
+
+def _geometry(alpha, D, N, u: TSeries, tau: TSeries):
+    """Bond blocks / h^{alpha-1}, positions and gamma as e-series (d = m = kappa = 1)."""
+    beta = 1 / (alpha - 1)
+    dom = u.dom
+    hh = TSeries.monomial(D, N, dom=dom)
+    a = 1 - hh
+    ainv = a.inv()
+    s3 = sp.sqrt(3)
+    # bond 2: xi_2 = h^{1+beta} u^beta, stiffness alpha xi_2^{alpha-1} = alpha h^alpha u
+    xi2 = u.pow(beta).shift(int(D * (1 + beta)))
+    X = ((1 - xi2) * ainv) * ((1 - xi2) * ainv) - 1
+    gam = ((1 + 4 * X).sqrt() - 1) / s3
+    R = [
+        (a, TSeries.const(0, N, dom)),
+        (a * (sp.Rational(1, 2) + s3 / 2 * gam), a * (s3 / 2)),
+        (a * (-sp.Rational(1, 2) + s3 / 2 * gam), a * (s3 / 2)),
+    ]
+    L1 = a
+    L2 = 1 - xi2
+    L3 = a * (1 - s3 / 2 * gam + sp.Rational(3, 4) * gam * gam).sqrt()
+    xi3 = 1 - L3
+    s3pow = xi3.shift(-D).pow(alpha - 1)  # (xi_3/h)^{alpha-1}, leading 2^{alpha-1}
+    kpar = [TSeries.const(alpha, N, dom), alpha * u.shift(D), alpha * s3pow]
+    kperp = [-(hh * ainv), -(xi2 * u.shift(D)) / L2, -(xi3 * s3pow) / L3]
+    lengths = [L1, L2, L3]
+    blocks = []
+    for (Rx, Ry), Lq, kp, kq in zip(R, lengths, kpar, kperp):
+        nx, ny = Rx / Lq, Ry / Lq
+        pxx, pxy, pyy = nx * nx, nx * ny, ny * ny
+        blocks.append(
+            (kp * pxx + kq * (1 - pxx), (kp - kq) * pxy, kp * pyy + kq * (1 - pyy))
+        )
+    return gam, R, blocks
+
+
+def _lam(R, blocks, weights):
+    """sum_q w_q K_q as (xx, xy, yy)."""
+    xx = xy = yy = None
+    for (Kxx, Kxy, Kyy), w in zip(blocks, weights):
+        txx, txy, tyy = w * Kxx, w * Kxy, w * Kyy
+        xx = txx if xx is None else xx + txx
+        xy = txy if xy is None else xy + txy
+        yy = tyy if yy is None else yy + tyy
+    return xx, xy, yy
+
+
+def _series_pass(alpha, D, N, u, tau):
+    """All e-series needed, for given u(e), tau(e) series."""
+    gam, R, blocks = _geometry(alpha, D, N, u, tau)
+    st, ct = tau.sin(), tau.cos()
+    nx, ny = -st, ct  # (cos theta, sin theta) with theta = pi/2 + tau
+    mu = [Rx * nx + Ry * ny for Rx, Ry in R]
+    dmu = [Rx * (-ct) + Ry * (-st) for Rx, Ry in R]  # d mu / d theta
+    L2 = _lam(R, blocks, [x * x for x in mu])
+    dL2 = _lam(R, blocks, [2 * x * y for x, y in zip(mu, dmu)])
+    ddL2 = _lam(R, blocks, [2 * (y * y - x * x) for x, y in zip(mu, dmu)])
+    L4 = _lam(R, blocks, [x * x * x * x / 12 for x in mu])
+    xx, xy, yy = L2
+    dxx, dxy, dyy = dL2
+    ddxx, ddxy, ddyy = ddL2
+    det = xx * yy - xy * xy
+    ddet = dxx * yy + xx * dyy - 2 * xy * dxy
+    dddet = ddxx * yy + 2 * dxx * dyy + xx * ddyy - 2 * (dxy * dxy + xy * ddxy)
+    tr2 = xx + yy
+    tr4 = L4[0] + L4[2]
+    tr24 = xx * L4[0] + 2 * xy * L4[1] + yy * L4[2]
+    return {
+        "gamma": gam,
+        "det": det,
+        "ddet": ddet,
+        "dddet": dddet,
+        "tr2": tr2,
+        "tr4": tr4,
+        "tr24": tr24,
+    }
+
+
+def _solve(alpha, D, K, N):
+    """Solve the perturbation to order K with series length N."""
+    us = sp.symbols(f"u0:{K + 2}")
+    ts = sp.symbols(f"t0:{K + D + 2}")
+    beta = 1 / (alpha - 1)
+    if beta.is_Integer:
+        # every number lies in Q(sqrt 3, 2^{alpha-1}); unknowns are ring generators
+        dom = RingDomain(list(us) + list(ts[D:]), [sp.sqrt(3), 2 ** (alpha - 1)])
+    else:
+        dom = EXPR  # u^beta with a symbolic u_0: general but slower
+    u = TSeries(list(us), N, dom)
+    tau = TSeries([0] * D + list(ts[D:]), N, dom)
+    S = _series_pass(alpha, D, N, u, tau)
+    F = S["det"].shift(-D)
+    G = S["ddet"].shift(-D)
+    if F.N < K + 1 or G.N < K + 1:
+        return None, S, us, ts
+    known = {}
+    for j in range(K + 1):
+        eqs = [sp.expand(dom.to_expr(F.c[j]).subs(known)), sp.expand(dom.to_expr(G.c[j]).subs(known))]
+        unknown = sorted(
+            (set().union(*(e.free_symbols for e in eqs)) & (set(us) | set(ts))) - set(known),
+            key=str,
+        )
+        eqs = [e for e in eqs if e != 0]
+        if not eqs:
+            continue
+        sols = sp.solve(eqs, unknown, dict=True)
+        if j == 0:
+            sols = [s for s in sols if us[0] in s and s[us[0]].is_positive]
+        if len(sols) != 1:
+            raise AssertionError(f"order {j}: expected one admissible solution, got {sols}")
+        known.update({kk: sp.radsimp(sp.expand(v)) for kk, v in sols[0].items()})
+    return known, S, us, ts
+
+
+def yield_series(potential="hertz", order: int = 2) -> YieldSeries:
+    """Derive the h-series at the continuum yield point.
+
+    Parameters
+    ----------
+    potential : str or Potential
+        A power-law contact (``"hertz"``, ``"powerlaw:ALPHA"``, alpha > 1 rational).
+    order : int
+        Perturbation orders beyond the leading one; 1 reproduces the paper's
+        printed orders (gamma_c to h^4, theta_c to h^2, the leading term of each
+        prefactor), 2 (default) gives one more term of each.
+
+    Returns
+    -------
+    YieldSeries
+    """
+    order = check_int("order", order, minimum=1)
+    pot = get_potential(potential)
+    alpha = _check_alpha(pot)
+    beta = 1 / (alpha - 1)
+    D = int(sp.fraction(beta)[1])
+    # gamma_c powers: 1, 2, ..., (1 + beta) + K/D; theta_c: 1 .. 1 + K/D.
+    extra = 0
+    while True:
+        K = order + extra
+        N = K + 2 * D + 3 + int(D * (1 + beta))
+        known, S, us, ts = _solve(alpha, D, K, N)
+        result = _assemble(pot, alpha, D, order, known, S, us, ts)
+        if result is not None:
+            return result
+        extra += 1
+        if extra > 6:
+            raise AssertionError("perturbation did not determine the requested terms")
+
+
+def _assemble(pot, alpha, D, order, known, S, us, ts):
+    if known is None:
+        return None
+    from yieldphonon.symbolic.asymptotics import vdos_prefactor_series
+
+    beta = 1 / (alpha - 1)
+    unsolved = (set(us) | set(ts)) - set(known)
+    sub = {kk: v for kk, v in known.items()}
+    # d/du_0 before substituting
+    d_u = {name: S[name].diff(us[0]) for name in ("det", "gamma")}
+    Sk = {name: s.subs(sub).to_expr() for name, s in S.items()}
+    d_u = {name: s.subs(sub).to_expr() for name, s in d_u.items()}
+    lam2_unit = kappa * d ** (alpha + 1) / m
+    lam4_unit = kappa * d ** (alpha + 3) / m
+
+    def H(ts_, lam=0):
+        return HSeries(sp.Integer(lam), ts_, D).normalized()
+
+    tr2 = H(Sk["tr2"])
+    scale = sp.Integer(1)  # Lambda = h^{alpha-1} * (e-series)
+    hfac = HSeries(alpha - 1, TSeries.const(1, tr2.S.N), D)
+    dgam_det = H(d_u["det"]) / H(d_u["gamma"])  # d det~ / d gamma
+    dgamma_Omega2 = hfac * dgam_det / tr2 * lam2_unit
+    dtheta2_Omega2 = hfac * H(Sk["dddet"]) / tr2 * lam2_unit
+    Omega4 = hfac * (H(Sk["tr24"]) / tr2 - H(Sk["tr4"])) * lam4_unit
+    del scale
+
+    def det_terms(hs, count_from_lead):
+        terms = hs.terms(exclude=unsolved)
+        if not terms:
+            return None
+        lead = terms[0].power
+        keep = [t for t in terms if t.power < lead + sp.Rational(count_from_lead, D)]
+        # the truncation of hs must reach past the last kept power
+        last_known = hs.lam + sp.Rational(len(_determined_prefix(hs, unsolved)), D)
+        if last_known < lead + sp.Rational(count_from_lead, D):
+            return None
+        return keep
+
+    out = {}
+    gam = HSeries(sp.Integer(0), Sk["gamma"], D)
+    gmax = 1 + beta + sp.Rational(order, D)
+    gterms = [t for t in gam.terms(exclude=unsolved) if t.power <= gmax]
+    if not gterms or gterms[-1].power < gmax and _max_determined(gam, unsolved) < gmax:
+        return None
+    out["gamma_c"] = gterms
+    tau = TSeries([0] * D + [known.get(t, t) for t in ts[D:]], Sk["gamma"].N)
+    th = HSeries(sp.Integer(0), tau, D)
+    tmax = 1 + sp.Rational(order, D)
+    tterms = [t for t in th.terms(exclude=unsolved) if t.power <= tmax]
+    if _max_determined(th, unsolved) < tmax:
+        return None
+    out["theta_c"] = [Term(sp.Integer(0), sp.pi / 2)] + tterms
+    for name, hs in (("dgamma_Omega2", dgamma_Omega2), ("dtheta2_Omega2", dtheta2_Omega2), ("Omega4", Omega4)):
+        t = det_terms(hs, order)
+        if t is None:
+            return None
+        out[name] = t
+    vd = vdos_prefactor_series(dtheta2_Omega2, Omega4, pot, D)
+    t = det_terms(vd, order)
+    if t is None:
+        return None
+    out["vdos_prefactor"] = t
+    return YieldSeries(potential=pot.name, alpha=alpha, order=order, series=out, unknowns=dict(known))
+
+
+def _determined_prefix(hs: HSeries, unsolved):
+    out = []
+    for c in hs.S.c:
+        if c.free_symbols & set(unsolved):
+            break
+        out.append(c)
+    return out
+
+
+def _max_determined(hs: HSeries, unsolved):
+    """Highest power of h below which every coefficient of hs is determined."""
+    return hs.lam + sp.Rational(len(_determined_prefix(hs, unsolved)), hs.D) - sp.Rational(1, hs.D)
