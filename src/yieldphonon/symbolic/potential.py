@@ -96,7 +96,14 @@ def power_law(alpha=sp.Rational(3, 2), name=None) -> Potential:
         raise ParameterError("alpha", f"must be > 0, got {alpha!r}")
     energy = kappa * (d - r) ** (a + 1) / (a + 1)
     if name is None:
-        name = "hertz" if a == sp.Rational(3, 2) else "hooke" if a == 1 else f"powerlaw_{a}"
+        if a == sp.Rational(3, 2):
+            name = "hertz"
+        elif a == 1:
+            name = "hooke"
+        elif a.is_Rational:
+            name = f"powerlaw_{a.p}" + (f"_{a.q}" if a.q != 1 else "")
+        else:
+            name = f"powerlaw_{a}"
     return Potential(name=name, energy=energy, cutoff=d, exponent=a)
 
 
@@ -154,9 +161,12 @@ def get_potential(name) -> Potential:
         return name
     if isinstance(name, str) and name in BUILTIN:
         return BUILTIN[name]()
-    if isinstance(name, str) and name.startswith("powerlaw:"):
+    if isinstance(name, str) and name.startswith(("powerlaw:", "powerlaw_")):
+        spec = name[len("powerlaw:"):]
+        if name[8] == "_":  # the generated-module form powerlaw_P or powerlaw_P_Q
+            spec = spec.replace("_", "/")
         try:
-            a = sp.nsimplify(name.split(":", 1)[1], rational=True)
+            a = sp.nsimplify(spec, rational=True)
         except (sp.SympifyError, ValueError, TypeError):
             a = None
         if a is None or not a.is_number or not a > 0:

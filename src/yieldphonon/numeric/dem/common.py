@@ -338,19 +338,23 @@ class DemResult:
         if math.isnan(self.gamma_drop):
             self.drop()
 
-    def drop(self, rel: float = 0.05):
+    def drop(self, rel: float = 0.05, onset: float = 1e-3):
         """Detect the first stress drop.
 
         A drop is the first sample ``i + 1`` with
         ``σ[i+1] < σ[i] − rel · max|σ|``: a plastic event relaxes a finite fraction
         of the stress between two samples, while the elastic branch changes by
         ``G Δγ`` only (far below ``rel · max|σ|`` for the sampling used by the
-        engines).
+        engines). If a sample landed in the middle of the event, ``i`` is then
+        moved back while the samples before it were already falling by more
+        than ``onset · max|σ|``, so ``i`` is the last sample before the fall began.
 
         Parameters
         ----------
         rel : float
             Threshold as a fraction of the largest |σ_xy| of the curve.
+        onset : float
+            Fall per sample (fraction of max|σ|) that counts as part of the event.
 
         Returns
         -------
@@ -368,6 +372,8 @@ class DemResult:
             self.sigma_before_drop = float("nan")
             return None
         i = int(idx[0])
+        while i > 0 and s[i] < s[i - 1] - onset * np.max(np.abs(s)):
+            i -= 1
         self.gamma_drop = float(self.gamma[i])
         self.sigma_before_drop = float(s[i])
         return i

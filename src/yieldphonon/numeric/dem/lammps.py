@@ -137,7 +137,7 @@ def new_instance():
         raise ParameterError("--engine", f"{INSTALL_HINT} (loading it failed: {exc})") from None
 
 
-def _setup_commands(box: Box, kn: float, e: float) -> str:
+def _setup_commands(box: Box) -> str:
     return f"""
 units lj
 dimension 2
@@ -179,7 +179,7 @@ def probe_contact_law(delta: float = 0.05, vn: float = 1e-3, e: float = 0.5, kn:
     lmp = new_instance()
     try:
         lmp.commands_string(
-            _setup_commands(Box(10.0, 10.0, 0.0), kn, e)
+            _setup_commands(Box(10.0, 10.0, 0.0))
             + "create_atoms 1 single 2.0 2.0 0.0 units box\n"
             + f"create_atoms 1 single {3.0 - delta:.17g} 2.0 0.0 units box\n"
             + _granular_commands(kn, e)
@@ -232,7 +232,7 @@ def probe_tilt_pairing(h: float = 0.05, N: int = 6, gamma: float = 0.05, rate: f
     pos = lattice_positions(h, N, N, gamma)
     lmp = new_instance()
     try:
-        cmds = _setup_commands(box, 2.0, 0.5)
+        cmds = _setup_commands(box)
         cmds += "".join(f"create_atoms 1 single {float(x):.17g} {float(y):.17g} 0.0 units box\n" for x, y in pos)
         cmds += _granular_commands(2.0, 0.0).replace("damping tsuji", "damping velocity")
         lmp.commands_string(cmds)
@@ -307,8 +307,7 @@ def run_lammps(
         :func:`~yieldphonon.numeric.dem.aqs.default_gamma_end`.
     Ny : int, optional
     rate : float
-        Shear rate γ̇ (``fix deform … erate``), in units of √(κ/m) d^{1/4}… i.e.
-        1/time with d = m = κ = 1.
+        Shear rate γ̇ (``fix deform … erate``), per unit time (d = m = κ = 1).
     dt : float
         Time step.
     e : float
@@ -378,7 +377,7 @@ def run_lammps(
     bar = None
     steps = 0
     try:
-        cmds = _setup_commands(box, 2.0, e_used)
+        cmds = _setup_commands(box)
         cmds += "".join(f"create_atoms 1 single {float(x):.17g} {float(y):.17g} 0.0 units box\n" for x, y in pos)
         cmds += _granular_commands(2.0, e_used)
         lmp.commands_string(cmds)

@@ -1,0 +1,7 @@
+"""``python -m yieldphonon``."""
+
+import sys
+
+from yieldphonon.cli import main
+
+sys.exit(main())
