@@ -50,3 +50,21 @@ def stress_tensor(potential: Potential | None = None, gamma=gamma_sym, h=h_sym, 
 def stress_tensor_paper(potential: Potential | None = None, gamma=gamma_sym, h=h_sym, contact_switch=True):
     """eqmain:stress exactly as printed (with f_{0q'} the force on particle 0)."""
     return -stress_tensor(potential, gamma, h, contact_switch=contact_switch)
+
+
+def stress_from_bonds(bond_list, area, depth=1):
+    """sigma_ab from given bond pieces (used by the generator with stable forms).
+
+    Parameters
+    ----------
+    bond_list : sequence of (sympy.Matrix (2, 1), sympy.Expr, sympy.Expr)
+        (R_{0q'}, phi'(R), Theta) for q' = 1..3; the force on q' is -phi'(R) nu.
+    area : sympy.Expr
+        Area per particle, sqrt(3) a^2 / 2.
+    """
+    sigma = sp.zeros(2, 2)
+    for Rq, dphi, switch in bond_list:
+        length = sp.sqrt(Rq[0] ** 2 + Rq[1] ** 2)
+        F = -dphi * switch * Rq / length
+        sigma -= Rq * F.T
+    return sigma / (area * depth)

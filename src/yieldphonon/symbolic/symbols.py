@@ -17,7 +17,7 @@ theta = sp.Symbol("theta", real=True)
 chi = sp.Symbol("chi", real=True)
 """chi = tan(theta) (eqmain:lambda_expansion)."""
 k = sp.Symbol("k", positive=True)
-kx, ky = sp.symbols("k_x k_y", real=True)
+kx, ky = sp.symbols("kx ky", real=True)
 a = sp.Symbol("a", positive=True)
 """Nearest-neighbour spacing of the unsheared lattice ((1 - h) d for contacts)."""
 r = sp.Symbol("r", positive=True)

@@ -1,1 +1,1 @@
-"""Placeholder."""
+"""Generated kernels (written by `yieldphonon codegen` from yieldphonon.symbolic). Do not edit."""

@@ -1,0 +1,42 @@
+"""SymPy functions with the semantics the kernels need, and how they print.
+
+``Pos(x)`` is max(x, 0) (its derivative is ``Contact(x)``); ``Contact(x)`` is
+the contact switch Theta(x) with Theta(0) = 0 (derivative taken as 0: the
+kernels are evaluated away from the measure-zero contact surface).
+"""
+
+import sympy as sp
+
+
+class Contact(sp.Function):
+    """Theta(x): 1 for x > 0, else 0."""
+
+    nargs = 1
+
+    def fdiff(self, argindex=1):
+        return sp.Integer(0)
+
+    @classmethod
+    def eval(cls, x):
+        if x.is_positive:
+            return sp.Integer(1)
+        if x.is_nonpositive:
+            return sp.Integer(0)
+        return None
+
+
+class Pos(sp.Function):
+    """max(x, 0)."""
+
+    nargs = 1
+
+    def fdiff(self, argindex=1):
+        return Contact(self.args[0])
+
+    @classmethod
+    def eval(cls, x):
+        if x.is_nonnegative:
+            return x
+        if x.is_negative:
+            return sp.Integer(0)
+        return None

@@ -1,0 +1,185 @@
+"""The generator: argument order, joint CSE, validation, printing, module files.
+
+How it works
+------------
+A :class:`KernelSpec` names a function, its arguments (SymPy symbols, in the
+order of the generated signature) and its outputs (name, expression). The
+:class:`Generator` checks that every free symbol of every output is an
+argument, runs one joint :func:`sympy.cse` over all outputs of a kernel (with
+deterministic ``x0, x1, ...`` names), and prints straight-line assignments with
+a printer (NumPy for the kernels, mpmath for the 50-digit reference path).
+NumPy outputs are broadcast to the common shape of the arguments, so a
+constant output keeps the array shape. Module text is deterministic for a
+given SymPy version; its header records the generator version, the SymPy
+version, a hash of the symbolic source and a hash of the body.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import sympy as sp
+
+from yieldphonon.codegen.printer import KernelMpmathPrinter, KernelNumPyPrinter
+
+GENERATOR_VERSION = 1
+
+_NUMPY_PRELUDE = '''
+import numpy
+
+
+def _shaped(outs, *args):
+    """Broadcast every output to the common shape of the arguments (0-d -> float)."""
+    shape = numpy.broadcast_shapes(*(numpy.shape(a) for a in args))
+    res = []
+    for o in outs:
+        if shape == ():
+            res.append(float(o))
+        elif numpy.shape(o) != shape:
+            res.append(numpy.broadcast_to(numpy.asarray(o, dtype=float), shape).copy())
+        else:
+            res.append(o)
+    return tuple(res)
+'''
+
+_MPMATH_PRELUDE = '''
+import mpmath
+
+
+def _pos(x):
+    return x if x > 0 else mpmath.mpf(0)
+
+
+def _contact(x):
+    return mpmath.mpf(1) if x > 0 else mpmath.mpf(0)
+'''
+
+
+@dataclass
+class KernelSpec:
+    """One generated function.
+
+    Attributes
+    ----------
+    name : str
+    args : list of sympy.Symbol
+        Signature order.
+    outputs : list of (str, sympy.Expr)
+    doc : str
+        The docstring body (numpydoc).
+    """
+
+    name: str
+    args: list
+    outputs: list
+    doc: str = ""
+    numpy: bool = True
+    mpmath: bool = True
+
+
+@dataclass
+class Generator:
+    """Prints :class:`KernelSpec` objects into a module."""
+
+    backend: str = "numpy"
+    cse: bool = True
+    _printer: object = field(init=False, repr=False)
+
+    def __post_init__(self):
+        if self.backend not in ("numpy", "mpmath"):
+            raise ValueError(f"backend must be 'numpy' or 'mpmath', got {self.backend!r}")
+        self._printer = KernelNumPyPrinter() if self.backend == "numpy" else KernelMpmathPrinter()
+
+    @staticmethod
+    def validate(spec: KernelSpec):
+        """Every free symbol of every output must be an argument."""
+        allowed = set(spec.args)
+        for name, expr in spec.outputs:
+            missing = sp.sympify(expr).free_symbols - allowed
+            if missing:
+                raise ValueError(f"kernel {spec.name}: output {name} depends on {sorted(map(str, missing))}, not arguments")
+
+    def function_source(self, spec: KernelSpec) -> str:
+        """Source text of one function."""
+        self.validate(spec)
+        exprs = [sp.sympify(e) for _, e in spec.outputs]
+        if self.cse:
+            reps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), optimizations=None, order="canonical")
+        else:
+            reps, reduced = [], exprs
+        p = self._printer
+        argnames = [p._print(a) for a in spec.args]
+        lines = [f"def {spec.name}({', '.join(argnames)}):"]
+        doc = spec.doc.strip("\n")
+        lines.append('    """' + doc.replace("\n", "\n    ").rstrip() + "\n    \"\"\"")
+        body = []
+        for sym, e in reps:
+            body.append(f"{p._print(sym)} = {p._print(e)}")
+        outnames = [n for n, _ in spec.outputs]
+        for n, e in zip(outnames, reduced):
+            body.append(f"{n} = {p._print(e)}")
+        if self.backend == "numpy":
+            lines.append('    with numpy.errstate(invalid="ignore", divide="ignore", over="ignore"):')
+            lines += ["        " + b for b in body]
+            lines.append(f"    return _shaped(({', '.join(outnames)},), {', '.join(argnames)})")
+        else:
+            lines += ["    " + b for b in body]
+            lines.append(f"    return ({', '.join(outnames)},)")
+        src = "\n".join(lines) + "\n"
+        return _wrap_long_lines(src)
+
+    def module_source(self, specs, *, title: str, source_hash: str, constants: dict | None = None) -> str:
+        """The whole module: header, prelude, constants, functions."""
+        parts = []
+        for spec in specs:
+            if (self.backend == "numpy" and spec.numpy) or (self.backend == "mpmath" and spec.mpmath):
+                parts.append(self.function_source(spec))
+        consts = ""
+        for k, v in (constants or {}).items():
+            consts += f"{k} = {v!r}\n"
+        body = (
+            f'"""{title}\n\nGenerated from the SymPy derivation in yieldphonon.symbolic; do not edit.\n"""\n'
+            + (_NUMPY_PRELUDE if self.backend == "numpy" else _MPMATH_PRELUDE)
+            + "\n"
+            + consts
+            + "\n\n"
+            + "\n\n".join(parts)
+        )
+        body_hash = hashlib.sha256(body.encode()).hexdigest()
+        header = (
+            f"# AUTOGENERATED by yieldphonon.codegen (generator {GENERATOR_VERSION}, backend {self.backend}). DO NOT EDIT.\n"
+            f"# Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.\n"
+            f"# sympy {sp.__version__}\n"
+            f"# source-sha256 {source_hash}\n"
+            f"# body-sha256 {body_hash}\n"
+        )
+        return header + body
+
+
+_HEADER_RE = re.compile(r"^# source-sha256 (?P<src>[0-9a-f]+)\n# body-sha256 (?P<body>[0-9a-f]+)\n", re.M)
+
+
+def read_header(text: str):
+    """(source hash, body hash, body hash recomputed) of a generated module's text."""
+    m = _HEADER_RE.search(text)
+    if not m:
+        return None, None, None
+    body = text[m.end():]
+    return m["src"], m["body"], hashlib.sha256(body.encode()).hexdigest()
+
+
+def _wrap_long_lines(src: str, width: int = 4000) -> str:
+    """Keep generated lines readable by tools (they are arithmetic, so no wrapping needed)."""
+    return src
+
+
+def write_atomic(path: Path, text: str):
+    """Write ``text`` to ``path`` via ``path.new`` and a rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".new")
+    tmp.write_text(text)
+    tmp.replace(path)

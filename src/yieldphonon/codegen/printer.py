@@ -1,0 +1,34 @@
+"""Printers: SymPy expressions -> NumPy or mpmath source, with the package's functions."""
+
+from __future__ import annotations
+
+from sympy.printing.numpy import NumPyPrinter
+from sympy.printing.pycode import MpmathPrinter
+
+
+class KernelNumPyPrinter(NumPyPrinter):
+    """NumPy printer (``numpy.`` prefix) that knows :class:`Pos` and :class:`Contact`."""
+
+    def __init__(self, settings=None):
+        super().__init__({"fully_qualified_modules": True, **(settings or {})})
+
+    def _print_Pos(self, expr):
+        return f"numpy.maximum({self._print(expr.args[0])}, 0.0)"
+
+    def _print_Contact(self, expr):
+        return f"numpy.where(({self._print(expr.args[0])}) > 0, 1.0, 0.0)"
+
+
+class KernelMpmathPrinter(MpmathPrinter):
+    """mpmath printer that knows :class:`Pos` and :class:`Contact` (scalar arguments)."""
+
+    def __init__(self, settings=None):
+        super().__init__({"fully_qualified_modules": True, **(settings or {})})
+
+    def _print_Pos(self, expr):
+        a = self._print(expr.args[0])
+        return f"_pos({a})"
+
+    def _print_Contact(self, expr):
+        a = self._print(expr.args[0])
+        return f"_contact({a})"
