@@ -108,22 +108,29 @@ def _eig_exprs(L):
     big = tr + root
     w_minus = sp.Piecewise((2 * det / big, sp.Ne(big, 0)), ((tr - root) / 2, True))
     w_plus = big / 2
-    vecs = []
-    for w, default in ((w_minus, (1, 0)), (w_plus, (0, 1))):
-        v1, v2 = dynmat.eigenvector(L, w)
-        n1 = v1.dot(v1)
-        n2 = v2.dot(v2)
-        sgn = sp.Piecewise((-1, v1.dot(v2) < 0), (1, True))
-        comps = []
-        for i in range(2):
-            comps.append(
-                sp.Piecewise(
-                    (v1[i] / sp.sqrt(n1), (n1 >= n2) & (n1 > 0)),
-                    (sgn * v2[i] / sp.sqrt(n2), n2 > 0),
-                    (default[i], True),
-                )
+    # U_-: the paper's (-Lxy, Lxx - w) or the parallel (Lyy - w, -Lxy), whichever is
+    # larger (sign aligned); degenerate Lambda (a multiple of the identity to
+    # rounding, e.g. the zone corners at gamma = 0): U_- = (1, 0). U_+ is U_-
+    # rotated by 90 degrees, so the pair is orthonormal to rounding everywhere.
+    # The branch-free 2 det/(tr + root) is used: at k = 0 it is NaN, every
+    # comparison is False and the default branch is taken.
+    w = 2 * det / big
+    v1, v2 = dynmat.eigenvector(L, w)
+    n1 = v1.dot(v1)
+    n2 = v2.dot(v2)
+    sgn = sp.Piecewise((-1, v1.dot(v2) < 0), (1, True))
+    degenerate = root <= sp.Float(1e-13) * sp.Abs(tr)
+    um = []
+    for i, default in enumerate((1, 0)):
+        um.append(
+            sp.Piecewise(
+                (default, degenerate),
+                (v1[i] / sp.sqrt(n1), (n1 >= n2) & (n1 > 0)),
+                (sgn * v2[i] / sp.sqrt(n2), n2 > 0),
+                (default, True),
             )
-        vecs.append(comps)
+        )
+    vecs = [um, [-um[1], um[0]]]
     return w_minus, w_plus, vecs
 
 
@@ -229,9 +236,10 @@ omega2_minus, omega2_plus : float or ndarray
         [("Umx", vecs[0][0]), ("Umy", vecs[0][1]), ("Upx", vecs[1][0]), ("Upy", vecs[1][1])],
         doc="""Unit eigenvectors U_- and U_+ (eqmain:eigenvector, with a degenerate branch).
 
-The paper's form (-Lxy, Lxx - omega^2) is used where it is the larger of it and
-(Lyy - omega^2, -Lxy) (same direction, sign aligned); where Lambda is a multiple
-of the identity U_- = (1, 0), U_+ = (0, 1).
+U_- is the paper's form (-Lxy, Lxx - omega_-^2) where it is the larger of it
+and the parallel (Lyy - omega_-^2, -Lxy) (sign aligned); where Lambda is a
+multiple of the identity (to rounding) U_- = (1, 0). U_+ = (-U_-y, U_-x), so the
+pair is orthonormal everywhere.
 """ + _K_DOC + """
 Returns
 -------

@@ -24,6 +24,7 @@ Lambda_2 = A + B cos 2 theta + C sin 2 theta exactly; see the README's errata.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy as sp
 
@@ -66,15 +67,30 @@ def lam2_lam4(potential: Potential | None = None, theta=theta_sym, gamma=gamma_s
     return L2, L4
 
 
-def omega2_omega4(L2, L4):
-    """Omega_2 and Omega_4 (eqmain:Omega2, eqmain:Omega4) from Lambda_2, Lambda_4.
+_P = sp.symbols("_p0:3", real=True)
+_Q = sp.symbols("_q0:3", real=True)
 
-    Derived as the first two coefficients of det/tr of Lambda_2 - e Lambda_4 in e
-    (e = k^2), the approximation omega_-^2 ~ det Lambda / tr Lambda of the paper.
-    """
+
+@lru_cache(maxsize=None)
+def _generic_omega2_omega4():
+    L2 = sp.Matrix([[_P[0], _P[1]], [_P[1], _P[2]]])
+    L4 = sp.Matrix([[_Q[0], _Q[1]], [_Q[1], _Q[2]]])
     tr, det = trace_det(L2 - _eps * L4)
     ser = sp.series(det / tr, _eps, 0, 2).removeO()
     return sp.simplify(ser.coeff(_eps, 0)), sp.simplify(ser.coeff(_eps, 1))
+
+
+def omega2_omega4(L2, L4):
+    """Omega_2 and Omega_4 (eqmain:Omega2, eqmain:Omega4) from Lambda_2, Lambda_4.
+
+    Derived (once, for generic symmetric matrices) as the first two coefficients
+    in e = k^2 of det/tr of Lambda_2 - e Lambda_4, the approximation
+    omega_-^2 ~ det Lambda / tr Lambda of the paper, then evaluated on the given
+    matrices.
+    """
+    rep = {_P[0]: L2[0, 0], _P[1]: L2[0, 1], _P[2]: L2[1, 1], _Q[0]: L4[0, 0], _Q[1]: L4[0, 1], _Q[2]: L4[1, 1]}
+    O2, O4 = _generic_omega2_omega4()
+    return O2.xreplace(rep), O4.xreplace(rep)
 
 
 def _quadratic_form_to_fourier(expr, c, s):
@@ -142,12 +158,13 @@ class Alphas:
         )
 
 
-def alphas_from_abc(A, B, C) -> Alphas:
-    """alpha_0 ... alpha_4s from A, B, C by projecting det(A + B c + C s).
+_GEN = sp.symbols("_g0:9", real=True)
 
-    With c = cos 2t, s = sin 2t: c^2 = (1 + cos 4t)/2, s^2 = (1 - cos 4t)/2,
-    c s = sin 4t / 2.
-    """
+
+@lru_cache(maxsize=None)
+def _generic_alphas() -> Alphas:
+    """The projection done once on generic symmetric A, B, C (entries _g0.._g8)."""
+    A, B, C = (sp.Matrix([[_GEN[3 * n], _GEN[3 * n + 1]], [_GEN[3 * n + 1], _GEN[3 * n + 2]]]) for n in range(3))
     c, s = sp.symbols("c s", real=True)
     M = A + B * c + C * s
     P = sp.Poly(sp.expand(M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]), c, s)
@@ -162,6 +179,20 @@ def alphas_from_abc(A, B, C) -> Alphas:
     )
 
 
+def alphas_from_abc(A, B, C) -> Alphas:
+    """alpha_0 ... alpha_4s from A, B, C by projecting det(A + B c + C s).
+
+    With c = cos 2t, s = sin 2t: c^2 = (1 + cos 4t)/2, s^2 = (1 - cos 4t)/2,
+    c s = sin 4t / 2. The projection is derived once for generic symmetric
+    matrices and then evaluated on the given ones (no expansion of their entries).
+    """
+    rep = {}
+    for n, M in enumerate((A, B, C)):
+        rep.update({_GEN[3 * n]: M[0, 0], _GEN[3 * n + 1]: M[0, 1], _GEN[3 * n + 2]: M[1, 1]})
+    g = _generic_alphas()
+    return Alphas(*(getattr(g, f).xreplace(rep) for f in ("a0", "a2c", "a2s", "a4c", "a4s")))
+
+
 def chi_numerators(alphas: Alphas, chi=chi_sym):
     """alpha'_i and alpha''_i (eqmain:lambda_expansion, eqmain:lambda_theta_expansion).
 
@@ -173,8 +204,18 @@ def chi_numerators(alphas: Alphas, chi=chi_sym):
     (list of 5 sympy.Expr, list of 5 sympy.Expr)
         [alpha'_0, ..., alpha'_4] and [alpha''_0, ..., alpha''_4] (index = power of chi).
     """
+    n1, n2 = _generic_chi_numerators(chi)
+    rep = dict(zip(_ALPHA_GEN, (alphas.a0, alphas.a2c, alphas.a2s, alphas.a4c, alphas.a4s)))
+    return [e.xreplace(rep) for e in n1], [e.xreplace(rep) for e in n2]
+
+
+_ALPHA_GEN = sp.symbols("_a0 _a2c _a2s _a4c _a4s", real=True)
+
+
+@lru_cache(maxsize=None)
+def _generic_chi_numerators(chi):
     t = sp.Symbol("t", real=True)
-    det = alphas.det(t)
+    det = Alphas(*_ALPHA_GEN).det(t)
     out = []
     for expr in (det, sp.diff(det, t)):
         e = sp.expand_trig(expr.subs(t, sp.atan(chi)))
@@ -182,5 +223,5 @@ def chi_numerators(alphas: Alphas, chi=chi_sym):
         P = sp.Poly(num, chi)
         if P.degree() > 4:
             raise AssertionError("numerator of degree > 4")
-        out.append([P.coeff_monomial(chi**i) for i in range(5)])
+        out.append(tuple(P.coeff_monomial(chi**i) for i in range(5)))
     return out[0], out[1]

@@ -1,19 +1,21 @@
-"""Athermal quasistatic (AQS) shear of the periodic Hertzian crystal (issue 5, Fig. 2b).
+"""Athermal quasistatic (AQS) shear of the periodic crystal (issue 5, Fig. 2b).
 
-The embedded DEM engine: no LAMMPS, seconds per run. Each strain step maps the
-current configuration affinely into the sheared box (fractional coordinates
-fixed, box tilt ``xy → xy + Δγ L_y``) and minimises the Hertz energy
-``Σ (2/5) κ δ^{5/2}`` with SciPy's ``trust-exact`` (analytic gradient and
-Hessian, eqmain:Kpq blocks), holding particle 0 fixed to remove the two
-translation zero modes. Units d = m = κ = 1; stress ``σ_xy = −P_xy`` (see
-:mod:`yieldphonon.numeric.dem.common`).
+The embedded DEM engine: no LAMMPS, seconds per run, any pair potential of the
+numeric core (Hertz by default, ``Σ (2/5) κ δ^{5/2}``; also WCA, Hooke,
+power laws). Each strain step maps the current configuration affinely into the
+sheared box (fractional coordinates fixed, box tilt ``xy → xy + Δγ L_y``) and
+minimises the pair energy with SciPy's ``trust-exact`` (analytic gradient and
+Hessian, eqmain:Kpq blocks, from the generated ``pair(r)`` kernel), holding
+particle 0 fixed to remove the two translation zero modes. Units
+d = m = κ = 1; stress ``σ_xy = −P_xy`` (see :mod:`yieldphonon.numeric.dem.common`).
 
 How the drop is detected
 ------------------------
 Below the yield point the perfect, affinely sheared lattice is an exact
 stationary point (every particle is an inversion centre, so all forces
 cancel) and its minimum: the seeded ``1e-8 d`` initial displacements relax away
-and the state stays *on the lattice branch*, where σ_xy equals eqmain:stress.
+and the state stays *on the lattice branch*, where σ_xy equals eqmain:stress
+(:func:`yieldphonon.numeric.stress.sigma_xy`).
 Past γc the same lattice is still stationary but a saddle, and a minimiser
 started on it (zero gradient up to rounding) has nothing to push it off. So
 after every minimisation the engine diagonalises the Hessian of the relaxed
@@ -39,26 +41,33 @@ import warnings
 import numpy as np
 from scipy.optimize import minimize
 
-from yieldphonon.errors import check_finite, check_h, check_int, check_positive
+from yieldphonon.errors import ParameterError, check_finite, check_int, check_positive
+from yieldphonon.numeric._checks import resolve
 from yieldphonon.numeric.dem.common import (
     Box,
     DemResult,
     contact_count,
-    hertz_energy,
-    hertz_gradient,
-    hertz_hessian,
-    hertz_sigma_xy,
     lattice_box,
     lattice_positions,
+    pair_energy,
+    pair_gradient,
+    pair_hessian,
+    pair_sigma_xy,
     wrap,
 )
+from yieldphonon.numeric.yielding import gamma_c_lattice
 
 __all__ = ["run_aqs", "relax", "default_gamma_end"]
 
 
-def default_gamma_end(h: float) -> float:
-    """``1.25 × (4/√3) h``: past the leading-order yield strain (4/√3) h of the paper."""
-    return 1.25 * 4.0 / math.sqrt(3.0) * h
+def default_gamma_end(h=None, Nx: int = 6, Ny: int | None = None, potential: str = "hertz") -> float:
+    """``1.25 γc``, with γc the finite-size yield strain of the numeric core.
+
+    :func:`yieldphonon.numeric.yielding.gamma_c_lattice` of the ``N_x × N_y``
+    lattice (``h`` None: the potential's default spacing); for Hertz at small h
+    this is about ``1.25 × (4/√3) h``, past the paper's leading-order yield strain.
+    """
+    return 1.25 * gamma_c_lattice(h, Nx, Ny, potential).gamma_c
 
 
 def _shear_to(pos: np.ndarray, box: Box, gamma_new: float, h: float, Nx: int, Ny: int):
@@ -68,14 +77,25 @@ def _shear_to(pos: np.ndarray, box: Box, gamma_new: float, h: float, Nx: int, Ny
     return frac @ new_box.matrix.T, new_box
 
 
-def relax(pos: np.ndarray, box: Box, *, gtol: float = 1e-13, neg_tol: float = 1e-10, push: float = 1e-2, max_restarts: int = 50):
-    """Minimise the Hertz energy at a fixed box, escaping saddles.
+def relax(
+    pos: np.ndarray,
+    box: Box,
+    *,
+    potential: str = "hertz",
+    gtol: float = 1e-13,
+    neg_tol: float = 1e-10,
+    push: float = 1e-2,
+    max_restarts: int = 50,
+):
+    """Minimise the pair energy at a fixed box, escaping saddles.
 
     Parameters
     ----------
     pos : ndarray, shape (N, 2)
         Starting positions (lab frame).
     box : Box
+    potential : str
+        Pair potential (:func:`yieldphonon.numeric.kernels.load`).
     gtol : float
         Gradient tolerance of ``scipy.optimize.minimize(method="trust-exact")``.
     neg_tol : float
@@ -100,13 +120,13 @@ def relax(pos: np.ndarray, box: Box, *, gtol: float = 1e-13, neg_tol: float = 1e
         return np.vstack([p0, x.reshape(n - 1, 2)])
 
     def fun(x):
-        return hertz_energy(full(x), box)
+        return pair_energy(full(x), box, potential)
 
     def jac(x):
-        return hertz_gradient(full(x), box)[1:].ravel()
+        return pair_gradient(full(x), box, potential)[1:].ravel()
 
     def hess(x):
-        return hertz_hessian(full(x), box)[2:, 2:]
+        return pair_hessian(full(x), box, potential)[2:, 2:]
 
     x = pos[1:].ravel().copy()
     iters = 0
@@ -137,7 +157,7 @@ def _nonaffine(a: np.ndarray, b: np.ndarray, box: Box) -> float:
 
 
 def run_aqs(
-    h: float = 0.05,
+    h: float | None = None,
     N: int = 6,
     gamma_start: float | None = None,
     gamma_end: float | None = None,
@@ -149,13 +169,16 @@ def run_aqs(
     branch_tol: float = 1e-6,
     seed: int = 0,
     progress: bool = False,
+    potential: str = "hertz",
 ) -> DemResult:
     """Quasistatic shear from ``gamma_start`` to ``gamma_end`` (engine ``"aqs"``).
 
     Parameters
     ----------
-    h : float
-        Overlap parameter, ``0 < h < 1``; spacing ``a = (1 − h) d``.
+    h : float, optional
+        Overlap parameter; spacing ``a = (1 − h) d``. Validated by
+        :func:`yieldphonon.numeric._checks.resolve`: ``0 < h < 1`` for contact
+        potentials (required), the potential's ``DEFAULT_H`` when None (WCA).
     N : int
         ``N_x`` (and ``N_y`` unless given); the paper uses 6.
     gamma_start : float, optional
@@ -177,11 +200,14 @@ def run_aqs(
         Seed of ``numpy.random.default_rng`` for the displacements.
     progress : bool
         Show a tqdm bar on stderr (needs the optional ``tqdm``).
+    potential : str
+        Pair potential: ``"hertz"``, ``"wca"``, ``"hooke"`` or ``"powerlaw:ALPHA"``.
 
     Returns
     -------
     DemResult
-        ``steps`` counts energy minimisations; ``meta`` holds the parameters, the
+        ``energy`` is the pair energy of ``potential``; ``steps`` counts energy
+        minimisations; ``meta`` holds the parameters, the
         number of saddle escapes and ``lam_min_before_drop`` (lowest Hessian
         eigenvalue at ``gamma_drop``, ≥ 0 and → 0 as ``gamma_tol`` → 0).
 
@@ -189,14 +215,15 @@ def run_aqs(
     -----
     The algorithm and the drop detection are described in the module docstring.
     """
-    check_h(h)
+    h = float(resolve(potential, h)[1])
     Nx = check_int("N", N, minimum=3)
     Ny = Nx if Ny is None else check_int("Ny", Ny, minimum=3)
     g0 = 0.0 if gamma_start is None else float(check_finite("gamma_start", gamma_start))
-    g1 = default_gamma_end(h) if gamma_end is None else float(check_finite("gamma_end", gamma_end))
+    if gamma_end is None:
+        g1 = default_gamma_end(h, Nx, Ny, potential)
+    else:
+        g1 = float(check_finite("gamma_end", gamma_end))
     if not g1 > g0:
-        from yieldphonon.errors import ParameterError
-
         raise ParameterError("gamma_end", f"must be > gamma_start = {g0:g}, got {g1!r}")
     check_positive("dgamma", dgamma)
     check_positive("gamma_tol", gamma_tol)
@@ -205,7 +232,7 @@ def run_aqs(
     rng = np.random.default_rng(seed)
     box = lattice_box(h, Nx, Ny, g0)
     pos = lattice_positions(h, Nx, Ny, g0) + rng.uniform(-noise, noise, size=(Nx * Ny, 2))
-    pos, info = relax(pos, box)
+    pos, info = relax(pos, box, potential=potential)
     n_min = 1
     restarts = info["restarts"]
 
@@ -213,9 +240,9 @@ def run_aqs(
 
     def record(g, p, b):
         gam.append(g)
-        sig.append(hertz_sigma_xy(p, b))
-        ene.append(hertz_energy(p, b))
-        con.append(contact_count(p, b))
+        sig.append(pair_sigma_xy(p, b, potential))
+        ene.append(pair_energy(p, b, potential))
+        con.append(contact_count(p, b, potential))
 
     record(g0, pos, box)
     on_branch = _nonaffine(pos, lattice_positions(h, Nx, Ny, g0), box) < branch_tol
@@ -233,7 +260,7 @@ def run_aqs(
     while g < g1 - 1e-15:
         g_next = min(g + dgamma, g1)
         trial, tbox = _shear_to(pos, box, g_next, h, Nx, Ny)
-        new, info = relax(trial, tbox)
+        new, info = relax(trial, tbox, potential=potential)
         n_min += 1
         restarts += info["restarts"]
         if on_branch and _nonaffine(new, trial, tbox) > branch_tol:
@@ -243,7 +270,7 @@ def run_aqs(
             while hi - lo > gamma_tol:
                 mid = 0.5 * (lo + hi)
                 t_mid, b_mid = _shear_to(pos_lo, box_lo, mid, h, Nx, Ny)
-                r_mid, info = relax(t_mid, b_mid)
+                r_mid, info = relax(t_mid, b_mid, potential=potential)
                 n_min += 1
                 restarts += info["restarts"]
                 if _nonaffine(r_mid, t_mid, b_mid) > branch_tol:
@@ -251,7 +278,7 @@ def run_aqs(
                 else:
                     lo, pos_lo, box_lo, lam_lo = mid, r_mid, b_mid, info["lam_min"]
                     record(lo, pos_lo, box_lo)
-            gamma_drop, sigma_drop, lam_drop = lo, hertz_sigma_xy(pos_lo, box_lo), lam_lo
+            gamma_drop, sigma_drop, lam_drop = lo, pair_sigma_xy(pos_lo, box_lo, potential), lam_lo
             on_branch = False
             record(hi, pos_hi, box_hi)
             if bar is not None:
@@ -276,6 +303,7 @@ def run_aqs(
         gamma_drop=gamma_drop,
         sigma_before_drop=sigma_drop,
         meta={
+            "potential": str(potential),
             "h": h,
             "Nx": Nx,
             "Ny": Ny,

@@ -1,4 +1,4 @@
-"""Shared pieces of the DEM engines: lattice, Hertz pair sums, result type.
+"""Shared pieces of the DEM engines: lattice, pair sums, result type.
 
 Units are d = m = κ = 1 throughout. The stress convention of the package is
 ``σ_ab = −P_ab``, with ``P_ab`` the virial pressure tensor normalised by the area
@@ -7,10 +7,16 @@ Units are d = m = κ = 1 throughout. The stress convention of the package is
     σ_xy = −(1 / (L_x L_y d)) Σ_pairs r_ij,x F_ij,y,
 
 ``r_ij = r_i − r_j`` and ``F_ij`` the (repulsive) force on ``i`` from ``j``, so that
-``σ_xy > 0`` under positive shear. The paper's eqmain:stress (and its End Matter
+``σ_xy > 0`` under positive shear, the convention of
+:func:`yieldphonon.numeric.stress.sigma_xy` (the perfect lattice's stress, which
+the engines are tested against). The paper's eqmain:stress (and its End Matter
 virial), read literally with ``R_0q' = R_q' − R_0`` and ``f_0q'`` the force on
-particle 0, gives the opposite sign; :func:`sigma_xy_lattice` documents the
-mapping.
+particle 0, gives the opposite sign.
+
+The pair sums take a ``potential`` name and evaluate
+``yieldphonon.numeric.kernels.load(potential).pair(r)`` (φ, φ′, φ″, zero beyond
+the cutoff) on the pairs closer than its ``CUTOFF``; the default is Hertz,
+``φ = (2/5) κ δ^{5/2}``, ``δ = d − r``.
 
 The periodic box is the one of the paper (Fig. 1, eqmain:positions): the
 supercell spanned by ``N_x s_1`` and ``N_y s_2`` with ``s_1 = a(1, 0)``,
@@ -30,18 +36,21 @@ import tempfile
 
 import numpy as np
 
+from yieldphonon.numeric import eigenmode
+from yieldphonon.numeric.kernels import load
+
 __all__ = [
     "DemResult",
     "Box",
     "lattice_box",
     "lattice_positions",
+    "wrap",
     "pair_geometry",
-    "hertz_energy",
-    "hertz_gradient",
-    "hertz_hessian",
-    "hertz_sigma_xy",
+    "pair_energy",
+    "pair_gradient",
+    "pair_hessian",
+    "pair_sigma_xy",
     "contact_count",
-    "sigma_xy_lattice",
     "tsuji_alpha",
     "tsuji_eta",
 ]
@@ -177,40 +186,52 @@ def pair_geometry(pos: np.ndarray, box: Box, cutoff: float = 1.0):
     return ii[p], jj[p], rij, np.sqrt(r2[p, k])
 
 
-def _overlap(r):
-    return np.clip(1.0 - r, 0.0, None)
+def _pairs(pos: np.ndarray, box: Box, potential: str):
+    mod = load(potential)
+    i, j, rij, r = pair_geometry(pos, box, mod.CUTOFF)
+    phi, dphi, ddphi = (np.asarray(x, dtype=float) for x in mod.pair(r))
+    return i, j, rij, r, phi, dphi, ddphi
 
 
-def hertz_energy(pos: np.ndarray, box: Box) -> float:
-    """Total Hertz energy ``Σ (2/5) κ δ^{5/2}``, ``δ = d − r > 0`` (units κ d^{5/2})."""
-    _, _, _, r = pair_geometry(pos, box)
-    return float(0.4 * np.sum(_overlap(r) ** 2.5))
+def pair_energy(pos: np.ndarray, box: Box, potential: str = "hertz") -> float:
+    """Total pair energy ``Σ_pairs φ(r_ij)`` of a configuration (units κ d^{α+1}).
+
+    Parameters
+    ----------
+    pos : ndarray, shape (N, 2)
+    box : Box
+    potential : str
+        A name :func:`yieldphonon.numeric.kernels.load` accepts.
+    """
+    return float(np.sum(_pairs(pos, box, potential)[4]))
 
 
-def hertz_gradient(pos: np.ndarray, box: Box) -> np.ndarray:
-    """Gradient of :func:`hertz_energy`, shape (N, 2) (minus the forces)."""
-    i, j, rij, r = pair_geometry(pos, box)
-    fmag = _overlap(r) ** 1.5  # κ δ^{3/2}, repulsive
-    fij = (fmag / r)[:, None] * rij  # force on i from j
-    g = np.zeros_like(pos)
+def pair_gradient(pos: np.ndarray, box: Box, potential: str = "hertz") -> np.ndarray:
+    """Gradient of :func:`pair_energy`, shape (N, 2) (minus the forces).
+
+    The force on ``i`` from ``j`` is ``−φ′(r) r_ij / r`` (repulsive for φ′ < 0).
+    """
+    i, j, rij, r, _, dphi, _ = _pairs(pos, box, potential)
+    fij = (-dphi / r)[:, None] * rij  # force on i from j
+    g = np.zeros_like(pos, dtype=float)
     np.add.at(g, i, -fij)
     np.add.at(g, j, fij)
     return g
 
 
-def hertz_hessian(pos: np.ndarray, box: Box) -> np.ndarray:
+def pair_hessian(pos: np.ndarray, box: Box, potential: str = "hertz") -> np.ndarray:
     """Real-space Hessian, shape (2N, 2N), index ``2 p + a``; blocks as eqmain:Kpq.
 
-    ``K = κ[(3/2) δ^{1/2} n n^T − (δ^{3/2}/r)(1 − n n^T)]``, ``H_pq = −K_pq``
-    (p ≠ q), ``H_pp = Σ_q K_pq``.
+    Per pair ``D = φ″ n n^T + (φ′/r)(1 − n n^T)``, ``n = r_ij / r``;
+    ``H_pq = −D`` (p ≠ q), ``H_pp = Σ_q D_pq``. For Hertz
+    ``D = κ[(3/2) δ^{1/2} n n^T − (δ^{3/2}/r)(1 − n n^T)]``.
     """
     n = pos.shape[0]
-    i, j, rij, r = pair_geometry(pos, box)
-    dl = _overlap(r)
+    i, j, rij, r, _, dphi, ddphi = _pairs(pos, box, potential)
     nu = rij / r[:, None]
     nn = nu[:, :, None] * nu[:, None, :]
     eye = np.eye(2)[None]
-    k = 1.5 * np.sqrt(dl)[:, None, None] * nn - (dl**1.5 / r)[:, None, None] * (eye - nn)
+    k = ddphi[:, None, None] * nn + (dphi / r)[:, None, None] * (eye - nn)
     H = np.zeros((n, 2, n, 2))
     np.add.at(H, (i, slice(None), i, slice(None)), k)
     np.add.at(H, (j, slice(None), j, slice(None)), k)
@@ -219,53 +240,20 @@ def hertz_hessian(pos: np.ndarray, box: Box) -> np.ndarray:
     return H.reshape(2 * n, 2 * n)
 
 
-def hertz_sigma_xy(pos: np.ndarray, box: Box) -> float:
+def pair_sigma_xy(pos: np.ndarray, box: Box, potential: str = "hertz") -> float:
     """Virial shear stress ``σ_xy = −P_xy`` of a configuration (no kinetic part).
 
-    ``σ_xy = −(1/(L_x L_y d)) Σ_pairs r_ij,x F_ij,y`` with ``F_ij = κ δ^{3/2} r_ij/r``.
+    ``σ_xy = −(1/(L_x L_y d)) Σ_pairs r_ij,x F_ij,y`` with ``F_ij = −φ′(r) r_ij/r``
+    (``κ δ^{3/2} r_ij/r`` for Hertz).
     """
-    _, _, rij, r = pair_geometry(pos, box)
-    w = _overlap(r) ** 1.5 / r
+    _, _, rij, r, _, dphi, _ = _pairs(pos, box, potential)
+    w = -dphi / r
     return float(-np.sum(w * rij[:, 0] * rij[:, 1]) / box.area)
 
 
-def contact_count(pos: np.ndarray, box: Box) -> int:
-    """Number of contacts (pairs with ``r < d``)."""
-    return int(pair_geometry(pos, box)[3].size)
-
-
-def sigma_xy_lattice(gamma, h: float):
-    """eqmain:stress for the perfect lattice, in this package's sign convention.
-
-    ``σ_xy = −(2/(√3 a² d)) Σ_{q'=1}^{3} κ δ_q'^{3/2} R_x R_y / R``, which is
-    **minus** eqmain:stress taken literally (there ``f_0q' = −κ δ^{3/2} R/R`` is the
-    force on particle 0 and ``R_0q' = R_q' − R_0``, so ``R_x f_y`` is ``−r_ij,x F_ij,y``
-    of the module docstring, and the overall ``−`` then yields ``+P_xy``).
-
-    A small independent copy kept here so the DEM engines can be checked without
-    the numeric core; the core's ``yieldphonon.numeric.stress.sigma_xy`` is the
-    reference in the tests when it exists.
-
-    Parameters
-    ----------
-    gamma : float or ndarray
-    h : float
-
-    Returns
-    -------
-    float or ndarray, same shape as ``gamma``
-    """
-    g = np.asarray(gamma, dtype=float)
-    a = 1.0 - h
-    tot = np.zeros_like(g)
-    for q in range(3):
-        phi = q * math.pi / 3.0
-        rx = a * (math.cos(phi) + g * math.sin(phi))
-        ry = a * math.sin(phi) * np.ones_like(g)
-        R = np.hypot(rx, ry)
-        tot = tot + _overlap(R) ** 1.5 * rx * ry / R
-    out = -2.0 / (SQRT3 * a * a) * tot
-    return float(out) if np.ndim(gamma) == 0 else out
+def contact_count(pos: np.ndarray, box: Box, potential: str = "hertz") -> int:
+    """Number of interacting pairs (``r`` below the potential's cutoff; ``r < d`` for Hertz)."""
+    return int(pair_geometry(pos, box, load(potential).CUTOFF)[3].size)
 
 
 # ------------------------------------------------------------------- damping
@@ -301,9 +289,9 @@ class DemResult:
     gamma : ndarray, shape (n,)
         Shear strain of each sample, increasing.
     sigma_xy : ndarray, shape (n,)
-        Shear stress ``σ_xy = −P_xy`` (units κ/d^{1/2}, per d² area and depth d).
+        Shear stress ``σ_xy = −P_xy`` (units κ/d^{1/2} for Hertz, per d² area and depth d).
     energy : ndarray, shape (n,)
-        Total Hertz energy of the box (units κ d^{5/2}).
+        Total pair energy of the box (units κ d^{5/2} for Hertz).
     contacts : ndarray of int, shape (n,)
         Number of contacts.
     engine : str
@@ -316,7 +304,7 @@ class DemResult:
         The last sampled strain before the first stress drop and the stress there
         (NaN if no drop); filled by :meth:`drop` unless an engine sets them.
     meta : dict
-        Engine parameters (h, N, rate, seed, LAMMPS version, ...).
+        Engine parameters (potential, h, N, rate, seed, LAMMPS version, ...).
     """
 
     gamma: np.ndarray

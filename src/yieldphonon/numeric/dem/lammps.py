@@ -60,14 +60,23 @@ from yieldphonon.numeric.dem.common import (
     Box,
     DemResult,
     contact_count,
-    hertz_energy,
     lattice_box,
     lattice_positions,
+    pair_energy,
+    pair_sigma_xy,
     tsuji_alpha,
     tsuji_eta,
 )
 
-__all__ = ["load_lammps", "new_instance", "probe_contact_law", "probe_tilt_pairing", "run_lammps", "PINNED_VERSION"]
+__all__ = [
+    "load_lammps",
+    "new_instance",
+    "probe_contact_law",
+    "probe_tilt_pairing",
+    "run_lammps",
+    "check_potential",
+    "PINNED_VERSION",
+]
 
 PINNED_VERSION = 20250722
 """``lammps.version()`` of the wheel the extra pins (22 Jul 2025, update 4)."""
@@ -75,6 +84,18 @@ PINNED_VERSION = 20250722
 INSTALL_HINT = "LAMMPS is not installed: pip install 'yieldphonon[dem]'"
 
 _MPI_HANDLE = None
+
+
+def check_potential(potential) -> None:
+    """Raise a ParameterError named ``--potential`` unless ``potential`` is Hertz.
+
+    The engine's contact law is LAMMPS's ``pair_style granular`` ``hertz`` model;
+    other potentials run with the AQS engine.
+    """
+    if potential != "hertz":
+        raise ParameterError(
+            "--potential", f"the lammps engine is Hertz-only (pair_style granular hertz), got {potential!r}; use --engine aqs"
+        )
 
 
 def _find_libmpi():
@@ -215,7 +236,7 @@ def probe_tilt_pairing(h: float = 0.05, N: int = 6, gamma: float = 0.05, rate: f
 
     One MD step of the affinely sheared lattice (affine streaming velocity,
     ``damping velocity`` with coefficient 0, so the virial is purely elastic) at a large rate; LAMMPS's
-    virial ``σ_xy = −pxy`` is compared with :func:`~yieldphonon.numeric.dem.common.hertz_sigma_xy`
+    virial ``σ_xy = −pxy`` is compared with :func:`~yieldphonon.numeric.dem.common.pair_sigma_xy`
     of the same positions in the printed box and in the box one step earlier.
 
     Returns
@@ -225,8 +246,6 @@ def probe_tilt_pairing(h: float = 0.05, N: int = 6, gamma: float = 0.05, rate: f
         ``tilt_steps`` (printed tilt advance in units of ``γ̇ dt L_y``, 1 after one
         step).
     """
-    from yieldphonon.numeric.dem.common import hertz_sigma_xy
-
     lammps = load_lammps()
     box = lattice_box(h, N, N, gamma)
     pos = lattice_positions(h, N, N, gamma)
@@ -259,8 +278,8 @@ run 1
     step = rate * dt * box.ly
     return {
         "sigma_lammps": -pxy,
-        "sigma_prev_box": hertz_sigma_xy(p, Box(box.lx, box.ly, xy - step)),
-        "sigma_printed_box": hertz_sigma_xy(p, Box(box.lx, box.ly, xy)),
+        "sigma_prev_box": pair_sigma_xy(p, Box(box.lx, box.ly, xy - step)),
+        "sigma_printed_box": pair_sigma_xy(p, Box(box.lx, box.ly, xy)),
         "tilt_steps": (xy - box.xy) / step,
     }
 
@@ -291,6 +310,7 @@ def run_lammps(
     affine_velocity: bool = True,
     seed: int = 0,
     progress: bool = False,
+    potential: str = "hertz",
 ) -> DemResult:
     """Shear the crystal in LAMMPS at constant rate (engine ``"lammps"``).
 
@@ -325,6 +345,8 @@ def run_lammps(
         Seed of the random displacements.
     progress : bool
         tqdm bar on stderr.
+    potential : str
+        Must be ``"hertz"`` (:func:`check_potential`).
 
     Returns
     -------
@@ -335,6 +357,7 @@ def run_lammps(
         the LAMMPS version, the measured contact-law probe and the restitution
         actually passed to LAMMPS.
     """
+    check_potential(potential)
     check_h(h)
     Nx = check_int("N", N, minimum=3)
     Ny = Nx if Ny is None else check_int("Ny", Ny, minimum=3)
@@ -342,7 +365,7 @@ def run_lammps(
     if gamma_end is None:
         from yieldphonon.numeric.dem.aqs import default_gamma_end
 
-        g1 = default_gamma_end(h)
+        g1 = default_gamma_end(h, Nx, Ny)
     else:
         g1 = float(check_finite("gamma_end", gamma_end))
     if not g1 > g0:
@@ -408,7 +431,7 @@ run 0 start 0 stop {total}
             p = np.array(lmp.numpy.extract_atom("x")[:n_atoms, :2])
             gam.append(g)
             sig.append(-pxy)
-            ene.append(hertz_energy(p, b))
+            ene.append(pair_energy(p, b))
             con.append(contact_count(p, b))
 
         sample(0.0)  # run 0: no deform update yet
@@ -446,6 +469,7 @@ run 0 start 0 stop {total}
         steps=steps,
         seconds=time.perf_counter() - t_start,
         meta={
+            "potential": "hertz",
             "h": h,
             "Nx": Nx,
             "Ny": Ny,
