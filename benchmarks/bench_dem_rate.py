@@ -21,17 +21,8 @@ import argparse
 import sys
 
 from yieldphonon.numeric.dem.aqs import run_aqs
-from yieldphonon.numeric.dem.common import sigma_xy_lattice
-
-
-def _gamma_c(h, n):
-    try:
-        from yieldphonon.numeric.yielding import gamma_c_lattice
-
-        return float(gamma_c_lattice(h, n, n, potential="hertz").gamma_c), "numeric core (Hessian)"
-    except ImportError:
-        r = run_aqs(h, n, gamma_tol=1e-10)
-        return r.gamma_drop, "AQS bisection (Hessian-stable end)"
+from yieldphonon.numeric.stress import sigma_xy
+from yieldphonon.numeric.yielding import gamma_c_lattice
 
 
 def main(argv=None):
@@ -43,10 +34,10 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
 
-    gc, how = _gamma_c(args.h, args.N)
+    gc = gamma_c_lattice(args.h, args.N, args.N, potential="hertz").gamma_c
     g0 = gc - 5e-4 if args.gamma_start is None else args.gamma_start
-    s_ref = sigma_xy_lattice(gc, args.h)
-    print(f"# h={args.h} N={args.N} gamma_c={gc:.10f} ({how}); gamma_start={g0:.6f}")
+    s_ref = sigma_xy(gc, args.h)
+    print(f"# h={args.h} N={args.N} gamma_c={gc:.10f} (numeric core, lattice Hessian); gamma_start={g0:.6f}")
     hdr = f"{'engine':<7} {'rate':>8} {'gamma_drop':>14} {'drop-gc':>11} {'sig/sig(gc)-1':>14} {'steps':>10} {'seconds':>8}"
     print(hdr)
 

@@ -67,4 +67,8 @@ def register(sub, finite_float, integer):
     y.add_argument("--potential", default="hertz", help="hertz, wca, hooke or powerlaw:ALPHA")
     y.add_argument("--json", action="store_true")
     y.set_defaults(func=_cmd_yield)
+
+    from yieldphonon.numeric.dem.cli import add_parser as add_dem_parser
+
+    add_dem_parser(sub, finite_float, integer)
     return sub

@@ -1,11 +1,10 @@
 """Tests of the athermal quasistatic DEM engine (issue 5) and the shared DEM pieces.
 
-References are independent of the engine: the finite-size γc comes from the
-numeric core (``yieldphonon.numeric.yielding.gamma_c_lattice``) when it exists,
-else from a brute-force real-space Hessian of the perfect 6 × 6 box
-(``tests/reference/realspace.py`` + ``numpy.linalg.eigvalsh`` + brentq); the
-stress from ``yieldphonon.numeric.stress.sigma_xy`` or else
-``reference.kspace.sigma`` (eqmain:stress with the sign σ = −P).
+References are independent of the engine: the finite-size γc is the numeric
+core's ``yieldphonon.numeric.yielding.gamma_c_lattice`` and the stress its
+``yieldphonon.numeric.stress.sigma_xy`` (eqmain:stress with the sign σ = −P); the
+pair sums are checked against the slow real-space reference
+(``tests/reference/realspace.py``) and finite differences.
 """
 
 from __future__ import annotations
@@ -18,52 +17,24 @@ import sys
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
+from reference import kspace, realspace
 
 from yieldphonon.errors import ParameterError
-from yieldphonon.numeric.dem import DemResult, run_dem
-from yieldphonon.numeric.dem import common
+from yieldphonon.numeric.dem import DemResult, common, run_dem
 from yieldphonon.numeric.dem.aqs import relax, run_aqs
+from yieldphonon.numeric.kernels import load
+from yieldphonon.numeric.stress import sigma_xy
+from yieldphonon.numeric.yielding import gamma_c_lattice
 
 H, N = 0.05, 6
-
-
-# ----------------------------------------------------------------- references
+H_WCA = load("wca").DEFAULT_H
+POTENTIALS = [("hertz", H, kspace.pot_hertz), ("wca", H_WCA, kspace.pot_wca)]
 
 
 @functools.lru_cache(maxsize=None)
-def gamma_c_reference(h=H, n=N):
-    """Finite-size γc: smallest nonzero Hessian eigenvalue of the perfect lattice = 0."""
-    try:
-        from yieldphonon.numeric.yielding import gamma_c_lattice
-    except ImportError:
-        pass
-    else:
-        return float(gamma_c_lattice(h, n, n, potential="hertz").gamma_c)
-    from reference import kspace, realspace
-
-    pot = kspace.pot_hertz()
-
-    def lam_min(g):
-        w = np.linalg.eigvalsh(realspace.hessian(n, n, g, h, pot))
-        return w[2]  # w[0], w[1]: the two uniform translations (0 up to rounding)
-
-    # bracket: stable at γ = 0, unstable at the contact loss of the stretched bond
-    a = 1.0 - h
-    g_loss = (-math.sqrt(3) / 2 + math.sqrt(3 / 4 + 3 * (1 / a**2 - 1))) / 1.5
-    return brentq(lam_min, 0.0, g_loss - 1e-6, xtol=1e-14)
-
-
-def sigma_reference(gamma, h=H):
-    """eqmain:stress, σ_xy = −P_xy (positive under positive shear)."""
-    try:
-        from yieldphonon.numeric.stress import sigma_xy
-    except ImportError:
-        from reference import kspace
-
-        pot = kspace.pot_hertz()
-        return np.array([kspace.sigma(float(g), h, pot)[0, 1] for g in np.atleast_1d(gamma)])
-    return np.array([float(sigma_xy(float(g), h, potential="hertz")) for g in np.atleast_1d(gamma)])
+def gamma_c(h=H, n=N, potential="hertz"):
+    """Finite-size γc of the n × n lattice (numeric core)."""
+    return gamma_c_lattice(h, n, n, potential=potential).gamma_c
 
 
 @pytest.fixture(scope="module")
@@ -74,55 +45,75 @@ def aqs_run():
 # --------------------------------------------------------- shared pair sums
 
 
-def _perturbed(rng, gamma=0.05, amp=0.02):
-    box = common.lattice_box(H, N, N, gamma)
-    return common.lattice_positions(H, N, N, gamma) + amp * rng.standard_normal((N * N, 2)), box
+def _perturbed(rng, h=H, gamma=0.05, amp=0.02):
+    box = common.lattice_box(h, N, N, gamma)
+    return common.lattice_positions(h, N, N, gamma) + amp * rng.standard_normal((N * N, 2)), box
 
 
-def test_gradient_and_hessian_match_finite_differences(rng):
-    pos, box = _perturbed(rng)
-    e0 = common.hertz_energy(pos, box)
-    g = common.hertz_gradient(pos, box)
-    Hm = common.hertz_hessian(pos, box)
+@pytest.mark.parametrize("gamma", [0.0, 0.07, 0.111])
+@pytest.mark.parametrize("potential, h, pot", POTENTIALS, ids=[p[0] for p in POTENTIALS])
+def test_hessian_at_the_perfect_lattice_matches_realspace_reference(potential, h, pot, gamma):
+    ref = realspace.hessian(N, N, gamma, h, pot())
+    Hm = common.pair_hessian(common.lattice_positions(h, N, N, gamma), common.lattice_box(h, N, N, gamma), potential)
+    np.testing.assert_allclose(Hm, ref, rtol=1e-12, atol=1e-12 * np.max(np.abs(ref)))
+
+
+@pytest.mark.parametrize("potential, h", [(p, h) for p, h, _ in POTENTIALS], ids=[p[0] for p in POTENTIALS])
+def test_gradient_and_hessian_match_finite_differences(rng, potential, h):
+    pos, box = _perturbed(rng, h)
+    e0 = common.pair_energy(pos, box, potential)
+    g = common.pair_gradient(pos, box, potential)
+    Hm = common.pair_hessian(pos, box, potential)
     eps = 1e-6
     for p, a in [(0, 0), (7, 1), (20, 0), (35, 1)]:
         d = np.zeros_like(pos)
         d[p, a] = eps
-        fd = (common.hertz_energy(pos + d, box) - common.hertz_energy(pos - d, box)) / (2 * eps)
-        assert fd == pytest.approx(g[p, a], rel=1e-7, abs=1e-12)
-        fdh = (common.hertz_gradient(pos + d, box) - common.hertz_gradient(pos - d, box)).ravel() / (2 * eps)
-        np.testing.assert_allclose(Hm[:, 2 * p + a], fdh, rtol=1e-5, atol=1e-9)
+        fd = (common.pair_energy(pos + d, box, potential) - common.pair_energy(pos - d, box, potential)) / (2 * eps)
+        assert fd == pytest.approx(g[p, a], rel=1e-7, abs=1e-12 * max(1.0, abs(e0)))
+        fdh = (common.pair_gradient(pos + d, box, potential) - common.pair_gradient(pos - d, box, potential)).ravel()
+        np.testing.assert_allclose(Hm[:, 2 * p + a], fdh / (2 * eps), rtol=1e-5, atol=1e-8 * np.max(np.abs(Hm)))
     assert np.isfinite(e0)
-    np.testing.assert_allclose(g.sum(axis=0), 0.0, atol=1e-15)  # Newton's third law
+    np.testing.assert_allclose(g.sum(axis=0), 0.0, atol=1e-13 * np.max(np.abs(g)))  # Newton's third law
 
 
-def test_virial_is_affine_energy_derivative(rng):
+@pytest.mark.parametrize("potential, h", [(p, h) for p, h, _ in POTENTIALS], ids=[p[0] for p in POTENTIALS])
+def test_virial_is_affine_energy_derivative(rng, potential, h):
     """A σ_xy = ∂E/∂γ at fixed fractional coordinates: checks sign and normalisation."""
-    pos, box = _perturbed(rng)
+    pos, box = _perturbed(rng, h)
     frac = np.linalg.solve(box.matrix, pos.T).T
     eps = 1e-6
 
     def energy_at(dg):
         b = common.Box(box.lx, box.ly, box.xy + dg * box.ly)
-        return common.hertz_energy(frac @ b.matrix.T, b)
+        return common.pair_energy(frac @ b.matrix.T, b, potential)
 
     dEdg = (energy_at(eps) - energy_at(-eps)) / (2 * eps)
-    assert common.hertz_sigma_xy(pos, box) * box.area == pytest.approx(dEdg, rel=1e-7)
+    assert common.pair_sigma_xy(pos, box, potential) * box.area == pytest.approx(dEdg, rel=1e-7)
 
 
-def test_lattice_stress_formula_matches_reference_and_pair_sum():
+@pytest.mark.parametrize("potential, h", [(p, h) for p, h, _ in POTENTIALS], ids=[p[0] for p in POTENTIALS])
+def test_pair_sum_stress_of_the_lattice_is_the_cores_sigma_xy(potential, h):
     g = np.array([0.0, 0.01, 0.05, 0.1, 0.111])
-    s = common.sigma_xy_lattice(g, H)
-    np.testing.assert_allclose(s, sigma_reference(g), rtol=1e-12, atol=1e-16)
+    s = sigma_xy(g, h, potential=potential)
     for gi, si in zip(g, s):
-        box = common.lattice_box(H, N, N, gi)
-        assert common.hertz_sigma_xy(common.lattice_positions(H, N, N, gi), box) == pytest.approx(si, rel=1e-12, abs=1e-16)
+        box = common.lattice_box(h, N, N, gi)
+        pos = common.lattice_positions(h, N, N, gi)
+        assert common.pair_sigma_xy(pos, box, potential) == pytest.approx(si, rel=1e-12, abs=1e-15 * abs(s).max())
     assert s[1] > 0  # positive under positive shear
 
 
-def test_lattice_box_spans_the_papers_supercell():
-    from reference import realspace
+def test_lattice_positions_are_the_cores_shifted_and_wrapped():
+    from yieldphonon.numeric.eigenmode import lattice_positions
 
+    g = 0.07
+    box = common.lattice_box(H, N, N, g)
+    d = common.lattice_positions(H, N, N, g) - lattice_positions(N, N, g, H)
+    frac = np.linalg.solve(box.matrix, (d - d[0]).T).T  # a common shift modulo the box
+    np.testing.assert_allclose(frac, np.round(frac), atol=1e-12)
+    assert np.all(np.linalg.solve(box.matrix, common.lattice_positions(H, N, N, g).T) >= 0)
+
+
+def test_lattice_box_spans_the_papers_supercell():
     for g in (0.0, 0.07):
         box = common.lattice_box(H, N, N, g)
         ref = realspace.box_vectors(N, N, g, H)  # rows N_x s_1, N_y s_2
@@ -135,24 +126,24 @@ def test_lattice_box_spans_the_papers_supercell():
 
 
 def test_relax_escapes_the_saddle_above_gamma_c():
-    g = gamma_c_reference() + 1e-3
+    g = gamma_c() + 1e-3
     box = common.lattice_box(H, N, N, g)
     pos = common.lattice_positions(H, N, N, g)  # exact saddle: zero force
-    assert np.max(np.abs(common.hertz_gradient(pos, box))) < 1e-14
+    assert np.max(np.abs(common.pair_gradient(pos, box))) < 1e-14
     new, info = relax(pos, box)
     assert info["restarts"] >= 1 and info["lam_min"] > -1e-10
-    assert common.hertz_energy(new, box) < common.hertz_energy(pos, box) - 1e-6
+    assert common.pair_energy(new, box) < common.pair_energy(pos, box) - 1e-6
 
 
 # ------------------------------------------------------------------ AQS runs
 
 
 def test_aqs_drop_at_finite_size_gamma_c(aqs_run):
-    gc = gamma_c_reference()
-    assert aqs_run.engine == "aqs"
-    assert abs(aqs_run.gamma_drop - gc) < 1e-6
+    gc = gamma_c()
+    assert aqs_run.engine == "aqs" and aqs_run.meta["potential"] == "hertz"
+    assert abs(aqs_run.gamma_drop - gc) < 1e-7
     assert aqs_run.gamma_drop <= gc + 1e-9  # the last *stable* strain
-    assert aqs_run.sigma_before_drop == pytest.approx(sigma_reference(aqs_run.gamma_drop)[0], rel=1e-6)
+    assert aqs_run.sigma_before_drop == pytest.approx(sigma_xy(aqs_run.gamma_drop, H), rel=1e-6)
     i = int(np.searchsorted(aqs_run.gamma, aqs_run.gamma_drop))
     assert aqs_run.gamma[i] == aqs_run.gamma_drop
     assert aqs_run.sigma_xy[i + 1] < 0.5 * aqs_run.sigma_xy[i]  # a real drop
@@ -166,14 +157,12 @@ def test_aqs_drop_at_finite_size_gamma_c(aqs_run):
 def test_aqs_stress_below_drop_matches_eqmain_stress(aqs_run):
     below = (aqs_run.gamma <= aqs_run.gamma_drop) & (aqs_run.gamma > 0)
     assert below.sum() > 100
-    ref = sigma_reference(aqs_run.gamma[below])
+    ref = sigma_xy(aqs_run.gamma[below], H)
     np.testing.assert_allclose(aqs_run.sigma_xy[below], ref, rtol=1e-6)
     assert abs(aqs_run.sigma_xy[0]) < 1e-12  # γ = 0: no shear stress
 
 
 def test_aqs_energy_and_contacts_on_the_branch(aqs_run):
-    from reference import kspace, realspace
-
     pot = kspace.pot_hertz()
     below = np.nonzero(aqs_run.gamma <= aqs_run.gamma_drop)[0]
     for i in below[:: max(1, below.size // 7)]:
@@ -188,8 +177,21 @@ def test_aqs_is_seeded_and_robust_to_seed_and_start():
     b = run_aqs(H, N, 0.105, 0.115, seed=1)
     np.testing.assert_array_equal(a.sigma_xy, b.sigma_xy)
     c = run_aqs(H, N, 0.1, 0.115, seed=7, dgamma=3e-4)
-    gc = gamma_c_reference()
+    gc = gamma_c()
     assert abs(a.gamma_drop - gc) < 1e-6 and abs(c.gamma_drop - gc) < 1e-6
+
+
+def test_aqs_wca_default_spacing_drops_at_its_gamma_c():
+    """Any core potential: WCA at its default spacing (h = None -> DEFAULT_H)."""
+    gc = gamma_c(None, N, "wca")
+    r = run_aqs(None, N, gc - 5e-3, gc + 2e-3, potential="wca")
+    assert r.meta["h"] == H_WCA and r.meta["potential"] == "wca"
+    assert abs(r.gamma_drop - gc) < 1e-7
+    below = r.gamma <= r.gamma_drop
+    np.testing.assert_allclose(r.sigma_xy[below], sigma_xy(r.gamma[below], potential="wca"), rtol=1e-6)
+    assert np.all(r.contacts[below] == 3 * N * N)
+    i = int(np.searchsorted(r.gamma, r.gamma_drop))
+    assert r.sigma_xy[i + 1] < 0.9 * r.sigma_xy[i]
 
 
 def test_run_dem_aqs_and_summary():
@@ -197,25 +199,29 @@ def test_run_dem_aqs_and_summary():
     s = r.summary()
     assert set(s) == {"engine", "gamma_drop", "sigma_before_drop", "steps", "seconds"}
     assert s["engine"] == "aqs" and s["steps"] == r.steps > 0
-    assert abs(s["gamma_drop"] - gamma_c_reference()) < 1e-6
+    assert abs(s["gamma_drop"] - gamma_c()) < 1e-7
 
 
 @pytest.mark.parametrize(
-    "args, name",
+    "args, kwargs, name",
     [
-        (("fem", H, N), "--engine"),
-        (("aqs", 1.5, N), "--h"),
-        (("aqs", H, 2), "--N"),
-        (("aqs", H, 6.5), "--N"),
-        (("aqs", H, N, 0.1, 0.05), "--gamma-end"),
-        (("aqs", H, N, float("nan")), "--gamma-start"),
-        (("aqs", H, N, None, None, 1e-8), "--rate"),
-        (("lammps", H, N, None, None, -1.0), "--rate"),
+        (("fem", H, N), {}, "--engine"),
+        (("aqs", 1.5, N), {}, "--h"),
+        (("aqs", None, N), {}, "--h"),  # Hertz has no default spacing
+        (("aqs", -0.2, N), {"potential": "wca"}, "--h"),  # a = 1.2 beyond the WCA cutoff
+        (("aqs", H, N), {"potential": "lj"}, "--potential"),
+        (("lammps", H, N), {"potential": "wca"}, "--potential"),  # checked before loading LAMMPS
+        (("aqs", H, 2), {}, "--N"),
+        (("aqs", H, 6.5), {}, "--N"),
+        (("aqs", H, N, 0.1, 0.05), {}, "--gamma-end"),
+        (("aqs", H, N, float("nan")), {}, "--gamma-start"),
+        (("aqs", H, N, None, None, 1e-8), {}, "--rate"),
+        (("lammps", H, N, None, None, -1.0), {}, "--rate"),
     ],
 )
-def test_run_dem_bad_input(args, name):
+def test_run_dem_bad_input(args, kwargs, name):
     with pytest.raises(ParameterError) as exc:
-        run_dem(*args)
+        run_dem(*args, **kwargs)
     assert exc.value.name == name
     assert "\n" not in str(exc.value)
 
@@ -255,6 +261,11 @@ def test_drop_detector_on_synthetic_curves():
     s[7:] -= 0.5
     r = DemResult(g, s, np.zeros(11), np.zeros(11, int), "aqs")
     assert r.gamma_drop == g[6] and r.sigma_before_drop == s[6]
+    s_mid = np.ones(11)  # a sample caught mid-event: the fall starts after sample 5
+    s_mid[6] = 0.98
+    s_mid[7:] = 0.5
+    r3 = DemResult(g, s_mid, np.zeros(11), np.zeros(11, int), "lammps")
+    assert r3.gamma_drop == g[5]
     r2 = DemResult(g, np.sin(g), np.zeros(11), np.zeros(11, int), "aqs")
     assert math.isnan(r2.gamma_drop) and r2.summary()["gamma_drop"] is None
 

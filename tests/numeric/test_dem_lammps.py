@@ -1,8 +1,8 @@
 """Tests of the LAMMPS DEM engine: the paper's protocol (End Matter, issue 5).
 
 Needs the extra ``pip install 'yieldphonon[dem]'``; skipped without it. The
-finite-size γc and the stress references are independent of the engines (see
-``test_dem_aqs.py`` for where they come from).
+finite-size γc and the stress references are the numeric core's
+(``gamma_c_lattice``, ``sigma_xy``), independent of the engines.
 """
 
 from __future__ import annotations
@@ -12,7 +12,10 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
+from reference import kspace, realspace
+
+from yieldphonon.numeric.stress import sigma_xy
+from yieldphonon.numeric.yielding import gamma_c_lattice
 
 pytestmark = pytest.mark.lammps
 
@@ -32,32 +35,9 @@ def _need_lammps():
 
 
 @functools.lru_cache(maxsize=None)
-def gamma_c_reference(h=H, n=N):
-    """Finite-size γc (numeric core if present, else brute-force real-space Hessian)."""
-    try:
-        from yieldphonon.numeric.yielding import gamma_c_lattice
-    except ImportError:
-        pass
-    else:
-        return float(gamma_c_lattice(h, n, n, potential="hertz").gamma_c)
-    from reference import kspace, realspace
-
-    pot = kspace.pot_hertz()
-    a = 1.0 - h
-    g_loss = (-math.sqrt(3) / 2 + math.sqrt(3 / 4 + 3 * (1 / a**2 - 1))) / 1.5
-    return brentq(lambda g: np.linalg.eigvalsh(realspace.hessian(n, n, g, h, pot))[2], 0.0, g_loss - 1e-6, xtol=1e-14)
-
-
-def sigma_reference(gamma, h=H):
-    """eqmain:stress with σ_xy = −P_xy."""
-    try:
-        from yieldphonon.numeric.stress import sigma_xy
-    except ImportError:
-        from reference import kspace
-
-        pot = kspace.pot_hertz()
-        return np.array([kspace.sigma(float(g), h, pot)[0, 1] for g in np.atleast_1d(gamma)])
-    return np.array([float(sigma_xy(float(g), h, potential="hertz")) for g in np.atleast_1d(gamma)])
+def gamma_c(h=H, n=N):
+    """Finite-size γc of the n × n Hertzian lattice (numeric core)."""
+    return gamma_c_lattice(h, n, n, potential="hertz").gamma_c
 
 
 def test_contact_law_k_n_tsuji_mass_and_version():
@@ -100,23 +80,22 @@ def test_lammps_drop_at_gamma_c_and_stress_below_it():
     """The CI run: from just below yield at the paper's rate 1e-8 (about 6 s)."""
     from yieldphonon.numeric.dem import run_dem
 
-    gc = gamma_c_reference()
+    gc = gamma_c()
     r = run_dem("lammps", H, N, gamma_start=gc - 5e-4, gamma_end=gc + 2.5e-4, rate=1e-8, seed=0)
-    assert r.engine == "lammps" and r.seconds < 120
+    assert r.engine == "lammps" and r.seconds < 120 and r.meta["potential"] == "hertz"
     assert r.meta["lammps_version"] > 0 and r.meta["sample_every"] == 1000
     assert np.isfinite(r.gamma_drop)
     assert abs(r.gamma_drop - gc) < 5e-4
     assert r.gamma_drop >= gc - 1e-5  # no premature drop: the crystal is stable below γc
-    assert r.sigma_before_drop == pytest.approx(sigma_reference(gc)[0], rel=0.02)
+    assert r.sigma_before_drop == pytest.approx(sigma_xy(gc, H), rel=0.02)
     i = int(np.searchsorted(r.gamma, r.gamma_drop))
-    assert r.sigma_xy[i + 1] < 0.5 * r.sigma_xy[i]
-    # below the Hessian γc the crystal is on the lattice branch: eqmain:stress to 1e-6
-    below = r.gamma <= gc
-    assert below.sum() > 400
-    np.testing.assert_allclose(r.sigma_xy[below], sigma_reference(r.gamma[below]), rtol=1e-6)
+    assert r.sigma_xy[i + 1 : i + 4].min() < 0.5 * r.sigma_xy[i]  # a sample may land mid-event
+    # below the drop (and the Hessian γc) the crystal is on the lattice branch:
+    # eqmain:stress to 1e-6 over the whole window the run covers
+    below = r.gamma <= min(gc, r.gamma_drop)
+    assert below.sum() > 400 and r.gamma[below][0] == pytest.approx(gc - 5e-4, abs=1e-12)
+    np.testing.assert_allclose(r.sigma_xy[below], sigma_xy(r.gamma[below], H), rtol=1e-6)
     # energy and contacts from the positions, against the perfect lattice
-    from reference import kspace, realspace
-
     pot = kspace.pot_hertz()
     for j in np.nonzero(below)[0][::100]:
         g = r.gamma[j]
@@ -134,7 +113,7 @@ def test_lammps_and_aqs_agree_and_rate_lag_is_positive():
     from yieldphonon.numeric.dem.aqs import run_aqs
     from yieldphonon.numeric.dem.lammps import run_lammps
 
-    gc = gamma_c_reference()
+    gc = gamma_c()
     fast = run_lammps(H, N, gc - 2e-4, gc + 2e-3, rate=1e-7, sample_dgamma=1e-6, stop_after_drop=1e-5, seed=3)
     aqs = run_aqs(H, N, gc - 2e-4, gc + 1e-3)
     assert abs(aqs.gamma_drop - gc) < 1e-6

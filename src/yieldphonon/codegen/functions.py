@@ -40,3 +40,13 @@ class Pos(sp.Function):
         if x.is_negative:
             return sp.Integer(0)
         return None
+
+
+class SafeDiv(sp.Function):
+    """a / b, with 0 where b == 0 (used for omega_-^2 = 2 det / (tr + root) at k = 0)."""
+
+    nargs = 2
+
+    def fdiff(self, argindex=1):
+        a, b = self.args
+        return 1 / b if argindex == 1 else -a / b**2

@@ -31,6 +31,15 @@ _NUMPY_PRELUDE = '''
 import numpy
 
 
+def _safe_div(a, b):
+    """a / b, and 0 where b == 0 (there a == 0 too: the k = 0 mode)."""
+    q = numpy.true_divide(a, b)
+    if numpy.ndim(q) == 0:
+        return q if b != 0 else 0.0
+    q[numpy.asarray(b) == 0] = 0.0
+    return q
+
+
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
     shape = numpy.broadcast_shapes(*(numpy.shape(a) for a in args))
@@ -51,6 +60,10 @@ import mpmath
 
 def _pos(x):
     return x if x > 0 else mpmath.mpf(0)
+
+
+def _safe_div(a, b):
+    return a / b if b != 0 else mpmath.mpf(0)
 
 
 def _contact(x):
@@ -78,6 +91,11 @@ class KernelSpec:
     doc: str = ""
     numpy: bool = True
     mpmath: bool = True
+    stages: list = field(default_factory=list)
+    """Optional list of stages, each a list of (sympy.Symbol, expr) assignments
+    computed before the outputs; later stages and the outputs may use the symbols
+    of earlier ones. Staging keeps array work lean (e.g. Lambda's entries first,
+    then its eigenvalues from them), which a single CSE does not find."""
 
 
 @dataclass
@@ -95,32 +113,43 @@ class Generator:
 
     @staticmethod
     def validate(spec: KernelSpec):
-        """Every free symbol of every output must be an argument."""
+        """Every free symbol of every output must be an argument (or a stage symbol)."""
         allowed = set(spec.args)
+        for stage in spec.stages:
+            for sym, expr in stage:
+                missing = sp.sympify(expr).free_symbols - allowed
+                if missing:
+                    raise ValueError(f"kernel {spec.name}: stage {sym} depends on {sorted(map(str, missing))}")
+            allowed |= {sym for sym, _ in stage}
         for name, expr in spec.outputs:
             missing = sp.sympify(expr).free_symbols - allowed
             if missing:
                 raise ValueError(f"kernel {spec.name}: output {name} depends on {sorted(map(str, missing))}, not arguments")
 
+    def _block(self, names, exprs, numbered):
+        p = self._printer
+        if self.cse:
+            reps, reduced = sp.cse(exprs, symbols=numbered, optimizations=None, order="canonical")
+        else:
+            reps, reduced = [], exprs
+        body = [f"{p._print(sym)} = {p._print(e)}" for sym, e in reps]
+        body += [f"{n} = {p._print(e)}" for n, e in zip(names, reduced)]
+        return body
+
     def function_source(self, spec: KernelSpec) -> str:
         """Source text of one function."""
         self.validate(spec)
-        exprs = [sp.sympify(e) for _, e in spec.outputs]
-        if self.cse:
-            reps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), optimizations=None, order="canonical")
-        else:
-            reps, reduced = [], exprs
         p = self._printer
         argnames = [p._print(a) for a in spec.args]
         lines = [f"def {spec.name}({', '.join(argnames)}):"]
         doc = spec.doc.strip("\n")
         lines.append('    """' + doc.replace("\n", "\n    ").rstrip() + "\n    \"\"\"")
+        numbered = sp.numbered_symbols("x")
         body = []
-        for sym, e in reps:
-            body.append(f"{p._print(sym)} = {p._print(e)}")
+        for stage in spec.stages:
+            body += self._block([p._print(sym) for sym, _ in stage], [sp.sympify(e) for _, e in stage], numbered)
         outnames = [n for n, _ in spec.outputs]
-        for n, e in zip(outnames, reduced):
-            body.append(f"{n} = {p._print(e)}")
+        body += self._block(outnames, [sp.sympify(e) for _, e in spec.outputs], numbered)
         if self.backend == "numpy":
             lines.append('    with numpy.errstate(invalid="ignore", divide="ignore", over="ignore"):')
             lines += ["        " + b for b in body]

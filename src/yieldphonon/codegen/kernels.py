@@ -13,7 +13,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from yieldphonon.codegen.functions import Contact, Pos
+from yieldphonon.codegen.functions import Contact, Pos, SafeDiv
 from yieldphonon.codegen.generator import KernelSpec
 from yieldphonon.symbolic import contact, dynmat, small_k, stress
 from yieldphonon.symbolic.potential import Potential
@@ -93,12 +93,24 @@ def bonds(potential):
     return [Bond(q, potential) for q in range(3)]
 
 
-def _lam(potential):
-    out = sp.zeros(2, 2)
-    for b in bonds(potential):
+def _lam_stages(potential):
+    """Stages computing Lambda(k): bond blocks (k-free), phase factors, entries.
+
+    Returns (stages, L) with L the 2x2 matrix of the entry symbols.
+    """
+    B = bonds(potential)
+    stage_K, stage_f = [], []
+    Ks = []
+    for q, b in enumerate(B):
+        K = b.block()
+        sy = {ab: sp.Symbol(f"K{q + 1}{ab}", real=True) for ab in ("xx", "xy", "yy")}
+        stage_K += [(sy["xx"], K[0, 0]), (sy["xy"], K[0, 1]), (sy["yy"], K[1, 1])]
+        Ks.append(sy)
         phase = kx * b.vec[0] + ky * b.vec[1]
-        out += 4 * sp.sin(phase / 2) ** 2 * b.block()  # (2/m)(1 - cos x) = 4 sin^2(x/2)
-    return out
+        stage_f.append((sp.Symbol(f"f{q + 1}", real=True), 4 * sp.sin(phase / 2) ** 2))  # (2/m)(1 - cos x)
+    f = [s for s, _ in stage_f]
+    stage_L = [(sym, sum(fq * K[ab] for fq, K in zip(f, Ks))) for sym, ab in ((Lxx, "xx"), (Lxy, "xy"), (Lyy, "yy"))]
+    return [stage_K, stage_f, stage_L], sp.Matrix([[Lxx, Lxy], [Lxy, Lyy]])
 
 
 def _eig_exprs(L):
@@ -106,7 +118,7 @@ def _eig_exprs(L):
     tr, det = dynmat.trace_det(L)
     root = sp.sqrt(dynmat.discriminant(L))
     big = tr + root
-    w_minus = sp.Piecewise((2 * det / big, sp.Ne(big, 0)), ((tr - root) / 2, True))
+    w_minus = SafeDiv(2 * det, big)  # 0 where big = 0: Lambda = 0, the k = 0 mode
     w_plus = big / 2
     # U_-: the paper's (-Lxy, Lxx - w) or the parallel (Lyy - w, -Lxy), whichever is
     # larger (sign aligned); degenerate Lambda (a multiple of the identity to
@@ -208,9 +220,9 @@ Returns
 K1xx, K1xy, K1yy, K2xx, ..., K3yy : float or ndarray
     Units kappa d^{alpha-1}; zero for an open bond.
 """))
-    L = _lam(potential)
+    lam_stages, L = _lam_stages(potential)
     specs.append(KernelSpec(
-        "lam", [kx, ky, gamma, h], [("Lxx", L[0, 0]), ("Lxy", L[0, 1]), ("Lyy", L[1, 1])],
+        "lam", [kx, ky, gamma, h], [(sym.name, e) for sym, e in lam_stages[2]], stages=lam_stages[:2],
         doc="""Entries of Lambda(k) (eqmain:eigenvalue_equation), 1 - cos x as 2 sin^2(x/2).
 """ + _K_DOC + """
 Returns
@@ -220,7 +232,7 @@ Lxx, Lxy, Lyy : float or ndarray
 """))
     wm, wp, vecs = _eig_exprs(L)
     specs.append(KernelSpec(
-        "omega2", [kx, ky, gamma, h], [("omega2_minus", wm), ("omega2_plus", wp)],
+        "omega2", [kx, ky, gamma, h], [("omega2_minus", wm), ("omega2_plus", wp)], stages=lam_stages,
         doc="""omega_-^2 and omega_+^2 (eqmain:eigenvalue) in the stable form.
 
 omega_-^2 = 2 det / (tr + sqrt(disc)), omega_+^2 = (tr + sqrt(disc)) / 2 with
@@ -233,7 +245,7 @@ omega2_minus, omega2_plus : float or ndarray
 """))
     specs.append(KernelSpec(
         "eigvec", [kx, ky, gamma, h],
-        [("Umx", vecs[0][0]), ("Umy", vecs[0][1]), ("Upx", vecs[1][0]), ("Upy", vecs[1][1])],
+        [("Umx", vecs[0][0]), ("Umy", vecs[0][1]), ("Upx", vecs[1][0]), ("Upy", vecs[1][1])], stages=lam_stages,
         doc="""Unit eigenvectors U_- and U_+ (eqmain:eigenvector, with a degenerate branch).
 
 U_- is the paper's form (-Lxy, Lxx - omega_-^2) where it is the larger of it

@@ -18,6 +18,9 @@ class KernelNumPyPrinter(NumPyPrinter):
     def _print_Contact(self, expr):
         return f"numpy.where(({self._print(expr.args[0])}) > 0, 1.0, 0.0)"
 
+    def _print_SafeDiv(self, expr):
+        return f"_safe_div({self._print(expr.args[0])}, {self._print(expr.args[1])})"
+
 
 class KernelMpmathPrinter(MpmathPrinter):
     """mpmath printer that knows :class:`Pos` and :class:`Contact` (scalar arguments)."""
@@ -32,3 +35,6 @@ class KernelMpmathPrinter(MpmathPrinter):
     def _print_Contact(self, expr):
         a = self._print(expr.args[0])
         return f"_contact({a})"
+
+    def _print_SafeDiv(self, expr):
+        return f"_safe_div({self._print(expr.args[0])}, {self._print(expr.args[1])})"

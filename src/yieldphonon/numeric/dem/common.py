@@ -36,7 +36,7 @@ import tempfile
 
 import numpy as np
 
-from yieldphonon.numeric import eigenmode
+from yieldphonon.numeric.eigenmode import lattice_positions as _core_lattice_positions
 from yieldphonon.numeric.kernels import load
 
 __all__ = [
@@ -124,19 +124,15 @@ def lattice_positions(h: float, Nx: int, Ny: int, gamma: float) -> np.ndarray:
     Returns
     -------
     ndarray, shape (Nx*Ny, 2)
-        ``R_p = n_1 s_1 + n_2 s_2(γ)`` for ``n_1 = 0..N_x−1`` (fast index),
-        ``n_2 = 0..N_y−1``, wrapped into the box of :func:`lattice_box` and shifted
-        by a quarter spacing so that no particle sits on a box face.
+        :func:`yieldphonon.numeric.eigenmode.lattice_positions` (``R_p = n_1 s_1 +
+        n_2 s_2(γ)``, index ``p = n_2 N_x + n_1``) shifted by a quarter spacing
+        ``(s_1 + s_2)/4``, so that no particle sits on a box face, and wrapped into
+        the box of :func:`lattice_box`.
     """
+    pos = _core_lattice_positions(Nx, Ny, gamma, h)
     a = 1.0 - h
-    n1, n2 = np.meshgrid(np.arange(Nx), np.arange(Ny), indexing="xy")
-    n1 = n1.ravel().astype(float)
-    n2 = n2.ravel().astype(float)
-    s1 = np.array([a, 0.0])
-    s2 = np.array([a * (0.5 + gamma * SQRT3 / 2.0), a * SQRT3 / 2.0])
-    shift = 0.25 * (s1 + s2)
-    pos = n1[:, None] * s1 + n2[:, None] * s2 + shift
-    return wrap(pos, lattice_box(h, Nx, Ny, gamma))
+    shift = 0.25 * np.array([a * (1.5 + gamma * SQRT3 / 2.0), a * SQRT3 / 2.0])
+    return wrap(pos + shift, lattice_box(h, Nx, Ny, gamma))
 
 
 def wrap(pos: np.ndarray, box: Box) -> np.ndarray:
