@@ -19,7 +19,7 @@ import time
 def run(code, cache):
     env = dict(os.environ, YIELDPHONON_CACHE=cache)
     t = time.perf_counter()
-    subprocess.run([sys.executable, "-c", code], check=True, env=env)
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, stdout=subprocess.DEVNULL)
     return time.perf_counter() - t
 
 

@@ -71,4 +71,8 @@ def register(sub, finite_float, integer):
     from yieldphonon.numeric.dem.cli import add_parser as add_dem_parser
 
     add_dem_parser(sub, finite_float, integer)
+
+    from yieldphonon.numeric.cli_spectra import add_parsers as add_spectra_parsers
+
+    add_spectra_parsers(sub, finite_float, integer)
     return sub

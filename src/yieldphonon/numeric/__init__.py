@@ -1,33 +1,36 @@
 """Numeric layer: NumPy on the generated kernels (never imports SymPy).
 
 Units d = m = kappa = 1; k includes 2 pi; k = 0 excluded on lattices.
+The public names below are imported on first use (PEP 562), so that the
+command line starts fast.
 """
 
-from yieldphonon.numeric.eigenmode import Eigenmode, eigenmode, lattice_positions, soft_mode_at_yield
-from yieldphonon.numeric.kernels import load
-from yieldphonon.numeric.lattice import (
-    along,
-    cartesian_grid,
-    lattice_k,
-    lattice_phase_factors,
-    polar,
-    primitive_vectors,
-    reciprocal_vectors,
-)
-from yieldphonon.numeric.spectrum import eigenvectors, frequency, lattice_spectrum, omega2, relative_error_bound
-from yieldphonon.numeric.stress import sigma, sigma_xy
-from yieldphonon.numeric.yielding import (
-    ContinuumYield,
-    LatticeYield,
-    gamma_c_continuum,
-    gamma_c_lattice,
-    inset_scaling,
-    min_omega2,
-)
+import importlib
 
-__all__ = [
-    "ContinuumYield", "Eigenmode", "LatticeYield", "along", "cartesian_grid", "eigenmode", "eigenvectors",
-    "frequency", "gamma_c_continuum", "gamma_c_lattice", "inset_scaling", "lattice_k", "lattice_phase_factors",
-    "lattice_positions", "lattice_spectrum", "load", "min_omega2", "omega2", "polar", "primitive_vectors",
-    "reciprocal_vectors", "relative_error_bound", "sigma", "sigma_xy", "soft_mode_at_yield",
-]
+_EXPORTS = {
+    "Eigenmode": "eigenmode", "eigenmode": "eigenmode", "lattice_positions": "lattice",
+    "soft_mode_at_yield": "eigenmode",
+    "load": "kernels",
+    "along": "lattice", "cartesian_grid": "lattice", "lattice_k": "lattice", "lattice_phase_factors": "lattice",
+    "polar": "lattice", "primitive_vectors": "lattice", "reciprocal_vectors": "lattice",
+    "eigenvectors": "spectrum", "frequency": "spectrum", "lattice_spectrum": "spectrum", "omega2": "spectrum",
+    "relative_error_bound": "spectrum",
+    "sigma": "stress", "sigma_xy": "stress",
+    "ContinuumYield": "yielding", "LatticeYield": "yielding", "gamma_c_continuum": "yielding",
+    "gamma_c_lattice": "yielding", "inset_scaling": "yielding", "min_omega2": "yielding",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name):
+    mod = _EXPORTS.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'yieldphonon.numeric' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"yieldphonon.numeric.{mod}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(list(globals()) + __all__)

@@ -6,8 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from yieldphonon.errors import check_int
-from yieldphonon.numeric.lattice import primitive_vectors
+from yieldphonon.numeric.lattice import lattice_positions
 from yieldphonon.numeric.spectrum import eigenvectors, omega2
 from yieldphonon.numeric.yielding import gamma_c_lattice
 
@@ -33,14 +32,6 @@ class Eigenmode:
     polarisation: np.ndarray
     omega2: float
     gamma: float
-
-
-def lattice_positions(Nx, Ny, gamma, h):
-    """Reference positions, shape (Nx*Ny, 2), index p = n2 * Nx + n1."""
-    Nx, Ny = check_int("Nx", Nx), check_int("Ny", Ny)
-    S = primitive_vectors(gamma, h)
-    n1, n2 = np.meshgrid(np.arange(Nx), np.arange(Ny), indexing="xy")
-    return np.outer(n1.ravel(), S[0]) + np.outer(n2.ravel(), S[1])
 
 
 def eigenmode(Nx, Ny, k, *, gamma, h=None, potential="hertz", branch="minus"):

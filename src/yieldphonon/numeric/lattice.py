@@ -95,3 +95,11 @@ def cartesian_grid(kx_range, ky_range, n):
 def along(theta, k):
     """Points along direction ``theta`` at magnitudes ``k`` (1-D): (kx, ky), shape (n,)."""
     return polar(np.asarray(k, dtype=float), float(theta))
+
+
+def lattice_positions(Nx, Ny, gamma, h):
+    """Reference positions, shape (Nx*Ny, 2), index p = n2 * Nx + n1."""
+    Nx, Ny = check_int("Nx", Nx), check_int("Ny", Ny)
+    S = primitive_vectors(gamma, h)
+    n1, n2 = np.meshgrid(np.arange(Nx), np.arange(Ny), indexing="xy")
+    return np.outer(n1.ravel(), S[0]) + np.outer(n2.ravel(), S[1])

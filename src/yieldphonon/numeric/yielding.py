@@ -17,7 +17,6 @@ import importlib
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from yieldphonon.errors import ParameterError, check_int
 from yieldphonon.numeric._checks import resolve
@@ -104,6 +103,8 @@ def gamma_c_lattice(h=None, Nx=6, Ny=None, potential="hertz", xtol=1e-15) -> Lat
     i = neg[0]
     if i == 0:
         raise ParameterError("h", f"the unsheared crystal is already unstable (h = {h!r})")
+    from scipy.optimize import brentq  # imported here: keeps the CLI start fast
+
     g = brentq(lambda x: min_omega2(Nx, Ny, x, h, potential, P), grid[i - 1], grid[i], xtol=xtol, rtol=4 * np.finfo(float).eps)
     # the soft wave vectors: all k with omega_-^2 at the minimum
     K = _blocks(mod, g, h)[0]

@@ -20,7 +20,7 @@ import sympy as sp
 import yieldphonon
 from yieldphonon.symbolic.potential import get_potential
 
-_FORMAT = 1
+_FORMAT = 2
 
 
 def cache_dir() -> Path:

@@ -17,12 +17,22 @@ _LABELS = {
 }
 
 
-def tidy(expr):
-    """A compact exact form of a coefficient (units set to 1)."""
-    e = sp.sympify(expr).subs(UNITS)
+def tidy(expr, units=False):
+    """A compact exact form of a coefficient (units set to 1 unless ``units``).
+
+    :func:`~yieldphonon.symbolic.yielding.yield_series` already stores tidied
+    coefficients, so rendering only substitutes the units.
+    """
+    e = sp.sympify(expr)
+    if not units:
+        e = e.subs(UNITS)
     e = sp.powsimp(sp.radsimp(sp.together(e)))
     alt = sp.simplify(e)
     return alt if sp.count_ops(alt) <= sp.count_ops(e) else e
+
+
+def _render(expr):
+    return sp.powsimp(sp.sympify(expr).subs(UNITS))
 
 
 def series_json(ys) -> dict:
@@ -31,7 +41,7 @@ def series_json(ys) -> dict:
     for name in SERIES_NAMES:
         terms = []
         for t in ys.series[name]:
-            c = tidy(t.coefficient)
+            c = _render(t.coefficient)
             terms.append({"power": str(sp.Rational(t.power)), "coefficient": sp.sstr(c), "value": float(sp.N(c, 20))})
         out[name] = {"variable": "h", "terms": terms}
     return {"potential": ys.potential, "order": ys.order, "series": out}
@@ -45,6 +55,6 @@ def series_table(ys) -> str:
         lines.append("")
         lines.append(_LABELS[name])
         for t in ys.series[name]:
-            c = tidy(t.coefficient)
+            c = _render(t.coefficient)
             lines.append(f"  h^{str(sp.Rational(t.power)):<6} {float(sp.N(c, 20)):+.12e}   {sp.sstr(c)}")
     return "\n".join(lines)

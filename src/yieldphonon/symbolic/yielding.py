@@ -311,6 +311,9 @@ def _assemble(pot, alpha, D, order, known, S, us, ts):
     if t is None:
         return None
     out["vdos_prefactor"] = t
+    from yieldphonon.symbolic.report import tidy
+
+    out = {k: [Term(x.power, tidy(x.coefficient, units=True)) for x in v] for k, v in out.items()}
     return YieldSeries(potential=pot.name, alpha=alpha, order=order, series=out, unknowns=dict(known))
 
 

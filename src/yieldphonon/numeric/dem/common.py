@@ -36,7 +36,7 @@ import tempfile
 
 import numpy as np
 
-from yieldphonon.numeric.eigenmode import lattice_positions as _core_lattice_positions
+from yieldphonon.numeric.lattice import lattice_positions as _core_lattice_positions
 from yieldphonon.numeric.kernels import load
 
 __all__ = [
