@@ -22,7 +22,6 @@ import tracemalloc
 import numpy as np
 
 from yieldphonon.numeric.kernels import load
-from yieldphonon.numeric.lattice import lattice_phase_factors
 from yieldphonon.numeric.vdos import LogBins, histogram_counts, triangle_weights, vdos
 
 

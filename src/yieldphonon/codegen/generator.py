@@ -23,6 +23,7 @@ from pathlib import Path
 
 import sympy as sp
 
+from yieldphonon._io import atomic_write
 from yieldphonon.codegen.printer import KernelMpmathPrinter, KernelNumPyPrinter
 
 GENERATOR_VERSION = 1
@@ -206,9 +207,5 @@ def _wrap_long_lines(src: str, width: int = 4000) -> str:
 
 
 def write_atomic(path: Path, text: str):
-    """Write ``text`` to ``path`` via ``path.new`` and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".new")
-    tmp.write_text(text)
-    tmp.replace(path)
+    """Write ``text`` to ``path`` via a temporary ``.new`` file and a rename."""
+    atomic_write(path, text)

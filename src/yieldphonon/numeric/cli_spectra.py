@@ -7,28 +7,18 @@ Outputs go to a temporary name beside the target, then are renamed.
 from __future__ import annotations
 
 import json
-import os
 import sys
-import tempfile
 
+from yieldphonon._io import atomic_output, check_writable
 from yieldphonon.errors import ParameterError
 
 
 def _save_npz(path, **arrays):
     import numpy as np
 
-    d = os.path.dirname(os.path.abspath(path)) or "."
-    if not os.path.isdir(d):
-        raise ParameterError("--out", f"directory does not exist: {d}")
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".npz", dir=d)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    check_writable(path)
+    with atomic_output(path, suffix=".npz") as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **arrays)
 
 
 def _floats(name):

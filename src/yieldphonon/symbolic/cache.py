@@ -11,13 +11,13 @@ from __future__ import annotations
 import hashlib
 import os
 import pickle
-import tempfile
 from functools import lru_cache
 from pathlib import Path
 
 import sympy as sp
 
 import yieldphonon
+from yieldphonon._io import atomic_write
 from yieldphonon.symbolic.potential import get_potential
 
 _FORMAT = 2
@@ -36,19 +36,8 @@ def _key(potential, order) -> str:
 
 
 def atomic_write_bytes(path: Path, data: bytes):
-    """Write ``data`` to ``path`` via a temporary file in the same directory."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".new")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    """Write ``data`` to ``path`` atomically (see :mod:`yieldphonon._io`)."""
+    atomic_write(path, data)
 
 
 def _load(path: Path, key: str):

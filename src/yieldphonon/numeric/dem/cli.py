@@ -29,8 +29,8 @@ naming the option and exit code 2.
 from __future__ import annotations
 
 import json
-import os
 
+from yieldphonon._io import check_writable
 from yieldphonon.errors import ParameterError
 
 __all__ = ["add_parser", "run_cli", "DEFAULT_H"]
@@ -78,13 +78,7 @@ def add_parser(sub, finite_float, integer):
 
 def _check_out(path):
     """Raise ParameterError('--out') unless ``path`` can be written (before any work)."""
-    if os.path.isdir(path):
-        raise ParameterError("--out", f"is a directory: {path!r}")
-    directory = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(directory):
-        raise ParameterError("--out", f"directory does not exist: {directory!r}")
-    if not os.access(directory, os.W_OK | os.X_OK):
-        raise ParameterError("--out", f"directory is not writable: {directory!r}")
+    check_writable(path, "--out")
 
 
 def _h_for(potential, h):

@@ -31,10 +31,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
-import tempfile
 
 import numpy as np
+
+from yieldphonon._io import atomic_output
 
 from yieldphonon.numeric.lattice import lattice_positions as _core_lattice_positions
 from yieldphonon.numeric.kernels import load
@@ -382,18 +382,7 @@ class DemResult:
         Written to a temporary file in the target directory, then renamed, so a
         reader never sees a half-written file.
         """
-        path = os.fspath(path)
-        directory = os.path.dirname(os.path.abspath(path))
-        fd, tmp = tempfile.mkstemp(prefix=".dem-", suffix=".csv.new", dir=directory)
-        try:
-            with os.fdopen(fd, "w", newline="") as fh:
-                fh.write("gamma,sigma_xy,energy,contacts\n")
-                for g, s, e, c in zip(self.gamma, self.sigma_xy, self.energy, self.contacts):
-                    fh.write(f"{g:.17g},{s:.17g},{e:.17g},{int(c)}\n")
-            os.replace(tmp, path)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            raise
+        with atomic_output(path, suffix=".csv") as tmp, open(tmp, "w", newline="") as fh:
+            fh.write("gamma,sigma_xy,energy,contacts\n")
+            for g, s, e, c in zip(self.gamma, self.sigma_xy, self.energy, self.contacts):
+                fh.write(f"{g:.17g},{s:.17g},{e:.17g},{int(c)}\n")
