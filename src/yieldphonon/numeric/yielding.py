@@ -219,6 +219,14 @@ def gamma_c_continuum(h=None, potential="hertz", precise=False, digits=30) -> Co
     Fgrid, _, _ = _det_terms(al, _THETA_GRID)
     scale = sum(abs(x) for x in al)
     if Fgrid.min() < -1e-9 * scale or not np.isfinite(g):
+        g_scan, _ = _scan_guess(mod, h)
+        opened = [q + 1 for q, gap in enumerate(mod.gaps(g_scan, h)) if gap <= 0.01 * abs(h)]
+        if opened:
+            raise ParameterError(
+                "potential",
+                f"{mod.NAME} has no smooth continuum yield point at h = {h!r}: det Lambda_2 jumps below 0 near "
+                f"gamma = {g_scan:.6g}, where bond {opened[0]} opens (the contact does not soften)",
+            )
         raise ParameterError("h", f"continuum yield solve did not converge to the minimum of det Lambda_2 (h = {h!r})")
     precise_val = None
     if precise:

@@ -65,6 +65,18 @@ class Timer:
         return time.perf_counter() - self.t0
 
 
+RC = {"font.size": 8, "axes.labelsize": 8, "xtick.labelsize": 7, "ytick.labelsize": 7, "legend.fontsize": 6,
+      "axes.linewidth": 0.7, "xtick.major.width": 0.6, "ytick.major.width": 0.6, "lines.linewidth": 1.2,
+      "mathtext.fontset": "dejavusans"}
+
+
+def style():
+    """The scenes' matplotlib settings as a context manager (leaves global rcParams alone)."""
+    import matplotlib
+
+    return matplotlib.rc_context(RC)
+
+
 def figure(width=3.4, height=2.8):
     """A Figure on an Agg canvas (inches; 3.4 in is one paper column)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -79,7 +91,7 @@ def figure(width=3.4, height=2.8):
 def stamp(fig, quick, note=None):
     """Mark a quick-size figure (top left, red) and add an optional note (bottom right, grey)."""
     if quick:
-        fig.text(0.005, 0.995, "QUICK (reduced size)", ha="left", va="top", fontsize=6, color=RED,
+        fig.text(0.005, 0.005, "QUICK (reduced size)", ha="left", va="bottom", fontsize=5, color=RED,
                  fontweight="bold")
     if note:
         fig.text(0.995, 0.005, note, ha="right", va="bottom", fontsize=5, color="0.4")
