@@ -75,4 +75,12 @@ def register(sub, finite_float, integer):
     from yieldphonon.numeric.cli_spectra import add_parsers as add_spectra_parsers
 
     add_spectra_parsers(sub, finite_float, integer)
+
+    from yieldphonon.numeric.cli_report import add_parser as add_report_parser
+
+    add_report_parser(sub, finite_float, integer)
+
+    from yieldphonon.scenes.cli import add_parser as add_reproduce_parser
+
+    add_reproduce_parser(sub, finite_float, integer)
     return sub

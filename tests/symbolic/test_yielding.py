@@ -163,3 +163,17 @@ def test_series_reject_unsuitable_potentials(pot):
 def test_root_rejects_bad_h(hv):
     with pytest.raises(ParameterError, match="h"):
         yield_point(hv)
+
+
+@pytest.mark.parametrize("alpha,hs,slope", [
+    ("3", ["1e-4", "4e-4", "1.6e-3", "6.4e-3"], 2.5),  # D = 2: gamma_c to h^2, next term h^{5/2}
+    pytest.param("5/2", ["1e-6", "1e-5", "1e-4", "1e-3"], 7 / 3, marks=pytest.mark.slow),  # D = 3
+])
+def test_power_law_fractional_series_match_root(alpha, hs, slope):
+    """Non-integer beta = 1/(alpha - 1): the series run in h^{1/D}."""
+    ys = yield_series(f"powerlaw:{alpha}", order=1)
+    errs = []
+    for hv in hs:
+        r = yield_point(hv, potential=f"powerlaw:{alpha}", digits=25)
+        errs.append(abs(float(_eval_series(ys.series["gamma_c"], hv) - r.gamma_c)))
+    assert abs(_slope(hs, errs) - slope) < 0.15

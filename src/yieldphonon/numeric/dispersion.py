@@ -43,25 +43,34 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from yieldphonon.errors import ParameterError, check_finite, check_int
+from yieldphonon.errors import ParameterError, check_finite, check_h, check_int, check_positive
 from yieldphonon.numeric._checks import check_contacts, resolve
 from yieldphonon.numeric.lattice import lattice_k, reciprocal_vectors
-from yieldphonon.numeric.spectrum import frequency
+from yieldphonon.numeric.spectrum import KERNEL_ULPS, frequency
 from yieldphonon.numeric.vdos import resolve_strain
 from yieldphonon.numeric.yielding import _det_terms, gamma_c_continuum
 
-C_SCALED = math.sqrt(1.5) * 243 / 4096  # eqmain:scaled_omega
+def _leading(name):
+    from yieldphonon.numeric._generated.series_hertz import SERIES
+
+    return SERIES[name][0][3]
+
+
+# eqmain:scaled_omega: F(x) = x sqrt(C + B x^2), C = -(leading d_gamma Omega_2 coefficient)
+# = sqrt(3/2) 243/4096 and B = leading Omega_4 coefficient = 1, from the derived series
+C_SCALED = -_leading("dgamma_Omega2")
+B_SCALED = _leading("Omega4")
 EPS = np.finfo(float).eps
 
 
 def crossover_length(h, dgamma):
     """l_c = h^2 Delta_gamma^{-1/2} (units d): the crossover k ~ 1/l_c of Fig. 4."""
-    check_finite("h", h)
-    check_finite("dgamma", dgamma)
+    check_h(h)
+    check_positive("dgamma", dgamma)
     return np.asarray(h, dtype=float) ** 2 / np.sqrt(np.asarray(dgamma, dtype=float))
 
 
-def scaled_omega(x, c=C_SCALED, b=1.0):
+def scaled_omega(x, c=C_SCALED, b=B_SCALED):
     """y = x sqrt(c + b x^2); with the defaults F(x) of eqmain:scaled_omega."""
     x = np.asarray(x, dtype=float)
     return x * np.sqrt(c + b * x**2)
@@ -169,7 +178,7 @@ def angular(h=0.05, *, k=(0.01, 0.1, 1.0), gamma=None, dgamma=None, theta=None, 
     mod, h = resolve(potential, h)
     strains, _ = _strains(h, potential, gamma, dgamma, reference)
     theta = np.linspace(0.0, np.pi, 721)[1:-1] if theta is None else np.asarray(theta, dtype=float)
-    kk = np.atleast_1d(np.asarray(k, dtype=float))
+    kk = np.atleast_1d(np.asarray(check_finite("k", k), dtype=float))
     if np.any(kk <= 0):
         raise ParameterError("k", "must be > 0")
     out = []
@@ -206,7 +215,7 @@ def along_theta_c(h=0.05, *, k=None, gamma=None, dgamma=None, theta=None, potent
     """
     mod, h = resolve(potential, h)
     strains, _ = _strains(h, potential, gamma, dgamma, reference)
-    kk = np.logspace(-4, math.log10(math.pi), 200) if k is None else np.atleast_1d(np.asarray(k, dtype=float))
+    kk = np.logspace(-4, math.log10(math.pi), 200) if k is None else np.atleast_1d(np.asarray(check_finite("k", k), dtype=float))
     cy = gamma_c_continuum(h, potential, precise=precise, digits=digits)
     th = cy.theta_c if theta is None else float(theta)
     out = []
@@ -247,16 +256,17 @@ def dgamma_error_estimate(h=0.05, dgamma=1e-8, potential="hertz"):
         ``rounding``: |realised - requested| / dgamma (gamma = gamma_c - dgamma
         rounded); ``gamma_c``: |gamma_c(float64) - gamma_c(30 digits)| / dgamma;
         ``kernel``: the float64 error of omega_-^2 near yield expressed as an
-        error in Delta_gamma, ~ 8 eps omega_+^2 / (A k^2) at small k
+        error in Delta_gamma, ~ KERNEL_ULPS eps omega_+^2 / (A k^2) at small k
         (A = -d_gamma Omega_2), relative to dgamma.
     """
+    check_positive("dgamma", dgamma)
     c = gamma_c_continuum(h, potential, precise=True)
     g = c.gamma_c - dgamma
     realised = c.gamma_c - g
     gcp = float(c.precise[0])
     co = exact_coefficients(h, potential)
     return {"rounding": abs(realised - dgamma) / dgamma, "gamma_c": abs(c.gamma_c - gcp) / dgamma,
-            "kernel": 8 * EPS * co["trL2"] / co["A"] / dgamma}
+            "kernel": KERNEL_ULPS * EPS * co["trL2"] / co["A"] / dgamma}
 
 
 # --------------------------------------------------------------------------- #

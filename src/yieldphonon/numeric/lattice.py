@@ -16,12 +16,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from yieldphonon.errors import check_finite, check_int
+from yieldphonon.errors import ParameterError, check_finite, check_int
 
 
 def primitive_vectors(gamma, h):
     """Rows s_1, s_2, shape (2, 2), units d."""
+    check_finite("gamma", gamma)
+    check_finite("h", h)
     a = 1.0 - h
+    if a <= 0:
+        raise ParameterError("h", f"spacing a = 1 - h must be > 0, got h = {h!r}")
     return np.array([[a, 0.0], [a * (0.5 + gamma * np.sqrt(3) / 2), a * np.sqrt(3) / 2]])
 
 

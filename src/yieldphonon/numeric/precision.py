@@ -45,13 +45,19 @@ import numpy as np
 from yieldphonon.errors import ParameterError, check_finite, check_positive
 from yieldphonon.numeric._checks import check_contacts, check_gamma, resolve
 from yieldphonon.numeric.kernels import load
+from yieldphonon.numeric.spectrum import KERNEL_ULPS, relative_error_bound  # noqa: F401  (KERNEL_ULPS re-exported)
 
 EPS = np.finfo(float).eps
-KERNEL_ULPS = 8.0
-"""omega_-^2 of the float64 kernel is within KERNEL_ULPS eps omega_+^2 of the exact value (measured: <= ~1)."""
 
-__all__ = ["omega2_precise", "omega2_checked", "omega2_longdouble", "gamma_c_precise", "CheckedOmega2",
-           "PrecisionWarning", "condition_estimate"]
+__all__ = [
+    "CheckedOmega2",
+    "PrecisionWarning",
+    "condition_estimate",
+    "gamma_c_precise",
+    "omega2_checked",
+    "omega2_longdouble",
+    "omega2_precise",
+]
 
 
 class PrecisionWarning(UserWarning):
@@ -215,16 +221,8 @@ def omega2_longdouble(kx, ky, *, gamma, h=None, potential="hertz"):
     return mod.omega2(kx, ky, g, hh)
 
 
-def condition_estimate(omega2_minus, omega2_plus, eps=EPS):
-    """Relative accuracy estimate of omega_-^2: KERNEL_ULPS eps omega_+^2 / |omega_-^2|.
-
-    0 where both vanish (the k = 0 mode: exact), inf where only omega_-^2 does.
-    """
-    wm = np.abs(np.asarray(omega2_minus, dtype=float))
-    wp = np.abs(np.asarray(omega2_plus, dtype=float))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out = np.where(wm > 0, KERNEL_ULPS * eps * wp / np.where(wm > 0, wm, 1.0), np.inf)
-    return np.where((wm == 0) & (wp == 0), 0.0, out)
+condition_estimate = relative_error_bound
+"""Alias of :func:`yieldphonon.numeric.spectrum.relative_error_bound`."""
 
 
 @dataclass(frozen=True)
@@ -317,6 +315,8 @@ def omega2_checked(kx, ky, *, gamma=None, dgamma=None, h=None, potential="hertz"
         check_gamma(gamma)
         g = float(gamma)
     check_contacts(mod, g, h)
+    shape = np.broadcast_shapes(kx.shape, ky.shape)
+    kx, ky = (np.broadcast_to(a, shape).ravel() for a in (kx, ky))  # 1-d internally
     wm, wp = mod.omega2(kx, ky, g, h)
     wm = np.array(wm, dtype=float)
     wp = np.array(wp, dtype=float)
@@ -334,9 +334,8 @@ def omega2_checked(kx, ky, *, gamma=None, dgamma=None, h=None, potential="hertz"
         if on_loss == "precise" and n_bad <= max_precise:
             import mpmath as mp
 
-            KX, KY = np.broadcast_arrays(kx, ky)
             idx = np.nonzero(flagged)
-            pm, pp = omega2_precise(KX[idx], KY[idx], gamma=gamma,
+            pm, pp = omega2_precise(kx[idx], ky[idx], gamma=gamma,
                                     dgamma=dgamma, h=h, potential=potential, dps=dps)
             wm = wm.copy()
             wp = wp.copy()
@@ -352,8 +351,7 @@ def omega2_checked(kx, ky, *, gamma=None, dgamma=None, h=None, potential="hertz"
             warnings.warn(f"omega2: float64 misses rtol = {rtol:g} at {n_bad} point(s) (estimated relative error "
                           f"up to {float(np.max(bound)):.2g}); not recomputed ({why}); see .flagged",
                           PrecisionWarning, stacklevel=2)
-    shape = np.broadcast_shapes(kx.shape, ky.shape)
-    wm, wp, bound = (np.broadcast_to(a, shape).copy() for a in (wm, wp, bound))
+    wm, wp, bound, flagged, precise = (np.asarray(a).reshape(shape) for a in (wm, wp, bound, flagged, precise))
     return CheckedOmega2(omega2_minus=wm, omega2_plus=wp, error_bound=bound,
-                         flagged=np.broadcast_to(flagged, shape).copy(), precise=np.broadcast_to(precise, shape).copy(),
+                         flagged=flagged, precise=precise,
                          rtol=float(rtol), gamma=float(g))

@@ -65,18 +65,25 @@ def frequency(omega2_values):
     return np.sign(w2) * np.sqrt(np.abs(w2))
 
 
-def relative_error_bound(omega2_minus, omega2_plus):
-    """A float64 accuracy estimate of omega_-^2: ~ few eps * omega_+^2 / |omega_-^2|.
+KERNEL_ULPS = 16.0
+"""omega_-^2 of the float64 kernels is within KERNEL_ULPS eps omega_+^2 of the exact
+value (measured up to ~10 at |k| ~ 1e-8; tests/numeric/test_stiff_cases.py)."""
+
+
+def relative_error_bound(omega2_minus, omega2_plus, eps=EPS):
+    """Relative accuracy estimate of omega_-^2: KERNEL_ULPS eps omega_+^2 / |omega_-^2|.
 
     The stable form is backward stable (error of a few ulps of omega_+^2), so its
     relative error grows like the condition number omega_+^2 / |omega_-^2|. Where
     this exceeds the accuracy you need (it passes 1e-6 near omega_-^2/omega_+^2 ~ 1e-10),
-    use the mpmath path (``load(potential, "mpmath")``).
+    use :func:`yieldphonon.numeric.precision.omega2_checked` or the mpmath path.
+    0 where both vanish (the k = 0 mode: exact), inf where only omega_-^2 does.
     """
     wm = np.abs(np.asarray(omega2_minus, dtype=float))
     wp = np.abs(np.asarray(omega2_plus, dtype=float))
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(wm > 0, 8 * EPS * wp / wm, np.inf)
+        out = np.where(wm > 0, KERNEL_ULPS * eps * wp / np.where(wm > 0, wm, 1.0), np.inf)
+    return np.where((wm == 0) & (wp == 0), 0.0, out)
 
 
 def lattice_spectrum(Nx, Ny, *, gamma, h=None, potential="hertz", factors=None):

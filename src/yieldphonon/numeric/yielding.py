@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from yieldphonon.errors import ParameterError, check_int
-from yieldphonon.numeric._checks import resolve
+from yieldphonon.errors import ParameterError, check_int, check_positive
+from yieldphonon.numeric._checks import check_gamma, resolve
 from yieldphonon.numeric.kernels import eig2x2, load
 from yieldphonon.numeric.lattice import lattice_k, lattice_phase_factors
 
@@ -67,6 +67,7 @@ def min_omega2(Nx, Ny, gamma, h=None, potential="hertz", factors=None):
     float or ndarray, shape of ``gamma``
     """
     mod, h = resolve(potential, h)
+    check_gamma(gamma)
     P = lattice_phase_factors(Nx, Ny) if factors is None else factors
     K = _blocks(mod, gamma, h)
     L = np.einsum("gqe,qn->gen", K, P)
@@ -127,7 +128,7 @@ def inset_scaling(h=None, Nx=6, Ny=None, dgamma=None, potential="hertz"):
         ``gamma_c`` (the lattice's).
     """
     y = gamma_c_lattice(h, Nx, Ny, potential)
-    dg = np.logspace(-8, -4, 9) if dgamma is None else np.asarray(dgamma, dtype=float)
+    dg = np.logspace(-8, -4, 9) if dgamma is None else np.asarray(check_positive("dgamma", dgamma), dtype=float)
     w = min_omega2(y.Nx, y.Ny, y.gamma_c - dg, y.h, potential)
     slope = np.polyfit(np.log(dg), np.log(w), 1)[0]
     return {"dgamma": dg, "min_omega2": w, "exponent": float(slope), "gamma_c": y.gamma_c}

@@ -21,6 +21,15 @@ import numpy as np
 # colours: one per strain, from far (gamma = 0) to near yield
 STRAIN_COLOURS = ["0.35", "#1f77b4", "#2ca02c", "#ff7f0e", "#d62728", "#9467bd"]
 RED = "#d62728"
+_BY_EXPONENT = {2: "#1f77b4", 3: "#17becf", 4: "#2ca02c", 5: "#bcbd22", 6: "#ff7f0e", 7: "#8c564b", 8: "#d62728",
+                9: "#e377c2", 10: "#9467bd", 11: "#17becf", 12: "#1f77b4"}
+
+
+def strain_colour(dgamma):
+    """One colour per strain, the same in every panel: grey for gamma = 0 (``dgamma`` nan/None)."""
+    if dgamma is None or not np.isfinite(dgamma) or dgamma <= 0:
+        return "0.35"
+    return _BY_EXPONENT.get(int(round(-math.log10(dgamma))), "k")
 
 
 @dataclass
@@ -89,7 +98,14 @@ def figure(width=3.4, height=2.8):
 
 
 def stamp(fig, quick, note=None):
-    """Mark a quick-size figure (top left, red) and add an optional note (bottom right, grey)."""
+    """Mark a quick-size figure (bottom left, red) and add an optional note (bottom right, grey).
+
+    Reserves a strip at the bottom of the (constrained) layout for them.
+    """
+    if quick or note:
+        h_in = fig.get_size_inches()[1]
+        strip = min(0.12, 0.11 / h_in)
+        fig.get_layout_engine().set(rect=(0, strip, 1, 1 - strip))
     if quick:
         fig.text(0.005, 0.005, "QUICK (reduced size)", ha="left", va="bottom", fontsize=5, color=RED,
                  fontweight="bold")
@@ -134,7 +150,7 @@ def strain_label(gamma=None, dgamma=None):
     if dgamma is None or (isinstance(dgamma, float) and math.isnan(dgamma)) or gamma == 0:
         return rf"$\gamma={gamma:g}$"
     e = math.log10(dgamma)
-    if abs(e - round(e)) < 1e-9:
+    if abs(e - round(e)) < 1e-5:
         return rf"$\Delta\gamma=10^{{{int(round(e))}}}$"
     return rf"$\Delta\gamma={dgamma:.1e}$"
 

@@ -149,14 +149,18 @@ def _draw_2b(gx, sx, d, mode, gc, g0, engine, quick):
         mark_vertical(ax, gc, None)
         ax.set_xlabel(r"$\gamma$")
         ax.set_ylabel(r"$\sigma_{xy}\ (10^{-3}\,\kappa d^{-1/2})$")
-        ax.legend(loc="upper left", bbox_to_anchor=(0.06, 1.0), fontsize=6, frameon=False)
+        ax.margins(y=0.12)
+        if engine == "aqs":
+            ax.legend(loc="upper left", bbox_to_anchor=(0.06, 1.0), fontsize=6, frameon=False)
+        else:
+            ax.legend(loc="upper left", bbox_to_anchor=(0.02, 0.86), fontsize=6, frameon=False)
         panel_label(ax, "(b)")
-        ax.text(gc, 0.62, rf" $\gamma_c$", transform=ax.get_xaxis_transform(), color=RED, fontsize=7)
+        ax.text(gc, 0.62, r" $\gamma_c$", transform=ax.get_xaxis_transform(), color=RED, fontsize=7)
         if engine == "lammps":
-            ax.text(0.97, 0.03, rf"LAMMPS from $\gamma_0={g0:g}$" "\n(affine start near yield)",
-                    transform=ax.transAxes, fontsize=6, va="bottom", ha="right")
+            ax.text(0.97, 0.55, rf"LAMMPS from $\gamma_0={g0:g}$" "\n(affine start near yield)",
+                    transform=ax.transAxes, fontsize=6, va="center", ha="right")
         # inset: the soft mode on the 6 x 6 crystal
-        ins = ax.inset_axes([0.40, 0.06, 0.40, 0.48] if engine == "aqs" else [0.08, 0.38, 0.40, 0.48])
+        ins = ax.inset_axes([0.40, 0.06, 0.40, 0.48] if engine == "aqs" else [0.06, 0.08, 0.40, 0.42])
         p, u = mode.positions, mode.displacement
         ins.plot(p[:, 0], p[:, 1], "o", ms=2.2, color="0.3")
         ins.quiver(p[:, 0], p[:, 1], u[:, 0], u[:, 1], color=RED, angles="xy", scale_units="xy", scale=1.1,

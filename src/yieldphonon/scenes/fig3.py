@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from yieldphonon.scenes._plot import (STRAIN_COLOURS, SceneResult, Timer, figure, mark_vertical, out_paths,
+from yieldphonon.scenes._plot import (SceneResult, strain_colour, Timer, figure, mark_vertical, out_paths,
                                       panel_label, save_npz, save_png, slope_guide, stamp, strain_label, style)
 
 H = 0.05
@@ -30,6 +30,8 @@ DGAMMAS_3D = (1e-2, 1e-4, 1e-8)
 K_3B = (0.01, 0.1, 1.0)
 N_VDOS = 4000
 N_VDOS_QUICK = 2000
+BINS = 120
+MIN_COUNTS = 20
 
 
 def _strain_rows(fn, h, dgammas, **kw):
@@ -107,10 +109,12 @@ def fig3b(out_dir, quick=False, h=H, k=K_3B, **opts) -> SceneResult:
     from yieldphonon.numeric import gamma_c_continuum
     from yieldphonon.numeric.dispersion import angular
 
-    th = np.linspace(0.0, np.pi, 361 if quick else 1441)[1:-1]
     with Timer() as t:
         with Timer() as t_c:
             cy = gamma_c_continuum(h)
+        # a uniform grid, refined around theta_c where the dip is sharp, theta_c itself included
+        th = np.linspace(0.0, np.pi, 361 if quick else 1441)[1:-1]
+        th = np.unique(np.concatenate([th, cy.theta_c + np.linspace(-0.02, 0.02, 41 if quick else 161)]))
         a0, a1 = _strain_rows(angular, h, DGAMMAS, k=k, theta=th)
         R = np.concatenate([a0["omega_over_k"], a1["omega_over_k"]])  # (strain, k, theta)
         dg = np.concatenate([[np.nan], a1["dgamma"]])
@@ -123,7 +127,7 @@ def fig3b(out_dir, quick=False, h=H, k=K_3B, **opts) -> SceneResult:
             axes = fig.subplots(1, len(k), sharey=False)
             for j, (ax, kv) in enumerate(zip(axes, k)):
                 for i in range(len(R)):
-                    ax.semilogy(th / np.pi, R[i, j], color=STRAIN_COLOURS[i], lw=1.0,
+                    ax.semilogy(th / np.pi, R[i, j], color=strain_colour(dg[i]), lw=1.0,
                                 label=strain_label(0.0) if i == 0 else strain_label(gam[i], dg[i]))
                 mark_vertical(ax, cy.theta_c / np.pi, r"$\theta_c$" if j == 0 else None, text_y=0.08)
                 ax.set_xlabel(r"$\theta/\pi$")
@@ -145,7 +149,7 @@ def fig3c(out_dir, quick=False, h=H, **opts) -> SceneResult:
     Metrics
     -------
     ``slope_small_k_gamma0`` (log-log slope at the smallest k, gamma = 0: 1) and
-    ``slope_small_k_near`` (at the smallest Delta_gamma, k in [1e-3, 1e-2]: 2).
+    ``slope_small_k_near`` (at the smallest Delta_gamma, k in [0.03, 0.2], past the crossover: 2).
     """
     from yieldphonon.numeric.dispersion import along_theta_c
 
@@ -161,19 +165,19 @@ def fig3c(out_dir, quick=False, h=H, **opts) -> SceneResult:
             return float(np.polyfit(np.log(kk[m]), np.log(w[m]), 1)[0])
 
         s0 = slope(W[0], 1e-4, 1e-3)
-        s1 = slope(W[-1], 1e-3, 1e-2)
+        s1 = slope(W[-1], 3e-2, 2e-1)
         png, data = out_paths(out_dir, "fig3c", "npz")
         save_npz(data, k=kk, omega_minus=W, gamma=gam, dgamma=dg, theta=r0["theta"], h=h)
         with style():
             fig = figure(3.4, 2.7)
             ax = fig.add_subplot()
             for i in range(len(W)):
-                ax.loglog(kk, W[i], color=STRAIN_COLOURS[i], lw=1.1,
+                ax.loglog(kk, W[i], color=strain_colour(dg[i]), lw=1.1,
                           label=strain_label(0.0) if i == 0 else strain_label(gam[i], dg[i]))
             ax.set_xlabel(r"$kd$")
             ax.set_ylabel(r"$\omega_-$")
             slope_guide(ax, 1.0, 2e-4, 3 * W[0, np.searchsorted(kk, 2e-4)], decades=1.5, where="above")
-            slope_guide(ax, 2.0, 3e-3, W[-1, np.searchsorted(kk, 3e-3)] / 6, decades=1.5, where="below")
+            slope_guide(ax, 2.0, 1e-2, W[-1, np.searchsorted(kk, 1e-2)] / 30, decades=1.3, where="below")
             ax.legend(loc="lower right", fontsize=5.5, frameon=False)
             panel_label(ax, "(c)")
             ax.text(0.03, 0.86, rf"along $\theta_c={r0['theta'] / np.pi:.4f}\pi$", transform=ax.transAxes, fontsize=6)
@@ -196,7 +200,7 @@ def fig3d(out_dir, quick=False, h=H, N=None, **opts) -> SceneResult:
 
     N = (N_VDOS_QUICK if quick else N_VDOS) if N is None else N
     with Timer() as t:
-        runs = [vdos(h, gamma=0.0, Nx=N)] + [vdos(h, dgamma=d, Nx=N) for d in DGAMMAS_3D]
+        runs = [vdos(h, gamma=0.0, Nx=N, bins=BINS)] + [vdos(h, dgamma=d, Nx=N, bins=BINS) for d in DGAMMAS_3D]
         c, p = vdos_prefactor_leading("hertz")
         png, data = out_paths(out_dir, "fig3d", "npz")
         save_npz(data, omega=np.array([r.omega for r in runs]), D=np.array([r.D for r in runs]),
@@ -207,22 +211,22 @@ def fig3d(out_dir, quick=False, h=H, N=None, **opts) -> SceneResult:
             fig = figure(3.4, 2.7)
             ax = fig.add_subplot()
             for i, r in enumerate(runs):
-                m = r.D > 0
-                ax.loglog(r.omega[m], r.D[m], color=STRAIN_COLOURS[i], lw=1.0,
+                m = r.counts >= MIN_COUNTS  # bins with too few modes for a density are not drawn
+                ax.loglog(r.omega[m], r.D[m], color=strain_colour(np.nan if i == 0 else r.dgamma), lw=1.0,
                           label=strain_label(0.0) if i == 0 else strain_label(r.gamma, r.dgamma))
             near = runs[-1]
             wgrid = np.logspace(math.log10(near.omega[0]), math.log10(near.omega[-1]) - 0.3, 50)
             ax.loglog(wgrid, c * h**p * np.sqrt(wgrid), "k--", lw=0.8, label="Eq. (analytical VDOS)")
             w0 = runs[0]
             j = np.searchsorted(w0.omega, w0.fit_range[0])
-            slope_guide(ax, 1.0, w0.omega[j], w0.D[j] / 8, decades=1.0, where="below")
-            jn = np.searchsorted(near.omega, near.fit_range[0])
-            slope_guide(ax, 0.5, near.omega[jn] / 3, near.D[jn] * 6, decades=1.5, where="above")
+            slope_guide(ax, 1.0, w0.omega[j], w0.D[j] / 6, decades=1.0, where="below")
+            x0 = wgrid[0] * 2
+            slope_guide(ax, 0.5, x0, c * h**p * math.sqrt(x0) / 4, decades=1.5, where="below")
             ax.set_xlabel(r"$\omega$")
             ax.set_ylabel(r"$D(\omega)$")
-            ax.legend(loc="lower right", fontsize=5.5, frameon=False)
+            ax.legend(loc="upper left", bbox_to_anchor=(0.0, 0.9), fontsize=5.5, frameon=False)
             panel_label(ax, "(d)")
-            ax.text(0.03, 0.86, rf"$N_x=N_y={N}$", transform=ax.transAxes, fontsize=6)
+            ax.text(0.97, 0.03, rf"$N_x=N_y={N}$", transform=ax.transAxes, fontsize=6, ha="right")
             stamp(fig, quick, note=f"h = {h:g}, {2 * (N * N - 1):,} modes per curve" + (" (paper: 4000 x 4000)" if N != 4000 else ""))
             save_png(fig, png)
     return SceneResult("fig3d", png, data, t.seconds, {

@@ -88,7 +88,7 @@ def yield_point(h, potential="hertz", digits: int = 30, guess=None) -> YieldPoin
     digits : int
         Target accuracy; the solve works with twice as many.
     guess : (gamma, theta), optional
-        Starting point; by default the order-2 h-series.
+        Starting point; by default the order-1 h-series (the paper's).
 
     Returns
     -------
@@ -102,7 +102,7 @@ def yield_point(h, potential="hertz", digits: int = 30, guess=None) -> YieldPoin
         if guess is None:
             from yieldphonon.symbolic.cache import cached_yield_series
 
-            ys = cached_yield_series(potential, 2)
+            ys = cached_yield_series(potential, 1)
             g0 = sum(mp.mpf(sp.N(t.coefficient.subs(UNITS), digits + 25)) * hh ** mp.mpf(sp.N(t.power, 40)) for t in ys.series["gamma_c"])
             t0 = sum(mp.mpf(sp.N(t.coefficient.subs(UNITS), digits + 25)) * hh ** mp.mpf(sp.N(t.power, 40)) for t in ys.series["theta_c"])
         else:

@@ -14,11 +14,12 @@ O(h^{1 + beta}), beta = 1/(alpha - 1) (h^3 for Hertz), so a naive ansatz
 gamma = g_1 h + g_2 h^2 + ... makes xi_2^{alpha-1} non-analytic. Instead the
 unknowns are
 
-* u(h) = xi_2^{alpha-1} / h^alpha (the scaled stiffness of bond 2), and
+* u(h) = xi_2^{alpha-1} / h^alpha (the scaled stiffness of bond 2), written
+  u = w^q with beta = p/q so that u^beta = w^p is polynomial too, and
 * tau(h) = theta - pi/2,
 
-both power series in e = h^{1/D} (D the denominator of beta; D = 1 for Hertz).
-Given u, xi_2 = h^{1+beta} u^beta, and gamma follows exactly from
+both power series in e = h^{1/D} (D the denominator of beta; D = 1 for Hertz,
+where w = u). Given u, xi_2 = h^{1+beta} u^beta, and gamma follows exactly from
 |R_2(gamma)| = d - xi_2. Dividing every bond block by the common h^{alpha-1}
 makes all entries power series in e; det Lambda_2 / h^{alpha} and
 d_theta det Lambda_2 / h^{alpha} are then series whose coefficient of e^j is,
@@ -41,7 +42,7 @@ import sympy as sp
 
 from yieldphonon.errors import ParameterError, check_int
 from yieldphonon.symbolic.potential import Potential, get_potential
-from yieldphonon.symbolic.series import EXPR, HSeries, RingDomain, Term, TSeries
+from yieldphonon.symbolic.series import HSeries, RingDomain, Term, TSeries
 from yieldphonon.symbolic.symbols import d, kappa, m
 
 SERIES_NAMES = ("gamma_c", "theta_c", "dgamma_Omega2", "dtheta2_Omega2", "Omega4", "vdos_prefactor")
@@ -100,8 +101,12 @@ def _check_alpha(potential: Potential):
     return sp.Rational(a)
 
 
-def _geometry(alpha, D, N, u: TSeries, tau: TSeries):
-    """Bond blocks / h^{alpha-1}, positions and gamma as e-series (d = m = kappa = 1)."""
+def _geometry(alpha, D, N, u: TSeries, ubeta: TSeries, tau: TSeries):
+    """Bond blocks / h^{alpha-1}, positions and gamma as e-series (d = m = kappa = 1).
+
+    ``u`` and ``ubeta`` are the series of u and u^beta (both polynomial in the
+    unknowns, see :func:`_solve`).
+    """
     beta = 1 / (alpha - 1)
     dom = u.dom
     hh = TSeries.monomial(D, N, dom=dom)
@@ -109,7 +114,7 @@ def _geometry(alpha, D, N, u: TSeries, tau: TSeries):
     ainv = a.inv()
     s3 = sp.sqrt(3)
     # bond 2: xi_2 = h^{1+beta} u^beta, stiffness alpha xi_2^{alpha-1} = alpha h^alpha u
-    xi2 = u.pow(beta).shift(int(D * (1 + beta)))
+    xi2 = ubeta.shift(int(D * (1 + beta)))
     X = ((1 - xi2) * ainv) * ((1 - xi2) * ainv) - 1
     gam = ((1 + 4 * X).sqrt() - 1) / s3
     R = [
@@ -146,9 +151,9 @@ def _lam(R, blocks, weights):
     return xx, xy, yy
 
 
-def _series_pass(alpha, D, N, u, tau):
-    """All e-series needed, for given u(e), tau(e) series."""
-    gam, R, blocks = _geometry(alpha, D, N, u, tau)
+def _series_pass(alpha, D, N, u, ubeta, tau):
+    """All e-series needed, for given u(e), u(e)^beta and tau(e) series."""
+    gam, R, blocks = _geometry(alpha, D, N, u, ubeta, tau)
     st, ct = tau.sin(), tau.cos()
     nx, ny = -st, ct  # (cos theta, sin theta) with theta = pi/2 + tau
     mu = [Rx * nx + Ry * ny for Rx, Ry in R]
@@ -179,17 +184,18 @@ def _series_pass(alpha, D, N, u, tau):
 
 def _solve(alpha, D, K, N):
     """Solve the perturbation to order K with series length N."""
-    us = sp.symbols(f"u0:{K + 2}")
+    # u = w^q and u^beta = w^p with beta = p/q: every series is then polynomial in
+    # the unknowns w_j, t_j, and every number lies in Q(sqrt 3, 2^{alpha-1})
+    us = sp.symbols(f"w0:{K + 2}")
     ts = sp.symbols(f"t0:{K + D + 2}")
     beta = 1 / (alpha - 1)
-    if beta.is_Integer:
-        # every number lies in Q(sqrt 3, 2^{alpha-1}); unknowns are ring generators
-        dom = RingDomain(list(us) + list(ts[D:]), [sp.sqrt(3), 2 ** (alpha - 1)])
-    else:
-        dom = EXPR  # u^beta with a symbolic u_0: general but slower
-    u = TSeries(list(us), N, dom)
+    p_beta, q_beta = sp.fraction(beta)
+    dom = RingDomain(list(us) + list(ts[D:]), [sp.sqrt(3), 2 ** (alpha - 1)])
+    w = TSeries(list(us), N, dom)
+    u = w.pow(int(q_beta))
+    ubeta = w.pow(int(p_beta))
     tau = TSeries([0] * D + list(ts[D:]), N, dom)
-    S = _series_pass(alpha, D, N, u, tau)
+    S = _series_pass(alpha, D, N, u, ubeta, tau)
     F = S["det"].shift(-D)
     G = S["ddet"].shift(-D)
     if F.N < K + 1 or G.N < K + 1:
@@ -205,8 +211,8 @@ def _solve(alpha, D, K, N):
         if not eqs:
             continue
         sols = sp.solve(eqs, unknown, dict=True)
-        if j == 0:
-            sols = [s for s in sols if us[0] in s and s[us[0]].is_positive]
+        if j == 0:  # w_0 > 0 (w^q is the scaled stiffness of bond 2); real t
+            sols = [s for s in sols if us[0] in s and s[us[0]].is_positive and all(v.is_real for v in s.values())]
         if len(sols) != 1:
             raise AssertionError(f"order {j}: expected one admissible solution, got {sols}")
         known.update({kk: sp.radsimp(sp.expand(v)) for kk, v in sols[0].items()})
@@ -256,10 +262,18 @@ def _assemble(pot, alpha, D, order, known, S, us, ts):
     beta = 1 / (alpha - 1)
     unsolved = (set(us) | set(ts)) - set(known)
     sub = {kk: v for kk, v in known.items()}
-    # d/du_0 before substituting
+    # d/dw_0 before substituting: at fixed h and tau it changes only the stiffness
+    # u of bond 2, so d det/d gamma = (d det/d w_0) / (d gamma/d w_0)
     d_u = {name: S[name].diff(us[0]) for name in ("det", "gamma")}
-    Sk = {name: s.subs(sub).to_expr() for name, s in S.items()}
-    d_u = {name: s.subs(sub).to_expr() for name, s in d_u.items()}
+
+    def _sub(series):
+        try:
+            return series.subs(sub).to_expr()
+        except Exception:  # a solved value outside the number field (w_0 a q-th root)
+            return series.to_expr().subs(sub)
+
+    Sk = {name: _sub(s) for name, s in S.items()}
+    d_u = {name: _sub(s) for name, s in d_u.items()}
     lam2_unit = kappa * d ** (alpha + 1) / m
     lam4_unit = kappa * d ** (alpha + 3) / m
 
