@@ -177,3 +177,11 @@ def test_power_law_fractional_series_match_root(alpha, hs, slope):
         r = yield_point(hv, potential=f"powerlaw:{alpha}", digits=25)
         errs.append(abs(float(_eval_series(ys.series["gamma_c"], hv) - r.gamma_c)))
     assert abs(_slope(hs, errs) - slope) < 0.15
+
+
+def test_root_rejects_a_spacing_without_contact():
+    from yieldphonon.symbolic.potential import custom
+
+    far = custom("far", "kappa*(d - r)**2/2", "d", spacing="6*d/5")
+    with pytest.raises(ParameterError, match="no contact"):
+        yield_point("0.05", potential=far)

@@ -75,6 +75,17 @@ class Potential:
         """Rewrite ``expr`` in the overlap xi = cutoff - r."""
         return sp.powsimp(sp.expand(expr.subs(r, self.cutoff - xi)), force=False)
 
+    def check_contact(self, h_value):
+        """Raise ParameterError unless nearest neighbours interact at overlap ``h_value`` (d = 1)."""
+        from yieldphonon.symbolic.symbols import UNITS
+
+        a = float(sp.N(self.spacing.subs(UNITS).subs(h, h_value)))
+        rc = float(sp.N(self.cutoff.subs(UNITS)))
+        if not 0 < a < rc:
+            raise ParameterError(
+                "h", f"spacing {a:.6g} d has no contact with potential {self.name!r} (needs 0 < spacing < cutoff {rc:.6g} d)"
+            )
+
     def source_hash(self) -> str:
         """sha256 of the potential's definition (keys caches and generated files)."""
         payload = "|".join(

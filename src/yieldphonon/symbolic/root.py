@@ -95,6 +95,7 @@ def yield_point(h, potential="hertz", digits: int = 30, guess=None) -> YieldPoin
     YieldPoint
     """
     check_h(float(mp.mpf(h)))
+    get_potential(potential).check_contact(float(mp.mpf(h)))
     digits = check_int("digits", digits, minimum=5)
     with mp.workdps(digits + 25):
         hh = mp.mpf(h)
