@@ -101,20 +101,18 @@ def _check_alpha(potential: Potential):
     return sp.Rational(a)
 
 
-def _geometry(alpha, D, N, u: TSeries, ubeta: TSeries, tau: TSeries):
+def _geometry(alpha, D, N, u: TSeries, xi2: TSeries, tau: TSeries):
     """Bond blocks / h^{alpha-1}, positions and gamma as e-series (d = m = kappa = 1).
 
-    ``u`` and ``ubeta`` are the series of u and u^beta (both polynomial in the
-    unknowns, see :func:`_solve`).
+    ``u`` is the series of the scaled stiffness of bond 2 and ``xi2`` that of its
+    overlap h^{1+beta} u^beta (both polynomial in the unknowns, see :func:`_solve`).
     """
-    beta = 1 / (alpha - 1)
     dom = u.dom
     hh = TSeries.monomial(D, N, dom=dom)
     a = 1 - hh
     ainv = a.inv()
     s3 = sp.sqrt(3)
     # bond 2: xi_2 = h^{1+beta} u^beta, stiffness alpha xi_2^{alpha-1} = alpha h^alpha u
-    xi2 = ubeta.shift(int(D * (1 + beta)))
     X = ((1 - xi2) * ainv) * ((1 - xi2) * ainv) - 1
     gam = ((1 + 4 * X).sqrt() - 1) / s3
     R = [
@@ -151,9 +149,9 @@ def _lam(R, blocks, weights):
     return xx, xy, yy
 
 
-def _series_pass(alpha, D, N, u, ubeta, tau):
-    """All e-series needed, for given u(e), u(e)^beta and tau(e) series."""
-    gam, R, blocks = _geometry(alpha, D, N, u, ubeta, tau)
+def _series_pass(alpha, D, N, u, xi2, tau):
+    """All e-series needed, for given u(e), xi_2(e) and tau(e) series."""
+    gam, R, blocks = _geometry(alpha, D, N, u, xi2, tau)
     st, ct = tau.sin(), tau.cos()
     nx, ny = -st, ct  # (cos theta, sin theta) with theta = pi/2 + tau
     mu = [Rx * nx + Ry * ny for Rx, Ry in R]
@@ -195,7 +193,7 @@ def _solve(alpha, D, K, N):
     u = w.pow(int(q_beta))
     ubeta = w.pow(int(p_beta))
     tau = TSeries([0] * D + list(ts[D:]), N, dom)
-    S = _series_pass(alpha, D, N, u, ubeta, tau)
+    S = _series_pass(alpha, D, N, u, ubeta.shift(int(D * (1 + beta))), tau)
     F = S["det"].shift(-D)
     G = S["ddet"].shift(-D)
     if F.N < K + 1 or G.N < K + 1:
