@@ -10,7 +10,7 @@ Delta_gamma
 -----------
 Every function takes ``gamma=`` or ``dgamma=`` (Delta_gamma = gamma_c - gamma),
 measured by default from the continuum gamma_c, optionally
-(``reference="lattice"``) from the Nx x Ny lattice's own gamma_c. The kernels
+(``reference="lattice"``, with ``Nx`` and ``Ny``) from the Nx x Ny lattice's own gamma_c. The kernels
 take gamma itself, so gamma = gamma_c - dgamma is rounded to float64: the
 realised Delta_gamma (gamma_c - gamma, exact in float64) differs from the
 requested one by at most ulp(gamma_c)/2 (~7e-18 at h = 0.05), a relative error
@@ -128,7 +128,7 @@ class DispersionMap:
 
 
 def dispersion_map(h=0.05, *, gamma=None, dgamma=None, kmax=None, n=201, potential="hertz",
-                   reference="continuum") -> DispersionMap:
+                   reference="continuum", Nx=None, Ny=None) -> DispersionMap:
     """The continuum omega_-(kx, ky) over [-kmax, kmax]^2 (Fig. 3a).
 
     Parameters
@@ -142,7 +142,7 @@ def dispersion_map(h=0.05, *, gamma=None, dgamma=None, kmax=None, n=201, potenti
     """
     mod, h = resolve(potential, h)
     n = check_int("n", n, minimum=2)
-    strains, _ = _strains(h, potential, gamma, dgamma, reference)
+    strains, _ = _strains(h, potential, gamma, dgamma, reference, Nx, Ny)
     if kmax is None:
         kmax = 1.25 * float(np.linalg.norm(reciprocal_vectors(0.0, h)[0]))
     check_finite("kmax", kmax)
@@ -165,7 +165,7 @@ def dispersion_map(h=0.05, *, gamma=None, dgamma=None, kmax=None, n=201, potenti
 # Fig. 3b: angle; Fig. 3c: along theta_c
 # --------------------------------------------------------------------------- #
 def angular(h=0.05, *, k=(0.01, 0.1, 1.0), gamma=None, dgamma=None, theta=None, potential="hertz",
-            reference="continuum"):
+            reference="continuum", Nx=None, Ny=None):
     """omega_-/k against theta at several k and strains (Fig. 3b).
 
     Returns
@@ -176,7 +176,7 @@ def angular(h=0.05, *, k=(0.01, 0.1, 1.0), gamma=None, dgamma=None, theta=None, 
         (the continuum critical angle).
     """
     mod, h = resolve(potential, h)
-    strains, _ = _strains(h, potential, gamma, dgamma, reference)
+    strains, _ = _strains(h, potential, gamma, dgamma, reference, Nx, Ny)
     theta = np.linspace(0.0, np.pi, 721)[1:-1] if theta is None else np.asarray(theta, dtype=float)
     kk = np.atleast_1d(np.asarray(check_finite("k", k), dtype=float))
     if np.any(kk <= 0):
@@ -193,7 +193,7 @@ def angular(h=0.05, *, k=(0.01, 0.1, 1.0), gamma=None, dgamma=None, theta=None, 
 
 
 def along_theta_c(h=0.05, *, k=None, gamma=None, dgamma=None, theta=None, potential="hertz",
-                  reference="continuum", precise=False, digits=30):
+                  reference="continuum", precise=False, digits=30, Nx=None, Ny=None):
     """omega_- against k along theta_c (Fig. 3c).
 
     Parameters
@@ -214,7 +214,7 @@ def along_theta_c(h=0.05, *, k=None, gamma=None, dgamma=None, theta=None, potent
         ``dgamma`` (n_strain,); ``theta``.
     """
     mod, h = resolve(potential, h)
-    strains, _ = _strains(h, potential, gamma, dgamma, reference)
+    strains, _ = _strains(h, potential, gamma, dgamma, reference, Nx, Ny)
     kk = np.logspace(-4, math.log10(math.pi), 200) if k is None else np.atleast_1d(np.asarray(check_finite("k", k), dtype=float))
     cy = gamma_c_continuum(h, potential, precise=precise, digits=digits)
     th = cy.theta_c if theta is None else float(theta)

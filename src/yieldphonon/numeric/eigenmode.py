@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from yieldphonon.errors import ParameterError, check_finite
+from yieldphonon.numeric._checks import resolve
 from yieldphonon.numeric.lattice import lattice_positions
 from yieldphonon.numeric.spectrum import eigenvectors, omega2
 from yieldphonon.numeric.yielding import gamma_c_lattice
@@ -36,11 +38,16 @@ class Eigenmode:
 
 def eigenmode(Nx, Ny, k, *, gamma, h=None, potential="hertz", branch="minus"):
     """The mode of branch ``minus`` or ``plus`` at wave vector ``k`` as a field."""
-    k = np.asarray(k, dtype=float)
+    if branch not in ("minus", "plus"):
+        raise ParameterError("branch", f"must be 'minus' or 'plus', got {branch!r}")
+    k = np.asarray(check_finite("k", k), dtype=float)
+    if k.shape != (2,):
+        raise ParameterError("k", f"must be one wave vector (kx, ky), got shape {k.shape}")
+    _, h = resolve(potential, h)
     um, up = eigenvectors(k[0], k[1], gamma=gamma, h=h, potential=potential)
     wm, wp = omega2(k[0], k[1], gamma=gamma, h=h, potential=potential)
     U, w = (um, wm) if branch == "minus" else (up, wp)
-    pos = lattice_positions(Nx, Ny, gamma, 0.0 if h is None else h)
+    pos = lattice_positions(Nx, Ny, gamma, h)
     phase = pos @ k
     return Eigenmode(positions=pos, displacement=np.outer(np.cos(phase), U), k=k, polarisation=np.asarray(U),
                      omega2=float(w), gamma=float(gamma))

@@ -10,11 +10,23 @@ from __future__ import annotations
 
 import numpy as np
 
+from yieldphonon.errors import ParameterError
 from yieldphonon.numeric._checks import check_contacts, check_gamma, resolve
 from yieldphonon.numeric.kernels import eig2x2
 from yieldphonon.numeric.lattice import lattice_phase_factors
 
 EPS = np.finfo(float).eps
+
+
+def _k(name, value):
+    """A finite real wave-vector component as a float array."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(name, f"must be a real number or array, got {value!r}") from None
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(name, "must be finite")
+    return arr
 
 
 def omega2(kx, ky, *, gamma, h=None, potential="hertz"):
@@ -43,7 +55,7 @@ def omega2(kx, ky, *, gamma, h=None, potential="hertz"):
     mod, h = resolve(potential, h)
     check_gamma(gamma)
     check_contacts(mod, gamma, h)
-    return mod.omega2(np.asarray(kx, dtype=float), np.asarray(ky, dtype=float), gamma, h)
+    return mod.omega2(_k("kx", kx), _k("ky", ky), gamma, h)
 
 
 def eigenvectors(kx, ky, *, gamma, h=None, potential="hertz"):
@@ -55,7 +67,7 @@ def eigenvectors(kx, ky, *, gamma, h=None, potential="hertz"):
     mod, h = resolve(potential, h)
     check_gamma(gamma)
     check_contacts(mod, gamma, h)
-    umx, umy, upx, upy = mod.eigvec(np.asarray(kx, dtype=float), np.asarray(ky, dtype=float), gamma, h)
+    umx, umy, upx, upy = mod.eigvec(_k("kx", kx), _k("ky", ky), gamma, h)
     return np.stack([umx, umy], axis=-1), np.stack([upx, upy], axis=-1)
 
 

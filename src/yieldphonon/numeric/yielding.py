@@ -21,7 +21,7 @@ import numpy as np
 from yieldphonon.errors import ParameterError, check_int, check_positive
 from yieldphonon.numeric._checks import check_gamma, resolve
 from yieldphonon.numeric.kernels import eig2x2, load
-from yieldphonon.numeric.lattice import lattice_k, lattice_phase_factors
+from yieldphonon.numeric.lattice import lattice_phase_factors, reciprocal_vectors
 
 GAMMA_SCAN_MAX = 0.6
 
@@ -34,7 +34,8 @@ class LatticeYield:
     ----------
     gamma_c : float
     k_soft : ndarray, shape (n, 2)
-        Wave vectors (1/d, 2 pi included) whose omega_-^2 vanishes at gamma_c.
+        Wave vectors (1/d, 2 pi included) whose omega_-^2 vanishes at gamma_c,
+        folded into the cell m_i/N_i in (-1/2, 1/2] of the reciprocal lattice.
     theta_soft : ndarray, shape (n,)
         Their polar angles in [0, pi) (k and -k share one).
     """
@@ -55,6 +56,40 @@ def _blocks(mod, gamma, h):
     return K.T.reshape(-1, 3, 3)
 
 
+SMALL_LATTICE = 40_000
+"""Up to this many k-points the phase factors are tabulated whole and the strain
+scan is vectorised; larger lattices are processed in row blocks (bounded memory)."""
+_BLOCK = 1 << 18
+
+
+def _phase_blocks(Nx, Ny):
+    """Phase factors 4 sin^2(k.R_q/2), shape (3, n_block), over blocks of m1 rows (k = 0 left out).
+
+    Bounded memory for any lattice: each block holds about 2^18 wave vectors.
+    """
+    rows = max(1, _BLOCK // Ny)
+    m2 = np.arange(Ny)
+    f2 = 4.0 * np.sin(np.pi * m2 / Ny) ** 2
+    for r0 in range(0, Nx, rows):
+        m1 = np.arange(r0, min(Nx, r0 + rows))
+        f1 = 4.0 * np.sin(np.pi * m1 / Nx) ** 2
+        f3 = 4.0 * np.sin(np.pi * (m2[None, :] / Ny - m1[:, None] / Nx)) ** 2
+        P = np.stack([np.repeat(f1, Ny), np.tile(f2, m1.size), f3.ravel()])
+        if r0 == 0:
+            P = P[:, 1:]  # k = 0
+        yield P
+
+
+def _min_blocked(mod, g, h, Nx, Ny):
+    K = _blocks(mod, g, h)[0]
+    best = np.inf
+    for P in _phase_blocks(Nx, Ny):
+        L = K.T @ P
+        wm, _ = eig2x2().omega2_pm(L[0], L[1], L[2])
+        best = min(best, float(wm.min()))
+    return best
+
+
 def min_omega2(Nx, Ny, gamma, h=None, potential="hertz", factors=None):
     """min over k != 0 of omega_-^2 on the Nx x Ny lattice (Fig. 2a).
 
@@ -66,14 +101,55 @@ def min_omega2(Nx, Ny, gamma, h=None, potential="hertz", factors=None):
     -------
     float or ndarray, shape of ``gamma``
     """
+    Nx = check_int("Nx", Nx)
+    Ny = check_int("Ny", Ny)
+    if Nx * Ny < 2:
+        raise ParameterError("N", "the lattice needs at least 2 particles (Nx * Ny >= 2)")
     mod, h = resolve(potential, h)
     check_gamma(gamma)
-    P = lattice_phase_factors(Nx, Ny) if factors is None else factors
-    K = _blocks(mod, gamma, h)
-    L = np.einsum("gqe,qn->gen", K, P)
-    wm, _ = eig2x2().omega2_pm(L[:, 0], L[:, 1], L[:, 2])
-    out = wm.min(axis=1)
+    g = np.atleast_1d(np.asarray(gamma, dtype=float))
+    if factors is None and Nx * Ny > SMALL_LATTICE:
+        out = np.array([_min_blocked(mod, x, h, Nx, Ny) for x in g])
+    else:
+        P = lattice_phase_factors(Nx, Ny) if factors is None else factors
+        out = np.empty(g.size)
+        step = max(1, 4_000_000 // P.shape[1])  # strains per vectorised chunk
+        for i in range(0, g.size, step):
+            K = _blocks(mod, g[i:i + step], h)
+            L = np.einsum("gqe,qn->gen", K, P)
+            wm, _ = eig2x2().omega2_pm(L[:, 0], L[:, 1], L[:, 2])
+            out[i:i + step] = wm.min(axis=1)
     return float(out[0]) if np.ndim(gamma) == 0 else out
+
+
+def _bracket(Nx, Ny, h, potential, f):
+    """(lo, hi) with f(lo) > 0 > f(hi), the first sign change of f(gamma) = min omega_-^2.
+
+    Small lattices: a vectorised scan over [0, GAMMA_SCAN_MAX]. Large ones: from
+    the continuum gamma_c, which bounds the lattice's from below (the lattice
+    samples a subset of the continuum's k), stepping up geometrically; a scan if
+    that fails.
+    """
+    if Nx * Ny > SMALL_LATTICE:
+        try:
+            g0 = gamma_c_continuum(h, potential).gamma_c
+        except ParameterError:
+            g0 = None
+        if g0 is not None and f(g0 * (1 - 1e-9)) > 0:
+            lo, step = g0 * (1 - 1e-9), 1e-6 * g0
+            while step < GAMMA_SCAN_MAX:
+                hi = lo + step
+                if f(hi) < 0:
+                    return lo, hi
+                lo, step = hi, 2 * step
+    grid = np.linspace(0.0, GAMMA_SCAN_MAX, 1201 if Nx * Ny <= SMALL_LATTICE else 121)
+    vals = min_omega2(Nx, Ny, grid, h, potential)
+    neg = np.nonzero(vals < 0)[0]
+    if neg.size == 0:
+        raise ParameterError("h", f"no yield point found for gamma in [0, {GAMMA_SCAN_MAX}] (h = {h!r}, {Nx} x {Ny})")
+    if neg[0] == 0:
+        raise ParameterError("h", f"the unsheared crystal is already unstable (h = {h!r})")
+    return grid[neg[0] - 1], grid[neg[0]]
 
 
 def gamma_c_lattice(h=None, Nx=6, Ny=None, potential="hertz", xtol=1e-15) -> LatticeYield:
@@ -89,31 +165,50 @@ def gamma_c_lattice(h=None, Nx=6, Ny=None, potential="hertz", xtol=1e-15) -> Lat
     Returns
     -------
     LatticeYield
+
+    Notes
+    -----
+    Memory is bounded for any lattice (row blocks beyond ``SMALL_LATTICE`` k-points);
+    a 4000 x 4000 lattice takes some 10 s (about 50 minimum evaluations).
     """
     Nx = check_int("Nx", Nx)
     Ny = Nx if Ny is None else check_int("Ny", Ny)
     if Nx * Ny < 2:
         raise ParameterError("N", "the lattice needs at least 2 particles (Nx * Ny >= 2)")
+    check_positive("xtol", xtol)
     mod, h = resolve(potential, h)
-    P = lattice_phase_factors(Nx, Ny)
-    grid = np.linspace(0.0, GAMMA_SCAN_MAX, 1201)
-    f = min_omega2(Nx, Ny, grid, h, potential, P)
-    neg = np.nonzero(f < 0)[0]
-    if neg.size == 0:
-        raise ParameterError("h", f"no yield point found for gamma in [0, {GAMMA_SCAN_MAX}] (h = {h!r}, {Nx} x {Ny})")
-    i = neg[0]
-    if i == 0:
-        raise ParameterError("h", f"the unsheared crystal is already unstable (h = {h!r})")
+    small = Nx * Ny <= SMALL_LATTICE
+    P = lattice_phase_factors(Nx, Ny) if small else None
+
+    def f(x):
+        return min_omega2(Nx, Ny, x, h, potential, P)
+
+    lo, hi = _bracket(Nx, Ny, h, potential, f)
     from scipy.optimize import brentq  # imported here: keeps the CLI start fast
 
-    g = brentq(lambda x: min_omega2(Nx, Ny, x, h, potential, P), grid[i - 1], grid[i], xtol=xtol, rtol=4 * np.finfo(float).eps)
+    g = brentq(f, lo, hi, xtol=xtol, rtol=4 * np.finfo(float).eps)
     # the soft wave vectors: all k with omega_-^2 at the minimum
     K = _blocks(mod, g, h)[0]
-    L = K.T @ P
-    wm, wp = eig2x2().omega2_pm(L[0], L[1], L[2])
-    tol = 1e-9 * np.max(np.abs(wp))
-    soft = np.nonzero(wm <= wm.min() + tol)[0]
-    kvec = lattice_k(Nx, Ny, g, h)[soft]
+    kvec, wms, wps = [], [], []
+    b = reciprocal_vectors(g, h)
+    offset = 0
+    blocks = [P] if small else _phase_blocks(Nx, Ny)
+    for Pb in blocks:
+        L = K.T @ Pb
+        wm, wp = eig2x2().omega2_pm(L[0], L[1], L[2])
+        wms.append(wm)
+        wps.append(float(np.max(np.abs(wp))))
+        idx = np.arange(offset, offset + Pb.shape[1]) + 1  # + 1: k = 0 is left out
+        offset += Pb.shape[1]
+        keep = wm <= wm.min() + 1e-9 * wps[-1] + 1e-300
+        m1, m2 = np.divmod(idx[keep], Ny)
+        m1 = np.where(2 * m1 > Nx, m1 - Nx, m1)  # fold into the cell centred on k = 0,
+        m2 = np.where(2 * m2 > Ny, m2 - Ny, m2)  # so that k and -k share one polar angle
+        kvec.append(np.outer(m1 / Nx, b[0]) + np.outer(m2 / Ny, b[1]))
+        wms[-1] = (wm[keep], kvec[-1])
+    wmin = min(float(w.min()) for w, _ in wms)
+    tol = 1e-9 * max(wps)
+    kvec = np.concatenate([kk[w <= wmin + tol] for w, kk in wms])
     theta = np.mod(np.arctan2(kvec[:, 1], kvec[:, 0]), np.pi)
     return LatticeYield(h=float(h), Nx=Nx, Ny=Ny, potential=str(potential), gamma_c=float(g), k_soft=kvec, theta_soft=theta)
 
@@ -231,6 +326,7 @@ def gamma_c_continuum(h=None, potential="hertz", precise=False, digits=30) -> Co
         raise ParameterError("h", f"continuum yield solve did not converge to the minimum of det Lambda_2 (h = {h!r})")
     precise_val = None
     if precise:
+        digits = check_int("digits", digits, minimum=5)
         precise_val = _precise(potential, h, g, t, digits)
     return ContinuumYield(h=h, potential=str(potential), gamma_c=float(g), theta_c=t, precise=precise_val)
 
