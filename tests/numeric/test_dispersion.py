@@ -82,3 +82,14 @@ def test_cli_dispersion(tmp_path):
     args = parser.parse_args(["dispersion", "line", "--h", "0.05"])
     with pytest.raises(ParameterError, match="--gamma"):
         args.func(args)
+
+
+def test_dgamma_from_the_lattice_reference():
+    """reference="lattice" measures Delta_gamma from the Nx x Ny lattice's own gamma_c."""
+    from yieldphonon.numeric import gamma_c_lattice
+    from yieldphonon.numeric.dispersion import along_theta_c
+
+    gl = gamma_c_lattice(0.05, 6).gamma_c
+    out = along_theta_c(0.05, dgamma=1e-4, k=[0.01, 0.1], reference="lattice", Nx=6, Ny=6)
+    g = np.atleast_1d(out["gamma"])[0]
+    assert abs((gl - g) - 1e-4) < 1e-15

@@ -115,3 +115,25 @@ def test_lattice_bad_input(kw, match):
     args = {"h": 0.05, "Nx": 6, **kw}
     with pytest.raises(ParameterError, match=match):
         gamma_c_lattice(**args)
+
+
+def test_wca_eigenmode_uses_the_wca_spacing():
+    from yieldphonon.numeric import lattice_positions
+    from yieldphonon.numeric.kernels import load
+
+    mode = soft_mode_at_yield(None, 6, potential="wca")
+    h = load("wca").DEFAULT_H
+    np.testing.assert_allclose(mode.positions, lattice_positions(6, 6, mode.gamma, h), atol=1e-14)
+    assert abs(mode.positions[1, 0] - (1 - h)) < 1e-14  # spacing 2^(1/6) - 0.1, not d
+
+
+def test_large_lattice_yield_in_bounded_memory():
+    """Beyond SMALL_LATTICE k-points the blocked path is used; it agrees with the scan."""
+    from yieldphonon.numeric import yielding
+
+    y = gamma_c_lattice(0.05, 250)  # 62500 k-points: blocked path
+    assert 250 * 250 > yielding.SMALL_LATTICE
+    assert abs(min_omega2(250, 250, y.gamma_c, 0.05)) < 1e-12
+    assert min_omega2(250, 250, y.gamma_c - 1e-7, 0.05) > 0 > min_omega2(250, 250, y.gamma_c + 1e-7, 0.05)
+    c = gamma_c_continuum(0.05).gamma_c
+    assert c < y.gamma_c < gamma_c_lattice(0.05, 6).gamma_c

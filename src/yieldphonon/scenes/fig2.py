@@ -21,8 +21,8 @@ from yieldphonon.scenes._plot import (RED, SceneResult, Timer, figure, mark_vert
 H = 0.05
 N = 6
 # LAMMPS is slow at the paper's rate from gamma = 0 (~1e8 steps): start just below yield
-LAMMPS_GAMMA_START = 0.1113
-LAMMPS_GAMMA_END = 0.1121
+LAMMPS_WINDOW = (-5e-4, 3e-4)
+"""The LAMMPS run of fig2b spans gamma_c + these offsets (gamma_c of the lattice)."""
 
 
 def fig2a(out_dir, quick=False, h=H, N=N, **opts) -> SceneResult:
@@ -109,12 +109,12 @@ def fig2b(out_dir, quick=False, h=H, N=N, engine="aqs", **opts) -> SceneResult:
     from yieldphonon.numeric.dem import run_dem
 
     with Timer() as t:
-        kw = {}
-        if engine == "lammps":
-            kw = {"gamma_start": LAMMPS_GAMMA_START, "gamma_end": LAMMPS_GAMMA_END}
-        d = run_dem(engine, h, N, progress=False, **kw)
         mode = soft_mode_at_yield(h, N)
         gc = mode.gamma
+        kw = {}
+        if engine == "lammps":
+            kw = {"gamma_start": gc + LAMMPS_WINDOW[0], "gamma_end": gc + LAMMPS_WINDOW[1]}
+        d = run_dem(engine, h, N, progress=False, **kw)
         g0 = float(d.gamma[0])
         gmax = float(max(d.gamma.max(), 1.25 * gc)) if engine == "aqs" else float(d.gamma.max())
         gx = np.linspace(0.0 if engine == "aqs" else g0, gmax, 400)
