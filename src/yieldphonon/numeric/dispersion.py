@@ -37,29 +37,23 @@ from three versions of the curve: ``"leading"`` (the paper's), ``"next"``
 
 from __future__ import annotations
 
-import importlib
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from yieldphonon.errors import ParameterError, check_finite, check_h, check_int, check_positive
+from yieldphonon.numeric import series
 from yieldphonon.numeric._checks import check_contacts, resolve
 from yieldphonon.numeric.lattice import lattice_k, reciprocal_vectors
 from yieldphonon.numeric.spectrum import KERNEL_ULPS, frequency
 from yieldphonon.numeric.vdos import resolve_strain
 from yieldphonon.numeric.yielding import _det_terms, gamma_c_continuum
 
-def _leading(name):
-    from yieldphonon.numeric._generated.series_hertz import SERIES
-
-    return SERIES[name][0][3]
-
-
 # eqmain:scaled_omega: F(x) = x sqrt(C + B x^2), C = -(leading d_gamma Omega_2 coefficient)
 # = sqrt(3/2) 243/4096 and B = leading Omega_4 coefficient = 1, from the derived series
-C_SCALED = -_leading("dgamma_Omega2")
-B_SCALED = _leading("Omega4")
+C_SCALED = -series.leading("dgamma_Omega2")[0]
+B_SCALED = series.leading("Omega4")[0]
 EPS = np.finfo(float).eps
 
 
@@ -272,13 +266,6 @@ def dgamma_error_estimate(h=0.05, dgamma=1e-8, potential="hertz"):
 # --------------------------------------------------------------------------- #
 # Coefficients A, B three ways, and the collapse (Fig. 4)
 # --------------------------------------------------------------------------- #
-def _series(potential):
-    try:
-        return importlib.import_module(f"yieldphonon.numeric._generated.series_{potential}").SERIES
-    except ImportError:
-        return None
-
-
 def exact_coefficients(h, potential="hertz"):
     """A = -d_gamma Omega_2, B = Omega_4 and (1/2) d_theta^2 Omega_2 at (theta_c, gamma_c) for this h.
 
@@ -315,12 +302,11 @@ def coefficients(h, how="exact", potential="hertz"):
         return e["A"], e["B"]
     if how not in ("leading", "next"):
         raise ParameterError("how", f"must be 'leading', 'next' or 'exact', got {how!r}")
-    S = _series(potential)
-    if S is None:
+    if series.table(potential) is None:
         raise ParameterError("potential", f"no h-series for {potential!r}; use how='exact'")
     n = 1 if how == "leading" else 2
-    A = -sum(c * h ** (p / q) for p, q, _, c in S["dgamma_Omega2"][:n])
-    B = sum(c * h ** (p / q) for p, q, _, c in S["Omega4"][:n])
+    A = -series.evaluate("dgamma_Omega2", h, potential, n)
+    B = series.evaluate("Omega4", h, potential, n)
     return float(A), float(B)
 
 
@@ -374,7 +360,7 @@ def collapse(hs=(0.02, 0.05, 0.1), dgammas=(1e-6, 1e-7, 1e-8), *, x=None, potent
         h = float(h)
         mod, _ = resolve(potential, h)
         cy = gamma_c_continuum(h, potential)
-        coef = {how: coefficients(h, how, potential) for how in (("leading", "next", "exact") if _series(potential) else ("exact",))}
+        coef = {how: coefficients(h, how, potential) for how in (("leading", "next", "exact") if series.table(potential) else ("exact",))}
         for dg in np.atleast_1d(dgammas):
             dg = float(dg)
             if not dg > 0:

@@ -496,14 +496,12 @@ class VDOS:
 
 def vdos_prefactor_leading(potential="hertz"):
     """Leading coefficient c of D ~ c h^{-7/8} omega^{1/2} (eqmain:analytical_vdos), or None."""
-    try:
-        import importlib
+    from yieldphonon.numeric import series
 
-        mod = importlib.import_module(f"yieldphonon.numeric._generated.series_{potential}")
-        p, q, _, c = mod.SERIES["vdos_prefactor"][0]
-        return float(c), p / q
-    except (ImportError, KeyError, TypeError):
+    if series.table(potential) is None:
         return None
+    c, p = series.leading("vdos_prefactor", potential)
+    return float(c), p
 
 
 def fit_low_omega(omega, D, fit_range):

@@ -13,13 +13,13 @@ kernels (the symbolic layer's 30-digit path, without SymPy).
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass
 
 import numpy as np
 
 from yieldphonon.errors import ParameterError, check_int, check_positive
 from yieldphonon.numeric._checks import check_gamma, resolve
+from yieldphonon.numeric import series
 from yieldphonon.numeric.kernels import eig2x2, load
 from yieldphonon.numeric.lattice import lattice_phase_factors, reciprocal_vectors
 
@@ -250,13 +250,9 @@ def _det_terms(al, t):
 
 
 def _series_guess(potential, h):
-    try:
-        mod = importlib.import_module(f"yieldphonon.numeric._generated.series_{potential}")
-    except ImportError:
+    if series.table(potential) is None:
         return None
-    def ev(name):
-        return sum(c * h ** (p / q) for p, q, _, c in mod.SERIES[name])
-    return ev("gamma_c"), ev("theta_c")
+    return series.evaluate("gamma_c", h, potential), series.evaluate("theta_c", h, potential)
 
 
 _THETA_GRID = np.linspace(0.0, np.pi, 721)[:-1]
