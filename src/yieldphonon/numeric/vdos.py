@@ -306,7 +306,8 @@ def histogram_counts(K, Nx, Ny, bins, *, chunk=CHUNK, progress=None, half_zone=T
         if not W.min() > 0:  # omega_-^2 <= 0: counted, then sent to the trash slot
             bad = ~(W > 0)
             neg += wt * int(np.count_nonzero(W < 0))
-            zero += wt * int(np.count_nonzero(W == 0))
+            # W == 0, or NaN where both eigenvalues vanish (Lambda = 0 at k != 0): zero modes
+            zero += wt * int(np.count_nonzero(~(W < 0) & ~(W > 0)))
             W[bad] = 1.0
         for arr, off in ((U, log_half), (W, log_two)):
             np.log(arr, out=g)
