@@ -569,6 +569,8 @@ def vdos(h=None, *, gamma=None, dgamma=None, Nx=DEFAULT_N, Ny=None, potential="h
         raise ParameterError("method", f"must be 'histogram' or 'triangle', got {method!r}")
     if backend not in ("numpy", "numba"):
         raise ParameterError("backend", f"must be 'numpy' or 'numba', got {backend!r}")
+    if backend == "numba" and method != "histogram":
+        raise ParameterError("backend", "the numba backend implements method='histogram' only")
     chunk = check_int("chunk", chunk, minimum=1)
     mod, h = resolve(potential, h)
     g, dg, gc = resolve_strain(h, gamma, dgamma, potential, reference, Nx, Ny)

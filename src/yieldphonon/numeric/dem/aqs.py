@@ -227,6 +227,8 @@ def run_aqs(
         raise ParameterError("gamma_end", f"must be > gamma_start = {g0:g}, got {g1!r}")
     check_positive("dgamma", dgamma)
     check_positive("gamma_tol", gamma_tol)
+    if not (np.isfinite(noise) and noise >= 0):
+        raise ParameterError("noise", f"must be finite and >= 0, got {noise!r}")
 
     t_start = time.perf_counter()
     rng = np.random.default_rng(seed)
