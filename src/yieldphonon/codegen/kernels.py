@@ -299,11 +299,9 @@ Returns
 L2xx, L2xy, L2yy, L4xx, L4xy, L4yy : float or ndarray
     Units kappa d^{alpha+1}/m and kappa d^{alpha+3}/m.
 """))
-    O2, O4 = small_k.omega2_omega4(*(sp.Matrix([[sp.Symbol(f"{n}xx"), sp.Symbol(f"{n}xy")], [sp.Symbol(f"{n}xy"), sp.Symbol(f"{n}yy")]]) for n in ("P", "Q")))
-    rep = {sp.Symbol("Pxx"): L2[0, 0], sp.Symbol("Pxy"): L2[0, 1], sp.Symbol("Pyy"): L2[1, 1],
-           sp.Symbol("Qxx"): L4[0, 0], sp.Symbol("Qxy"): L4[0, 1], sp.Symbol("Qyy"): L4[1, 1]}
+    O2, O4 = small_k.omega2_omega4(L2, L4)
     specs.append(KernelSpec(
-        "omega2_omega4", [theta, gamma, h], [("Omega2", O2.xreplace(rep)), ("Omega4", O4.xreplace(rep))],
+        "omega2_omega4", [theta, gamma, h], [("Omega2", O2), ("Omega4", O4)],
         doc="""Omega_2 and Omega_4 (eqmain:Omega2, eqmain:Omega4): omega_-^2 ~ Omega_2 k^2 + Omega_4 k^4.
 
 Parameters
