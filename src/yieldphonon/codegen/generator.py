@@ -73,6 +73,23 @@ def _contact(x):
 
 
 @dataclass
+class Call:
+    """A stage that calls another generated function of the same module.
+
+    Attributes
+    ----------
+    func : str
+    args : list of sympy.Expr
+    outputs : list of sympy.Symbol
+        Names bound to the returned tuple.
+    """
+
+    func: str
+    args: list
+    outputs: list
+
+
+@dataclass
 class KernelSpec:
     """One generated function.
 
@@ -93,10 +110,11 @@ class KernelSpec:
     numpy: bool = True
     mpmath: bool = True
     stages: list = field(default_factory=list)
-    """Optional list of stages, each a list of (sympy.Symbol, expr) assignments
-    computed before the outputs; later stages and the outputs may use the symbols
-    of earlier ones. Staging keeps array work lean (e.g. Lambda's entries first,
-    then its eigenvalues from them), which a single CSE does not find."""
+    """Optional list of stages, each a list of (sympy.Symbol, expr) assignments or
+    a :class:`Call` of another kernel, computed before the outputs; later stages
+    and the outputs may use the symbols of earlier ones. Staging keeps array work
+    lean (e.g. Lambda's entries first, then its eigenvalues from them), which a
+    single CSE does not find, and a Call reuses a kernel instead of repeating it."""
 
 
 @dataclass
@@ -117,6 +135,12 @@ class Generator:
         """Every free symbol of every output must be an argument (or a stage symbol)."""
         allowed = set(spec.args)
         for stage in spec.stages:
+            if isinstance(stage, Call):
+                missing = set().union(*(sp.sympify(a).free_symbols for a in stage.args)) - allowed
+                if missing:
+                    raise ValueError(f"kernel {spec.name}: call {stage.func} depends on {sorted(map(str, missing))}")
+                allowed |= set(stage.outputs)
+                continue
             for sym, expr in stage:
                 missing = sp.sympify(expr).free_symbols - allowed
                 if missing:
@@ -148,6 +172,10 @@ class Generator:
         numbered = sp.numbered_symbols("x")
         body = []
         for stage in spec.stages:
+            if isinstance(stage, Call):
+                outs = ", ".join(p._print(s) for s in stage.outputs)
+                body.append(f"{outs}, = {stage.func}({', '.join(p._print(a) for a in stage.args)})")
+                continue
             body += self._block([p._print(sym) for sym, _ in stage], [sp.sympify(e) for _, e in stage], numbered)
         outnames = [n for n, _ in spec.outputs]
         body += self._block(outnames, [sp.sympify(e) for _, e in spec.outputs], numbered)

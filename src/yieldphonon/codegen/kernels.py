@@ -14,7 +14,7 @@ from pathlib import Path
 import sympy as sp
 
 from yieldphonon.codegen.functions import Contact, Pos, SafeDiv
-from yieldphonon.codegen.generator import KernelSpec
+from yieldphonon.codegen.generator import Call, KernelSpec
 from yieldphonon.symbolic import contact, dynmat, small_k, stress
 from yieldphonon.symbolic.potential import Potential
 from yieldphonon.symbolic.symbols import UNITS, gamma, kx, ky, r, theta, xi
@@ -93,24 +93,29 @@ def bonds(potential):
     return [Bond(q, potential) for q in range(3)]
 
 
+def _block_symbols():
+    """Symbols K{q}{ab} for the outputs of the ``bond_blocks`` kernel, q = 1..3."""
+    return [{ab: sp.Symbol(f"K{q + 1}{ab}", real=True) for ab in ("xx", "xy", "yy")} for q in range(3)]
+
+
+def _call_blocks():
+    Ks = _block_symbols()
+    return Call("bond_blocks", [gamma, h], [K[ab] for K in Ks for ab in ("xx", "xy", "yy")]), Ks
+
+
 def _lam_stages(potential):
-    """Stages computing Lambda(k): bond blocks (k-free), phase factors, entries.
+    """Stages computing Lambda(k): bond blocks (a call), phase factors, entries.
 
     Returns (stages, L) with L the 2x2 matrix of the entry symbols.
     """
-    B = bonds(potential)
-    stage_K, stage_f = [], []
-    Ks = []
-    for q, b in enumerate(B):
-        K = b.block()
-        sy = {ab: sp.Symbol(f"K{q + 1}{ab}", real=True) for ab in ("xx", "xy", "yy")}
-        stage_K += [(sy["xx"], K[0, 0]), (sy["xy"], K[0, 1]), (sy["yy"], K[1, 1])]
-        Ks.append(sy)
+    call, Ks = _call_blocks()
+    stage_f = []
+    for q, b in enumerate(bonds(potential)):
         phase = kx * b.vec[0] + ky * b.vec[1]
         stage_f.append((sp.Symbol(f"f{q + 1}", real=True), 4 * sp.sin(phase / 2) ** 2))  # (2/m)(1 - cos x)
     f = [s for s, _ in stage_f]
     stage_L = [(sym, sum(fq * K[ab] for fq, K in zip(f, Ks))) for sym, ab in ((Lxx, "xx"), (Lxy, "xy"), (Lyy, "yy"))]
-    return [stage_K, stage_f, stage_L], sp.Matrix([[Lxx, Lxy], [Lxy, Lyy]])
+    return [call, stage_f, stage_L], sp.Matrix([[Lxx, Lxy], [Lxy, Lyy]])
 
 
 def _eig_exprs(L):
@@ -221,6 +226,7 @@ K1xx, K1xy, K1yy, K2xx, ..., K3yy : float or ndarray
     Units kappa d^{alpha-1}; zero for an open bond.
 """))
     lam_stages, L = _lam_stages(potential)
+    lam_call = Call("lam", [kx, ky, gamma, h], [Lxx, Lxy, Lyy])
     specs.append(KernelSpec(
         "lam", [kx, ky, gamma, h], [(sym.name, e) for sym, e in lam_stages[2]], stages=lam_stages[:2],
         doc="""Entries of Lambda(k) (eqmain:eigenvalue_equation), 1 - cos x as 2 sin^2(x/2).
@@ -232,7 +238,7 @@ Lxx, Lxy, Lyy : float or ndarray
 """))
     wm, wp, vecs = _eig_exprs(L)
     specs.append(KernelSpec(
-        "omega2", [kx, ky, gamma, h], [("omega2_minus", wm), ("omega2_plus", wp)], stages=lam_stages,
+        "omega2", [kx, ky, gamma, h], [("omega2_minus", wm), ("omega2_plus", wp)], stages=[lam_call],
         doc="""omega_-^2 and omega_+^2 (eqmain:eigenvalue) in the stable form.
 
 omega_-^2 = 2 det / (tr + sqrt(disc)), omega_+^2 = (tr + sqrt(disc)) / 2 with
@@ -245,7 +251,7 @@ omega2_minus, omega2_plus : float or ndarray
 """))
     specs.append(KernelSpec(
         "eigvec", [kx, ky, gamma, h],
-        [("Umx", vecs[0][0]), ("Umy", vecs[0][1]), ("Upx", vecs[1][0]), ("Upy", vecs[1][1])], stages=lam_stages,
+        [("Umx", vecs[0][0]), ("Umy", vecs[0][1]), ("Upx", vecs[1][0]), ("Upy", vecs[1][1])], stages=[lam_call],
         doc="""Unit eigenvectors U_- and U_+ (eqmain:eigenvector, with a degenerate branch).
 
 U_- is the paper's form (-Lxy, Lxx - omega_-^2) where it is the larger of it
