@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import stat
 import tempfile
 
 from yieldphonon.errors import ParameterError
@@ -34,7 +35,7 @@ def check_writable(path, name="--out", directory=False):
 
 
 @contextlib.contextmanager
-def atomic_output(path, suffix=""):
+def atomic_output(path, suffix="", mode=None):
     """Yield a temporary file name next to ``path``; rename it onto ``path`` on success.
 
     Examples
@@ -49,6 +50,7 @@ def atomic_output(path, suffix=""):
     os.close(fd)
     try:
         yield tmp
+        os.chmod(tmp, _file_mode() if mode is None else mode)
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
@@ -56,8 +58,15 @@ def atomic_output(path, suffix=""):
         raise
 
 
-def atomic_write(path, data):
-    """Write ``data`` (str or bytes) to ``path`` atomically."""
-    mode = "wb" if isinstance(data, (bytes, bytearray)) else "w"
-    with atomic_output(path) as tmp, open(tmp, mode) as fh:
+def _file_mode():
+    """0666 minus the process umask (what ``open(path, "w")`` would give), not mkstemp's 0600."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return (stat.S_IRUSR | stat.S_IWUSR | stat.S_IRGRP | stat.S_IWGRP | stat.S_IROTH | stat.S_IWOTH) & ~mask
+
+
+def atomic_write(path, data, mode=None):
+    """Write ``data`` (str or bytes) to ``path`` atomically (file ``mode``: default 0666 & ~umask)."""
+    how = "wb" if isinstance(data, (bytes, bytearray)) else "w"
+    with atomic_output(path, mode=mode) as tmp, open(tmp, how) as fh:
         fh.write(data)

@@ -1,7 +1,21 @@
-"""Errors raised for bad input, and the checks that raise them.
+"""The package's exceptions, and the checks that raise them.
 
-Every check names the parameter and its valid range in a one-line message; the
-command line turns a :class:`ParameterError` into that line and exit code 2.
+Hierarchy
+---------
+:class:`YieldphononError`
+    Base of every error the package raises on purpose.
+:class:`ParameterError` (also a :class:`ValueError`)
+    An input is outside its valid range or malformed. ``.name`` is the
+    parameter's public name: the argument name in Python (``"h"``,
+    ``"potential"``), the flag as typed on the command line (``"--h"``).
+:class:`ConvergenceError` (also an :class:`ArithmeticError`)
+    A numerical method did not reach its tolerance. ``.method`` names the
+    method and ``.tried`` says what it tried; the input was valid.
+:class:`NoYieldError` (a :class:`ParameterError` on the strain path)
+    The crystal does not yield by softening on the strain path asked for.
+
+The command line maps :class:`ParameterError` to exit code 2 and
+:class:`ConvergenceError` to exit code 3, each with a one-line message.
 This module imports nothing but the standard library and NumPy.
 """
 
@@ -13,7 +27,11 @@ import numbers
 import numpy as np
 
 
-class ParameterError(ValueError):
+class YieldphononError(Exception):
+    """Base class of the package's errors."""
+
+
+class ParameterError(YieldphononError, ValueError):
     """A parameter is outside its valid range.
 
     Parameters
@@ -26,22 +44,65 @@ class ParameterError(ValueError):
 
     def __init__(self, name: str, message: str):
         self.name = name
+        self.message = message
         super().__init__(f"{name}: {message}")
+
+    def renamed(self, name: str) -> "ParameterError":
+        """The same error under another public name (a CLI flag for an argument)."""
+        new = type(self).__new__(type(self))
+        ParameterError.__init__(new, name, self.message)
+        return new
+
+
+class NoYieldError(ParameterError):
+    """The crystal does not yield by softening on the requested strain path."""
+
+
+class ConvergenceError(YieldphononError, ArithmeticError):
+    """A numerical method did not reach its tolerance on valid input.
+
+    Parameters
+    ----------
+    method : str
+        The method (``"continuum yield (brentq on min_u lambda_min)"``).
+    tried : str
+        What it tried and how far it got.
+    """
+
+    def __init__(self, method: str, tried: str):
+        self.method = method
+        self.tried = tried
+        super().__init__(f"{method}: {tried}")
 
 
 def check_finite(name, value):
-    """Return ``value`` if every element is finite, else raise ParameterError."""
+    """Return ``value`` if every element is a finite real number, else raise ParameterError.
+
+    Complex input is refused (its imaginary part would be lost silently).
+    """
+    if isinstance(value, (str, bytes)):
+        raise ParameterError(name, f"must be a real number, got {value!r}")
+    if np.iscomplexobj(value) or isinstance(value, complex):
+        raise ParameterError(name, f"must be real, got a complex value {value!r}")
     arr = np.asarray(value)
     if arr.dtype == object:
         try:
             arr = arr.astype(float)
         except (TypeError, ValueError):
             raise ParameterError(name, f"must be a real number, got {value!r}") from None
-    if not np.issubdtype(arr.dtype, np.number) or np.iscomplexobj(arr):
+    if arr.dtype == bool or not np.issubdtype(arr.dtype, np.number):
         raise ParameterError(name, f"must be a real number, got {value!r}")
     if not np.all(np.isfinite(arr)):
         raise ParameterError(name, f"must be finite, got {value!r}")
     return value
+
+
+def check_real(name, value) -> float:
+    """A finite real scalar as a float."""
+    check_finite(name, value)
+    if np.ndim(value) != 0:
+        raise ParameterError(name, f"must be a single number, got an array of shape {np.shape(value)}")
+    return float(value)
 
 
 def check_open_interval(name, value, lo, hi):
@@ -66,13 +127,21 @@ def check_positive(name, value):
     return value
 
 
-def check_int(name, value, minimum=1):
-    """An integer (not a bool, not a float with a fraction) >= ``minimum``."""
+def check_int(name, value, minimum=1, maximum=None):
+    """An integer (not a bool, not a float with a fraction) in [minimum, maximum]."""
+    rng = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        if isinstance(value, float) and math.isfinite(value) and value.is_integer() and abs(value) < 2**53:
             value = int(value)
         else:
-            raise ParameterError(name, f"must be an integer >= {minimum}, got {value!r}")
-    if value < minimum:
-        raise ParameterError(name, f"must be an integer >= {minimum}, got {value!r}")
+            raise ParameterError(name, f"must be an integer {rng}, got {value!r}")
+    if value < minimum or (maximum is not None and value > maximum):
+        raise ParameterError(name, f"must be an integer {rng}, got {value!r}")
     return int(value)
+
+
+def check_choice(name, value, choices):
+    """``value`` must be one of ``choices`` (strings)."""
+    if not isinstance(value, str) or value not in choices:
+        raise ParameterError(name, f"must be one of {', '.join(map(str, choices))}, got {value!r}")
+    return value

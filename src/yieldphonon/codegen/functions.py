@@ -2,7 +2,8 @@
 
 ``Pos(x)`` is max(x, 0) (its derivative is ``Contact(x)``); ``Contact(x)`` is
 the contact switch Theta(x) with Theta(0) = 0 (derivative taken as 0: the
-kernels are evaluated away from the measure-zero contact surface).
+kernels are evaluated away from the measure-zero contact surface);
+``SafeDiv(a, b)`` is a / b with 0 where b = 0; ``Clip(x)`` clips to [-1, 1].
 """
 
 import sympy as sp
@@ -50,3 +51,12 @@ class SafeDiv(sp.Function):
     def fdiff(self, argindex=1):
         a, b = self.args
         return 1 / b if argindex == 1 else -a / b**2
+
+
+class Clip(sp.Function):
+    """min(max(x, -1), 1): the argument of acos in the 3x3 eigenvalue formula, guarded against rounding."""
+
+    nargs = 1
+
+    def fdiff(self, argindex=1):
+        return sp.Integer(1)

@@ -1,388 +1,127 @@
-"""The kernels of one potential, built from the symbolic layer in stable forms.
+r"""Kernel specifications: the pair functions of a potential and the stable symmetric eigen-solvers.
 
-Units d = m = kappa = 1 throughout (kappa is WCA's epsilon). Every kernel takes
-``h``, with spacing a = (1 - h) d; for a potential whose default spacing does
-not depend on h (WCA) its default h = 1 - a/d is exported as ``DEFAULT_H``.
-Wave vectors include 2 pi.
+Pair kernels
+------------
+``pair(xi, *params)`` returns phi and its first three r-derivatives at the
+*gap* xi = r_c - r, with the operand masked (xi -> max(xi, 0)) and every
+output multiplied by the contact switch Theta(xi): an open bond gives exact
+zeros, never NaN, and a contact's fractional powers act on the overlap itself
+(no cancellation near contact loss). The geometry (which bonds, their lengths
+and gaps along the loading path) is the model's bond set, evaluated in
+:mod:`yieldphonon.numeric.geometry`; the kernels hold only what depends on the
+potential. ``powerlaw`` takes alpha and ``lj`` takes r_c as runtime
+parameters, so one module serves every exponent and cutoff.
+
+Eigen-solvers
+-------------
+``eig2x2``: omega_-^2 = 2 det / (tr + sqrt(disc)), omega_+^2 = (tr + sqrt(disc))/2,
+disc = (Lxx - Lyy)^2 + 4 Lxy^2 (eqmain:eigenvalue without cancellation) and the
+branch-safe eigenvectors of eqmain:eigenvector.
+
+``eig3x3``: the trigonometric closed form of a symmetric 3x3 matrix (Smith,
+CACM 4, 168 (1961)): q = tr/3, p^2 = tr((A - q)^2)/6, r = det((A - q)/p)/2,
+lambda = q + 2 p cos(acos(r)/3 + 2 pi j/3). Every eigenvalue has an absolute
+error of a few ulps of the largest (backward stable, the best the entries
+allow); the soft one's relative error is then that times lambda_max/|lambda_min|,
+as in 2D. Eigenvectors are the largest cross product of two rows of
+A - lambda I.
 """
 
 from __future__ import annotations
 
-import hashlib
-from pathlib import Path
-
 import sympy as sp
 
-from yieldphonon.codegen.functions import Contact, Pos, SafeDiv
-from yieldphonon.codegen.generator import Call, KernelSpec
-from yieldphonon.symbolic import contact, dynmat, small_k, stress
-from yieldphonon.symbolic.potential import Potential
-from yieldphonon.symbolic.symbols import UNITS, gamma, kx, ky, r, theta, xi
+from yieldphonon.codegen.functions import Clip, Pos, SafeDiv
+from yieldphonon.codegen.generator import KernelSpec
+from yieldphonon.symbolic import dynmat
+from yieldphonon.symbolic.expr import to_sympy
+from yieldphonon.symbolic.symbols import UNITS, d, kappa, r
 
-h = sp.Symbol("h", real=True)
-"""The kernels' h: real, not positive (WCA's default h = 1 - a/d is negative)."""
+XI = sp.Symbol("xi", real=True)
+ALPHA = sp.Symbol("alpha", positive=True)
+RC = sp.Symbol("rc", positive=True)
 
 Lxx, Lxy, Lyy = sp.symbols("Lxx Lxy Lyy", real=True)
-S3 = sp.sqrt(3)
-
-_SOURCES = ["symbolic/potential.py", "symbolic/lattice.py", "symbolic/contact.py", "symbolic/dynmat.py",
-            "symbolic/stress.py", "symbolic/small_k.py", "symbolic/symbols.py",
-            "codegen/kernels.py", "codegen/generator.py", "codegen/printer.py", "codegen/functions.py"]
+A3 = sp.symbols("Axx Ayy Azz Axy Ayz Axz", real=True)
 
 
-def source_hash(potential: Potential, extra=()) -> str:
-    """sha256 over the potential's definition and the derivation's source files."""
-    root = Path(__file__).resolve().parents[1]
-    hsh = hashlib.sha256(potential.source_hash().encode())
-    for rel in [*_SOURCES, *extra]:
-        hsh.update(rel.encode())
-        hsh.update((root / rel).read_bytes())
-    return hsh.hexdigest()
+def generic_energy(kernel, potential=None):
+    """(energy in r, cutoff, parameter symbols) of a kernel module.
 
-
-def uses_overlap(potential: Potential) -> bool:
-    """Contact potentials (power laws) are written in the overlap xi = d - r."""
-    return potential.exponent is not None
-
-
-class Bond:
-    """Stable pieces of bond q' (1, 2, 3) of the sheared lattice (d = 1).
-
-    Attributes: ``e`` (R / a as a 2-vector), ``w`` = s^2 - 1, ``s`` = |R|/a,
-    ``length`` |R|, ``vec`` R, ``nu``, ``dphi``, ``ddphi``, ``switch``,
-    ``gap`` (xi = d - R for contacts, r_c - R otherwise).
+    ``powerlaw`` and ``lj`` are written with symbolic alpha and r_c; the others
+    come from the potential's registry entry.
     """
-
-    def __init__(self, q: int, potential: Potential):
-        phi = q * sp.pi / 3
-        a = 1 - h
-        ex = sp.cos(phi) + gamma * sp.sin(phi)
-        ey = sp.sin(phi)
-        self.e = sp.Matrix([ex, ey])
-        self.w = sp.nsimplify(sp.expand(ex**2 + ey**2 - 1))
-        self.s = sp.sqrt(1 + self.w)
-        self.length = a * self.s
-        self.vec = a * self.e
-        self.nu = self.e / self.s
-        pot_d = potential.dphi.subs(UNITS)
-        pot_dd = potential.ddphi.subs(UNITS)
-        rc = potential.cutoff.subs(UNITS)
-        if uses_overlap(potential):
-            if sp.simplify(rc - 1) != 0:
-                raise ValueError("overlap form needs cutoff d")
-            # xi = 1 - (1 - h) s = h s - (s - 1), s - 1 = w / (s + 1): no cancellation
-            gap = h if self.w == 0 else h * self.s - self.w / (self.s + 1)
-            xip = Pos(gap)
-            self.dphi = potential.in_overlap(potential.dphi).subs(UNITS).subs(xi, xip)
-            self.ddphi = potential.in_overlap(potential.ddphi).subs(UNITS).subs(xi, xip)
-        else:
-            gap = rc - self.length
-            r_eval = rc - Pos(gap)  # min(R, r_c): finite beyond the cutoff
-            self.dphi = pot_d.subs(r, r_eval)
-            self.ddphi = pot_dd.subs(r, r_eval)
-        self.gap = gap
-        self.switch = Contact(gap)
-
-    def block(self):
-        """K_{0q'} (eqmain:Kpq) with the contact switch."""
-        return contact.bond_block_from_derivatives(self.nu, self.length, self.dphi, self.ddphi) * self.switch
+    if kernel == "powerlaw":
+        return kappa * (d - r) ** (ALPHA + 1) / (ALPHA + 1), d, [ALPHA]
+    if kernel == "lj":
+        lj = 4 * kappa * ((d / r) ** 12 - (d / r) ** 6)
+        return lj - lj.subs(r, RC * d), RC * d, [RC]
+    return to_sympy(potential.energy), to_sympy(potential.cutoff), []
 
 
-def bonds(potential):
-    """The three symmetry-independent bonds."""
-    return [Bond(q, potential) for q in range(3)]
+def pair_spec(kernel, potential=None) -> KernelSpec:
+    """The ``pair`` kernel of ``kernel`` (a built-in kernel name or ``"user"`` with ``potential``)."""
+    energy, cutoff, params = generic_energy(kernel, potential)
+    xp = Pos(XI)
+    rr = cutoff.subs(UNITS) - xp
+    outs = []
+    for name, e in (("phi", energy), ("dphi", sp.diff(energy, r)), ("ddphi", sp.diff(energy, r, 2)),
+                    ("dddphi", sp.diff(energy, r, 3))):
+        # no expand ((r_c - xi)^-13 stays a power); powsimp turns x^(alpha+1)/x into x^alpha (no 0/0)
+        # Piecewise, not a product with Theta: xi^(-1/2) * 0 would be NaN at contact loss
+        outs.append((name, sp.Piecewise((sp.powsimp(e.subs(UNITS).subs(r, rr), force=True), XI > 0), (0, True))))
+    plines = "".join(f"\n{p} : float\n    Runtime parameter of the potential." for p in params)
+    doc = f"""phi(r) and its first three derivatives at the gap xi = r_c - r (zero where xi <= 0).
+
+Parameters
+----------
+xi : float or ndarray
+    Gap r_c - r, units d (the overlap d - r of a contact).{plines}
+
+Returns
+-------
+phi, dphi, ddphi, dddphi : float or ndarray
+    Units kappa d^(alpha+1), kappa d^alpha, kappa d^(alpha-1), kappa d^(alpha-2) for a
+    power-law contact (dddphi diverges at contact loss for alpha < 2).
+"""
+    return KernelSpec("pair", [XI, *params], outs, doc=doc)
 
 
-def _block_symbols():
-    """Symbols K{q}{ab} for the outputs of the ``bond_blocks`` kernel, q = 1..3."""
-    return [{ab: sp.Symbol(f"K{q + 1}{ab}", real=True) for ab in ("xx", "xy", "yy")} for q in range(3)]
+def _stable_pair(tr, det, disc_root):
+    """(lo, hi) roots of x^2 - tr x + det = 0 without cancellation, disc_root = sqrt(tr^2 - 4 det) >= 0.
 
-
-def _call_blocks():
-    Ks = _block_symbols()
-    return Call("bond_blocks", [gamma, h], [K[ab] for K in Ks for ab in ("xx", "xy", "yy")]), Ks
-
-
-def _lam_stages(potential):
-    """Stages computing Lambda(k): bond blocks (a call), phase factors, entries.
-
-    Returns (stages, L) with L the 2x2 matrix of the entry symbols.
+    For tr >= 0, hi = (tr + root)/2 and lo = 2 det/(tr + root); for tr < 0
+    (an indefinite or negative matrix) lo = (tr - root)/2 and hi = 2 det/(tr - root).
     """
-    call, Ks = _call_blocks()
-    stage_f = []
-    for q, b in enumerate(bonds(potential)):
-        phase = kx * b.vec[0] + ky * b.vec[1]
-        stage_f.append((sp.Symbol(f"f{q + 1}", real=True), 4 * sp.sin(phase / 2) ** 2))  # (2/m)(1 - cos x)
-    f = [s for s, _ in stage_f]
-    stage_L = [(sym, sum(fq * K[ab] for fq, K in zip(f, Ks))) for sym, ab in ((Lxx, "xx"), (Lxy, "xy"), (Lyy, "yy"))]
-    return [call, stage_f, stage_L], sp.Matrix([[Lxx, Lxy], [Lxy, Lyy]])
+    pos = tr >= 0
+    lo = sp.Piecewise((SafeDiv(2 * det, tr + disc_root), pos), ((tr - disc_root) / 2, True))
+    hi = sp.Piecewise(((tr + disc_root) / 2, pos), (SafeDiv(2 * det, tr - disc_root), True))
+    return lo, hi
 
 
-def _eig_exprs(L):
-    """Stable omega_-^2, omega_+^2 and the branch-safe eigenvectors of a symmetric 2x2 L."""
-    tr, det = dynmat.trace_det(L)
+def _vec2(L, w):
+    """Branch-safe unit eigenvector of symmetric 2x2 ``L`` for eigenvalue ``w`` (eqmain:eigenvector)."""
+    tr = L[0, 0] + L[1, 1]
     root = sp.sqrt(dynmat.discriminant(L))
-    big = tr + root
-    w_minus = SafeDiv(2 * det, big)  # 0 where big = 0: Lambda = 0, the k = 0 mode
-    w_plus = big / 2
-    # U_-: the paper's (-Lxy, Lxx - w) or the parallel (Lyy - w, -Lxy), whichever is
-    # larger (sign aligned); degenerate Lambda (a multiple of the identity to
-    # rounding, e.g. the zone corners at gamma = 0): U_- = (1, 0). U_+ is U_-
-    # rotated by 90 degrees, so the pair is orthonormal to rounding everywhere.
-    # The branch-free 2 det/(tr + root) is used: at k = 0 it is NaN, every
-    # comparison is False and the default branch is taken.
-    w = 2 * det / big
     v1, v2 = dynmat.eigenvector(L, w)
-    n1 = v1.dot(v1)
-    n2 = v2.dot(v2)
+    n1, n2 = v1.dot(v1), v2.dot(v2)
     sgn = sp.Piecewise((-1, v1.dot(v2) < 0), (1, True))
     degenerate = root <= sp.Float(1e-13) * sp.Abs(tr)
-    um = []
-    for i, default in enumerate((1, 0)):
-        um.append(
-            sp.Piecewise(
-                (default, degenerate),
-                (v1[i] / sp.sqrt(n1), (n1 >= n2) & (n1 > 0)),
-                (sgn * v2[i] / sp.sqrt(n2), n2 > 0),
-                (default, True),
-            )
-        )
-    vecs = [um, [-um[1], um[0]]]
-    return w_minus, w_plus, vecs
-
-
-_K_DOC = """
-Parameters
-----------
-kx, ky : float or ndarray
-    Wave vector (2 pi included), units 1/d; arrays broadcast.
-gamma : float or ndarray
-    Shear strain.
-h : float or ndarray
-    Overlap parameter; spacing a = (1 - h) d.
-"""
-
-
-def kernel_specs(potential: Potential):
-    """All kernels of ``potential`` (see the module docstring for units)."""
-    B = bonds(potential)
-    specs = []
-    # pair potential
-    pot_e = potential.energy.subs(UNITS)
-    rc = potential.cutoff.subs(UNITS)
-    gap_r = rc - r
-    if uses_overlap(potential):
-        fr = [potential.in_overlap(e).subs(UNITS).subs(xi, Pos(gap_r)) for e in (potential.energy, potential.dphi, potential.ddphi)]
-    else:
-        r_eval = rc - Pos(gap_r)
-        fr = [e.subs(UNITS).subs(r, r_eval) for e in (potential.energy, potential.dphi, potential.ddphi)]
-    fr = [f * Contact(gap_r) for f in fr]
-    del pot_e
-    specs.append(KernelSpec(
-        "pair", [r], [("phi", fr[0]), ("dphi", fr[1]), ("ddphi", fr[2])],
-        doc="""phi(r), phi'(r), phi''(r) of the pair potential (zero beyond the cutoff).
-
-Parameters
-----------
-r : float or ndarray
-    Pair distance, units d.
-
-Returns
--------
-phi, dphi, ddphi : float or ndarray
-    Units kappa d^{alpha+1}, kappa d^alpha, kappa d^{alpha-1} (power law).
-"""))
-    specs.append(KernelSpec(
-        "gaps", [gamma, h], [(f"gap{q + 1}", b.gap) for q, b in enumerate(B)],
-        doc="""Contact gaps of bonds q' = 1, 2, 3: xi = d - R (contacts) or r_c - R.
-
-A bond interacts where its gap is > 0. Computed as h s - (s^2 - 1)/(s + 1)
-(s = |R|/a), accurate when the bond nearly opens.
-
-Parameters
-----------
-gamma, h : float or ndarray
-
-Returns
--------
-gap1, gap2, gap3 : float or ndarray
-    Units d.
-"""))
-    blk = []
-    for q, b in enumerate(B):
-        K = b.block()
-        blk += [(f"K{q + 1}xx", K[0, 0]), (f"K{q + 1}xy", K[0, 1]), (f"K{q + 1}yy", K[1, 1])]
-    specs.append(KernelSpec(
-        "bond_blocks", [gamma, h], blk,
-        doc="""Bond blocks K_{0q'} (eqmain:Kpq) of the bonds q' = 1, 2, 3.
-
-Parameters
-----------
-gamma, h : float or ndarray
-
-Returns
--------
-K1xx, K1xy, K1yy, K2xx, ..., K3yy : float or ndarray
-    Units kappa d^{alpha-1}; zero for an open bond.
-"""))
-    lam_stages, L = _lam_stages(potential)
-    lam_call = Call("lam", [kx, ky, gamma, h], [Lxx, Lxy, Lyy])
-    specs.append(KernelSpec(
-        "lam", [kx, ky, gamma, h], [(sym.name, e) for sym, e in lam_stages[2]], stages=lam_stages[:2],
-        doc="""Entries of Lambda(k) (eqmain:eigenvalue_equation), 1 - cos x as 2 sin^2(x/2).
-""" + _K_DOC + """
-Returns
--------
-Lxx, Lxy, Lyy : float or ndarray
-    Units kappa d^{alpha-1} / m.
-"""))
-    wm, wp, vecs = _eig_exprs(L)
-    specs.append(KernelSpec(
-        "omega2", [kx, ky, gamma, h], [("omega2_minus", wm), ("omega2_plus", wp)], stages=[lam_call],
-        doc="""omega_-^2 and omega_+^2 (eqmain:eigenvalue) in the stable form.
-
-omega_-^2 = 2 det / (tr + sqrt(disc)), omega_+^2 = (tr + sqrt(disc)) / 2 with
-disc = (Lxx - Lyy)^2 + 4 Lxy^2; negative omega_-^2 (past yield) is returned as is.
-""" + _K_DOC + """
-Returns
--------
-omega2_minus, omega2_plus : float or ndarray
-    Units kappa d^{alpha-1} / m.
-"""))
-    specs.append(KernelSpec(
-        "eigvec", [kx, ky, gamma, h],
-        [("Umx", vecs[0][0]), ("Umy", vecs[0][1]), ("Upx", vecs[1][0]), ("Upy", vecs[1][1])], stages=[lam_call],
-        doc="""Unit eigenvectors U_- and U_+ (eqmain:eigenvector, with a degenerate branch).
-
-U_- is the paper's form (-Lxy, Lxx - omega_-^2) where it is the larger of it
-and the parallel (Lyy - omega_-^2, -Lxy) (sign aligned); where Lambda is a
-multiple of the identity (to rounding) U_- = (1, 0). U_+ = (-U_-y, U_-x), so the
-pair is orthonormal everywhere.
-""" + _K_DOC + """
-Returns
--------
-Umx, Umy, Upx, Upy : float or ndarray
-"""))
-    sig = stress.stress_from_bonds([(b.vec, b.dphi, b.switch) for b in B], area=S3 * (1 - h) ** 2 / 2, depth=1)
-    specs.append(KernelSpec(
-        "stress", [gamma, h], [("sxx", sig[0, 0]), ("sxy", sig[0, 1]), ("syy", sig[1, 1])],
-        doc="""Virial stress sigma_ab (eqmain:stress), sign convention sigma = -P.
-
-sigma_xy > 0 under positive shear (as LAMMPS's -pxy); the paper's formula taken
-literally is -sigma. Out-of-plane depth d.
-
-Parameters
-----------
-gamma, h : float or ndarray
-
-Returns
--------
-sxx, sxy, syy : float or ndarray
-    Units kappa d^{alpha-2} (kappa / d^{1/2} for Hertz).
-"""))
-    # small-k expansion in the polar angle theta
-    c2, c4 = small_k.cosine_series_coefficients()
-    mu_s = sp.Symbol("mu", real=True)
-    L2 = sp.zeros(2, 2)
-    L4 = sp.zeros(2, 2)
-    for b in B:
-        mu = small_k.mu(b.vec, theta)
-        L2 += c2.subs(mu_s, mu) * b.block()
-        L4 += c4.subs(mu_s, mu) * b.block()
-    specs.append(KernelSpec(
-        "lam2_lam4", [theta, gamma, h],
-        [("L2xx", L2[0, 0]), ("L2xy", L2[0, 1]), ("L2yy", L2[1, 1]), ("L4xx", L4[0, 0]), ("L4xy", L4[0, 1]), ("L4yy", L4[1, 1])],
-        doc="""Lambda_2 and Lambda_4 with Lambda ~ Lambda_2 k^2 - Lambda_4 k^4 (eqmain:lambda_expansion).
-
-Parameters
-----------
-theta : float or ndarray
-    Polar angle of k, radians.
-gamma, h : float or ndarray
-
-Returns
--------
-L2xx, L2xy, L2yy, L4xx, L4xy, L4yy : float or ndarray
-    Units kappa d^{alpha+1}/m and kappa d^{alpha+3}/m.
-"""))
-    O2, O4 = small_k.omega2_omega4(L2, L4)
-    specs.append(KernelSpec(
-        "omega2_omega4", [theta, gamma, h], [("Omega2", O2), ("Omega4", O4)],
-        doc="""Omega_2 and Omega_4 (eqmain:Omega2, eqmain:Omega4): omega_-^2 ~ Omega_2 k^2 + Omega_4 k^4.
-
-Parameters
-----------
-theta : float or ndarray
-    Polar angle of k, radians.
-gamma, h : float or ndarray
-
-Returns
--------
-Omega2, Omega4 : float or ndarray
-"""))
-    # Fourier and quartic coefficients of det Lambda_2, and their gamma derivatives
-    cth, sth = sp.symbols("c s", real=True)
-    A = sp.zeros(2, 2)
-    Bm = sp.zeros(2, 2)
-    C = sp.zeros(2, 2)
-    for b in B:
-        a0, ac, as_ = small_k._quadratic_form_to_fourier(c2.subs(mu_s, b.vec[0] * cth + b.vec[1] * sth), cth, sth)
-        K = b.block()
-        A += a0 * K
-        Bm += ac * K
-        C += as_ * K
-    g = sp.symbols("g0:9")
-    gen = [sp.Matrix([[g[3 * n], g[3 * n + 1]], [g[3 * n + 1], g[3 * n + 2]]]) for n in range(3)]
-    al = small_k.alphas_from_abc(*gen)
-    entries = {g[3 * n + i]: M[ij] for n, M in enumerate((A, Bm, C)) for i, ij in enumerate(((0, 0), (0, 1), (1, 1)))}
-    names = ("a0", "a2c", "a2s", "a4c", "a4s")
-    al_exprs = [getattr(al, n).xreplace(entries) for n in names]
-    d_exprs = [sp.diff(e, gamma) for e in al_exprs]
-    specs.append(KernelSpec(
-        "alphas", [gamma, h], [(n, e) for n, e in zip(names, al_exprs)] + [(f"d{n}", e) for n, e in zip(names, d_exprs)],
-        doc="""Fourier coefficients of det Lambda_2 and their gamma derivatives.
-
-det Lambda_2 = a0 + a2c cos 2t + a2s sin 2t + a4c cos 4t + a4s sin 4t (End Matter);
-well conditioned for theta near pi/2, unlike the chi = tan(theta) quartics.
-
-Parameters
-----------
-gamma, h : float or ndarray
-
-Returns
--------
-a0, a2c, a2s, a4c, a4s, da0, da2c, da2s, da4c, da4s : float or ndarray
-    Units (kappa d^{alpha+1}/m)^2; d* are d/d gamma.
-"""))
-    sa = sp.symbols("a0 a2c a2s a4c a4s", real=True)
-    num1, num2 = small_k.chi_numerators(small_k.Alphas(*sa))
-    rep_a = dict(zip(sa, al_exprs))
-    rep_d = dict(zip(sa, d_exprs))
-    outs = [(f"ap{i}", num1[i].xreplace(rep_a)) for i in range(5)] + [(f"app{i}", num2[i].xreplace(rep_a)) for i in range(5)]
-    outs += [(f"dap{i}", num1[i].xreplace(rep_d)) for i in range(5)] + [(f"dapp{i}", num2[i].xreplace(rep_d)) for i in range(5)]
-    specs.append(KernelSpec(
-        "quartic", [gamma, h], outs,
-        doc="""alpha'_i and alpha''_i (eqmain:lambda_expansion, eqmain:lambda_theta_expansion) and d/d gamma.
-
-The numerators are linear in the Fourier coefficients, so their gamma derivatives
-are the same combinations of the derivatives of those.
-
-Parameters
-----------
-gamma, h : float or ndarray
-
-Returns
--------
-ap0..ap4, app0..app4, dap0..dap4, dapp0..dapp4 : float or ndarray
-    Index = power of chi = tan(theta).
-"""))
-    return specs
+    return [sp.Piecewise((default, degenerate), (v1[i] / sp.sqrt(n1), (n1 >= n2) & (n1 > 0)),
+                         (sgn * v2[i] / sp.sqrt(n2), n2 > 0), (default, True)) for i, default in enumerate((1, 0))]
 
 
 def eig2x2_specs():
-    """Potential-independent kernels: eigen-pairs of a symmetric 2x2 matrix."""
+    """Eigen-pairs of a symmetric 2x2 matrix in the stable forms."""
     L = sp.Matrix([[Lxx, Lxy], [Lxy, Lyy]])
-    wm, wp, vecs = _eig_exprs(L)
+    tr, det = dynmat.trace_det(L)
+    root = sp.sqrt(dynmat.discriminant(L))
+    w_minus, w_plus = _stable_pair(tr, det, root)
+    # U_-: the paper's (-Lxy, Lxx - w) or the parallel (Lyy - w, -Lxy), whichever is larger (sign
+    # aligned); a multiple of the identity (to rounding) gives U_- = (1, 0). U_+ is U_- turned by 90
+    # degrees, so the pair is orthonormal everywhere.
+    wsym = sp.Symbol("wm", real=True)
+    um = _vec2(L, wsym)
     doc_in = """
 Parameters
 ----------
@@ -390,9 +129,125 @@ Lxx, Lxy, Lyy : float or ndarray
     Entries of a symmetric 2x2 matrix (e.g. Lambda(k)); arrays broadcast.
 """
     return [
-        KernelSpec("omega2_pm", [Lxx, Lxy, Lyy], [("omega2_minus", wm), ("omega2_plus", wp)],
-                   doc="Stable eigenvalues 2 det/(tr + sqrt(disc)) and (tr + sqrt(disc))/2 (eqmain:eigenvalue).\n" + doc_in),
+        KernelSpec("omega2_pm", [Lxx, Lxy, Lyy], [("omega2_minus", w_minus), ("omega2_plus", w_plus)],
+                   doc="Stable eigenvalues 2 det/(tr + sqrt(disc)) and (tr + sqrt(disc))/2 (eqmain:eigenvalue).\n"
+                   "For tr < 0 the roles swap so that neither cancels.\n"
+                   + doc_in + "\nReturns\n-------\nomega2_minus, omega2_plus : float or ndarray\n"),
         KernelSpec("eigvec_pm", [Lxx, Lxy, Lyy],
-                   [("Umx", vecs[0][0]), ("Umy", vecs[0][1]), ("Upx", vecs[1][0]), ("Upy", vecs[1][1])],
-                   doc="Unit eigenvectors (eqmain:eigenvector) with the degenerate branch.\n" + doc_in),
+                   [("Umx", um[0]), ("Umy", um[1]), ("Upx", -um[1]), ("Upy", um[0])], stages=[[(wsym, w_minus)]],
+                   doc="Unit eigenvectors (eqmain:eigenvector) with the degenerate branch.\n" + doc_in
+                   + "\nReturns\n-------\nUmx, Umy, Upx, Upy : float or ndarray\n"),
+    ]
+
+
+def _sym3():
+    xx, yy, zz, xy, yz, xz = A3
+    return sp.Matrix([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+
+def _det3(M):
+    return (M[0, 0] * (M[1, 1] * M[2, 2] - M[1, 2] ** 2) - M[0, 1] * (M[0, 1] * M[2, 2] - M[1, 2] * M[0, 2])
+            + M[0, 2] * (M[0, 1] * M[1, 2] - M[1, 1] * M[0, 2]))
+
+
+def _nullvec(M):
+    """Unit vector of the largest cross product of two rows of ``M`` (its null vector), else (1, 0, 0)."""
+    rows = [M.row(i) for i in range(3)]
+    cands = [rows[0].cross(rows[1]), rows[0].cross(rows[2]), rows[1].cross(rows[2])]
+    norms = [c.dot(c) for c in cands]
+    out = []
+    for i in range(3):
+        out.append(sp.Piecewise(
+            (cands[0][i] / sp.sqrt(norms[0]), (norms[0] >= norms[1]) & (norms[0] >= norms[2]) & (norms[0] > 0)),
+            (cands[1][i] / sp.sqrt(norms[1]), (norms[1] >= norms[2]) & (norms[1] > 0)),
+            (cands[2][i] / sp.sqrt(norms[2]), norms[2] > 0),
+            ((1 if i == 0 else 0), True)))
+    return out
+
+
+_T = sp.symbols("t1 t2 t3", real=True)  # closed-form eigenvalues (stage 1)
+_ISO = sp.Symbol("iso", real=True)  # the isolated eigenvalue (stage 2)
+_V = sp.symbols("vx vy vz", real=True)  # its unit eigenvector (stage 3)
+_RAW = sp.symbols("rx ry rz", real=True)  # a vector perpendicular to it (stage 4)
+_P = sp.symbols("px py pz", real=True)  # ... normalised (stage 5)
+_M2 = sp.symbols("Mpp Mpq Mqq", real=True)  # A restricted to the complement (stage 6)
+_LH = sp.symbols("lo hi", real=True)  # its eigenvalues (stage 7)
+
+
+def _eig3_stages():
+    """Stages of the 3x3 solver and the symbolic eigenvalues/vectors they lead to.
+
+    How it works: the trigonometric closed form (stage 1) gives each eigenvalue
+    to a few ulps of the largest, except that two *close* eigenvalues lose
+    accuracy through acos near +-1. So only the isolated one (the end of the
+    spectrum with the larger gap) is taken from it (stage 2); its eigenvector is
+    a cross product of rows of A - lambda I (stage 3), A is restricted to the
+    plane perpendicular to it (stages 4-6), and the remaining pair comes from
+    the stable 2x2 formula. All three then carry errors of a few ulps of the
+    largest, like LAPACK's.
+    """
+    A = _sym3()
+    xx, yy, zz, xy, yz, xz = A3
+    q = (xx + yy + zz) / 3
+    Bm = A - q * sp.eye(3)
+    p = sp.sqrt((Bm[0, 0] ** 2 + Bm[1, 1] ** 2 + Bm[2, 2] ** 2 + 2 * (xy**2 + yz**2 + xz**2)) / 6)
+    rr = Clip(SafeDiv(_det3(Bm), 2 * p**3))
+    phi = sp.acos(rr) / 3
+    t3 = q + 2 * p * sp.cos(phi)
+    t1 = q + 2 * p * sp.cos(phi + 2 * sp.pi / 3)
+    t2 = 3 * q - t1 - t3
+    top = (_T[2] - _T[1]) >= (_T[1] - _T[0])
+    iso = sp.Piecewise((_T[2], top), (_T[0], True))
+    v = _nullvec(A - _ISO * sp.eye(3))
+    # the axis least aligned with v, crossed with v, gives a well-conditioned perpendicular
+    ax, ay, az = (sp.Abs(c) for c in _V)
+    ex = (ax <= ay) & (ax <= az)
+    ey = (ay <= az)
+    cx = [0, _V[2], -_V[1]]  # v x e_x
+    cy = [-_V[2], 0, _V[0]]  # v x e_y
+    cz = [_V[1], -_V[0], 0]  # v x e_z
+    raw = [sp.Piecewise((cx[i], ex), (cy[i], ey), (cz[i], True)) for i in range(3)]
+    nraw = sp.sqrt(sum(c**2 for c in _RAW))
+    pvec = [sp.Piecewise((c / nraw, nraw > 0), ((0, 1, 0)[i], True)) for i, c in enumerate(_RAW)]
+    Pv = sp.Matrix(_P)
+    Vv = sp.Matrix(_V)
+    Qv = Vv.cross(Pv)
+    M = sp.Matrix([[(Pv.T * A * Pv)[0], (Pv.T * A * Qv)[0]], [(Qv.T * A * Pv)[0], (Qv.T * A * Qv)[0]]])
+    stages = [list(zip(_T, (t1, t2, t3))), [(_ISO, iso)], list(zip(_V, v)), list(zip(_RAW, raw)), list(zip(_P, pvec)),
+              list(zip(_M2, (M[0, 0], M[0, 1], M[1, 1])))]
+    M2 = sp.Matrix([[_M2[0], _M2[1]], [_M2[1], _M2[2]]])
+    tr2, det2 = dynmat.trace_det(M2)
+    stages.append(list(zip(_LH, _stable_pair(tr2, det2, sp.sqrt(dynmat.discriminant(M2))))))
+    lo, hi = _LH
+    vals = [sp.Piecewise((lo, top), (_ISO, True)), sp.Piecewise((hi, top), (lo, True)),
+            sp.Piecewise((_ISO, top), (hi, True))]
+    return stages, vals, top, (lo, hi), M2, Pv, Qv, Vv
+
+
+def eig3x3_specs():
+    """Eigenvalues (ascending) and unit eigenvectors of a symmetric 3x3 matrix."""
+    stages, vals, top, (lo, hi), M2, Pv, Qv, Vv = _eig3_stages()
+    doc_in = """
+Parameters
+----------
+Axx, Ayy, Azz, Axy, Ayz, Axz : float or ndarray
+    Entries of a symmetric 3x3 matrix (e.g. Lambda(k)); arrays broadcast.
+"""
+    ulo = _vec2(M2, lo)
+    uhi = [-ulo[1], ulo[0]]
+    wlo = [ulo[0] * Pv[i] + ulo[1] * Qv[i] for i in range(3)]
+    whi = [uhi[0] * Pv[i] + uhi[1] * Qv[i] for i in range(3)]
+    vecs = []
+    for j in range(3):  # columns ordered as the eigenvalues
+        for i in range(3):
+            choice = {0: (wlo[i], Vv[i]), 1: (whi[i], wlo[i]), 2: (Vv[i], whi[i])}[j]
+            vecs.append((f"v{j + 1}{'xyz'[i]}", sp.Piecewise((choice[0], top), (choice[1], True))))
+    how = _eig3_stages.__doc__.split("How it works:")[1].strip().replace("\n    ", "\n")
+    return [
+        KernelSpec("eigvals3", list(A3), [("l1", vals[0]), ("l2", vals[1]), ("l3", vals[2])], stages=stages,
+                   doc="Eigenvalues l1 <= l2 <= l3 of a symmetric 3x3 matrix.\n\nHow it works: " + how + "\n"
+                   + doc_in + "\nReturns\n-------\nl1, l2, l3 : float or ndarray\n"),
+        KernelSpec("eigh3", list(A3), [("l1", vals[0]), ("l2", vals[1]), ("l3", vals[2])] + vecs, stages=stages,
+                   doc="Eigenvalues l1 <= l2 <= l3 and unit eigenvectors (v1x, v1y, v1z for l1, ...).\n"
+                   + doc_in + "\nReturns\n-------\nl1, l2, l3, v1x, v1y, v1z, v2x, ..., v3z : float or ndarray\n"),
     ]

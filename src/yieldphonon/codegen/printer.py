@@ -7,7 +7,7 @@ from sympy.printing.pycode import MpmathPrinter
 
 
 class KernelNumPyPrinter(NumPyPrinter):
-    """NumPy printer (``numpy.`` prefix) that knows :class:`Pos` and :class:`Contact`."""
+    """NumPy printer (``numpy.`` prefix) that knows the functions of :mod:`.functions`."""
 
     def __init__(self, settings=None):
         super().__init__({"fully_qualified_modules": True, **(settings or {})})
@@ -21,9 +21,12 @@ class KernelNumPyPrinter(NumPyPrinter):
     def _print_SafeDiv(self, expr):
         return f"_safe_div({self._print(expr.args[0])}, {self._print(expr.args[1])})"
 
+    def _print_Clip(self, expr):
+        return f"numpy.clip({self._print(expr.args[0])}, -1.0, 1.0)"
+
 
 class KernelMpmathPrinter(MpmathPrinter):
-    """mpmath printer that knows :class:`Pos` and :class:`Contact` (scalar arguments)."""
+    """mpmath printer that knows the functions of :mod:`.functions` (scalar arguments)."""
 
     def __init__(self, settings=None):
         super().__init__({"fully_qualified_modules": True, **(settings or {})})
@@ -38,3 +41,6 @@ class KernelMpmathPrinter(MpmathPrinter):
 
     def _print_SafeDiv(self, expr):
         return f"_safe_div({self._print(expr.args[0])}, {self._print(expr.args[1])})"
+
+    def _print_Clip(self, expr):
+        return f"max(mpmath.mpf(-1), min(mpmath.mpf(1), {self._print(expr.args[0])}))"

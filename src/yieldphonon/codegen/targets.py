@@ -2,11 +2,17 @@
 
 Built-in targets (committed under ``yieldphonon/numeric/_generated``):
 
-- ``<potential>.py`` (NumPy) and ``<potential>_mp.py`` (mpmath, the reference
-  path) for hertz, wca and hooke;
-- ``eig2x2.py``: stable eigen-pairs of a symmetric 2x2 matrix;
-- ``series_hertz.py``: the exact h-series of the yield point (strings and
-  floats), so numeric code needs no SymPy.
+- ``pair_<kernel>.py`` (NumPy) and ``pair_<kernel>_mp.py`` (mpmath, the
+  reference path) for hertz, hooke, wca, powerlaw (alpha a parameter) and lj
+  (r_c a parameter);
+- ``eig2x2.py``, ``eig3x3.py`` and their mpmath twins: stable eigen-pairs of
+  symmetric 2x2 and 3x3 matrices;
+- ``series_hertz.py``: the exact h-series of the paper's yield point (exact
+  strings and floats), so numeric code needs no SymPy.
+
+:func:`check` regenerates every target in memory and compares the text with
+the committed file, so *any* change that alters a generated module (a
+constant, a generator rewrite, another SymPy version) fails it.
 """
 
 from __future__ import annotations
@@ -15,58 +21,57 @@ from pathlib import Path
 
 import sympy as sp
 
-from yieldphonon.codegen.generator import Generator, read_header, write_atomic
-from yieldphonon.codegen.kernels import eig2x2_specs, kernel_specs, source_hash
-from yieldphonon.symbolic.potential import Potential, get_potential
-from yieldphonon.symbolic.symbols import UNITS, d, h
+from yieldphonon._header import header
+from yieldphonon._io import atomic_write
+from yieldphonon.codegen.generator import Generator
+from yieldphonon.codegen.kernels import eig2x2_specs, eig3x3_specs, pair_spec
+from yieldphonon.model.kernels import BUILTIN_KERNELS, GENERATOR_VERSION
+from yieldphonon.model.potentials import BUILTIN, get_potential
 
 GENERATED = Path(__file__).resolve().parents[1] / "numeric" / "_generated"
-BUILTIN_POTENTIALS = ("hertz", "wca", "hooke")
 SERIES_POTENTIALS = {"hertz": 2}
-_SERIES_SOURCES = ["symbolic/yielding.py", "symbolic/series.py", "symbolic/asymptotics.py", "symbolic/report.py", "codegen/targets.py"]
+_KERNEL_POTENTIAL = {"hertz": "hertz", "hooke": "hooke", "wca": "wca", "powerlaw": None, "lj": None}
 
 
-def potential_constants(pot: Potential) -> dict:
-    """Module-level constants of a potential's kernel module."""
-    spacing = pot.spacing
-    default_h = None if spacing.has(h) else float(sp.N(1 - spacing / d))
-    return {
-        "NAME": pot.name,
-        "CUTOFF": float(sp.N(pot.cutoff.subs(UNITS))),
-        "DEFAULT_H": default_h,
-        "IS_CONTACT": pot.exponent is not None,
-        "EXPONENT": None if pot.exponent is None else float(pot.exponent),
-        "ENERGY": sp.sstr(pot.energy),
-    }
+def _pair_constants(kernel):
+    pot = BUILTIN.get(_KERNEL_POTENTIAL[kernel] or "")
+    return {"KERNEL": kernel, "PARAMS": {"powerlaw": ("alpha",), "lj": ("rc",)}.get(kernel, ()),
+            "DEFINITION": pot.definition() if pot is not None else f"generic {kernel}"}
 
 
-def potential_modules(pot: Potential):
-    """[(filename, text)] for the NumPy and mpmath modules of ``pot``."""
-    specs = kernel_specs(pot)
-    src = source_hash(pot)
-    consts = potential_constants(pot)
+def pair_modules(kernel, potential=None, key=None):
+    """[(filename, text)] of the NumPy and mpmath pair modules of ``kernel``."""
+    pot = potential if potential is not None else BUILTIN.get(_KERNEL_POTENTIAL.get(kernel) or "")
+    spec = pair_spec(kernel, pot)
+    name = kernel if potential is None else potential.name
+    consts = _pair_constants(kernel) if potential is None else {"KERNEL": "user", "PARAMS": (),
+                                                                 "DEFINITION": potential.definition()}
+    key = key or f"builtin-pair-{kernel}"
+    base = f"pair_{kernel}" if potential is None else key
     out = []
     for backend, suffix in (("numpy", ""), ("mpmath", "_mp")):
-        title = f"Kernels of the {pot.name!r} potential ({backend}); units d = m = kappa = 1, k includes 2 pi."
-        text = Generator(backend).module_source(specs, title=title, source_hash=src, constants={**consts, "SOURCE_HASH": src})
-        out.append((f"{pot.name}{suffix}.py", text))
+        title = f"Pair kernel of the {name!r} potential ({backend}); units d = kappa = 1."
+        text = Generator(backend).module_source([spec], title=title, key=key + suffix, kind="pair", constants=consts)
+        out.append((f"{base}{suffix}.py", text))
     return out
 
 
-def eig2x2_module():
-    pot = get_potential("hertz")
-    src = source_hash(pot)  # same derivation sources
-    text = Generator("numpy").module_source(eig2x2_specs(), title="Stable eigen-pairs of a symmetric 2x2 matrix.", source_hash=src)
-    return ("eig2x2.py", text)
+def eig_modules():
+    """[(filename, text)] of the eigen-solver modules and their mpmath twins."""
+    out = []
+    for base, specs, title in (("eig2x2", eig2x2_specs(), "Stable eigen-pairs of a symmetric 2x2 matrix."),
+                               ("eig3x3", eig3x3_specs(), "Eigen-pairs of a symmetric 3x3 matrix (closed form).")):
+        for backend, suffix in (("numpy", ""), ("mpmath", "_mp")):
+            out.append((f"{base}{suffix}.py", Generator(backend).module_source(
+                specs, title=f"{title} ({backend})", key=f"builtin-{base}{suffix}", kind="eigen")))
+    return out
 
 
 def series_module(name: str, order: int):
-    """The h-series as data: {series name: [(p, q, exact string, float), ...]} with h^(p/q)."""
-    from yieldphonon.symbolic.cache import cached_yield_series
+    """The h-series as data: SERIES[name] = [(p, q, exact coefficient, float), ...] for terms c h^(p/q)."""
+    from yieldphonon.symbolic.cache import cached_yield_series, derivation_key
     from yieldphonon.symbolic.report import tidy
 
-    pot = get_potential(name)
-    src = source_hash(pot, extra=_SERIES_SOURCES)
     ys = cached_yield_series(name, order)
     data = {}
     for key, terms in ys.series.items():
@@ -80,77 +85,64 @@ def series_module(name: str, order: int):
         f'"""Exact h-series at the continuum yield point of {name!r} (order {order}); m = d = kappa = 1.\n\n'
         "SERIES[name] = [(p, q, exact coefficient (SymPy syntax), float), ...] for terms c h^(p/q).\n"
         '"""\n\n'
+        f"POTENTIAL = {name!r}\n"
         f"ORDER = {order}\n"
         f"SERIES = {{\n" + "".join(f"    {k!r}: {v!r},\n" for k, v in data.items()) + "}\n"
     )
-    import hashlib
-
-    from yieldphonon.codegen.generator import GENERATOR_VERSION
-
-    header = (
-        f"# AUTOGENERATED by yieldphonon.codegen (generator {GENERATOR_VERSION}, series). DO NOT EDIT.\n"
-        f"# Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.\n"
-        f"# sympy {sp.__version__}\n"
-        f"# source-sha256 {src}\n"
-        f"# body-sha256 {hashlib.sha256(body.encode()).hexdigest()}\n"
-    )
-    return (f"series_{name}.py", header + body)
-
-
-def expected_hashes():
-    """{filename: source hash} of every built-in target (cheap: no derivation)."""
-    out = {}
-    for name in BUILTIN_POTENTIALS:
-        src = source_hash(get_potential(name))
-        out[f"{name}.py"] = src
-        out[f"{name}_mp.py"] = src
-    out["eig2x2.py"] = source_hash(get_potential("hertz"))
-    for name in SERIES_POTENTIALS:
-        out[f"series_{name}.py"] = source_hash(get_potential(name), extra=_SERIES_SOURCES)
-    return out
+    key = f"series-{name}-{order}-{derivation_key(get_potential(name), order)[:16]}"
+    return (f"series_{name}.py", header("series", GENERATOR_VERSION, sp.__version__, key, body) + body)
 
 
 def all_targets():
-    """[(filename, text)] of every built-in target (runs the derivations)."""
+    """[(filename, text)] of every built-in target (runs the derivations; the series from the cache)."""
     out = []
-    for name in BUILTIN_POTENTIALS:
-        out += potential_modules(get_potential(name))
-    out.append(eig2x2_module())
+    for kernel in BUILTIN_KERNELS:
+        out += pair_modules(kernel)
+    out += eig_modules()
     for name, order in SERIES_POTENTIALS.items():
         out.append(series_module(name, order))
+    out.append(("__init__.py", '"""Generated kernels (see yieldphonon.codegen). Do not edit."""\n'))
     return out
 
 
 def check(directory: Path = GENERATED):
-    """Problems with the committed modules: [] if every one is current.
+    """Problems with the committed modules: [] if every one equals its in-memory regeneration."""
+    from yieldphonon._header import read
 
-    A module is stale if its recorded source hash differs from the current
-    derivation's, and corrupt (edited by hand) if its body hash does not match.
-    """
     problems = []
-    for fname, src in expected_hashes().items():
-        path = Path(directory) / fname
+    targets = dict(all_targets())
+    directory = Path(directory)
+    for fname, text in targets.items():
+        path = directory / fname
         if not path.exists():
             problems.append(f"{fname}: missing")
             continue
-        rec_src, rec_body, body = read_header(path.read_text())
-        if rec_src is None:
-            problems.append(f"{fname}: no generated header")
-        elif rec_src != src:
-            problems.append(f"{fname}: stale (derivation changed since it was generated)")
-        elif rec_body != body:
+        have = path.read_text()
+        if have == text:
+            continue
+        _, rec, actual = read(have)
+        if rec is not None and rec != actual:
             problems.append(f"{fname}: edited by hand (body hash mismatch)")
+        else:
+            problems.append(f"{fname}: stale (regeneration differs)")
+    for path in sorted(directory.glob("*.py")):
+        if path.name not in targets:
+            problems.append(f"{path.name}: not a generated target (remove it)")
     return problems
 
 
 def write_all(directory: Path = GENERATED):
-    """Regenerate every built-in module (atomic writes); returns the paths."""
+    """Regenerate every built-in module (atomic writes); remove stale generated files; returns the paths."""
+    directory = Path(directory)
+    targets = all_targets()
+    names = {f for f, _ in targets}
     paths = []
-    for fname, text in all_targets():
-        path = Path(directory) / fname
-        write_atomic(path, text)
+    for fname, text in targets:
+        path = directory / fname
+        if not path.exists() or path.read_text() != text:
+            atomic_write(path, text)
         paths.append(path)
-    init = Path(directory) / "__init__.py"
-    if not init.exists():
-        write_atomic(init, '"""Generated kernels (see yieldphonon.codegen). Do not edit."""\n')
+    for path in directory.glob("*.py"):
+        if path.name not in names:
+            path.unlink()
     return paths

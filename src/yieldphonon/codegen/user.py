@@ -1,48 +1,59 @@
-"""Kernels of user-defined potentials: generated on first use into a cache.
+"""Kernels of user potentials: compiled on request, cached per user, loaded later without SymPy.
 
-The cache (``$YIELDPHONON_CACHE/kernels`` or ``~/.cache/yieldphonon/kernels``)
-is keyed by the potential's source hash; writes are atomic and a corrupt or
-stale file is regenerated, never trusted.
+:func:`compile_potential` prints the pair kernels of a potential (parsed from
+safe text, so the generated code contains only arithmetic of our own
+printing), writes them into ``<cache>/kernels/<key>.py`` (mode 0600, atomic)
+under a key of the definition, generator and package version, and registers
+them for this process. A cache that cannot be written is a warning: the
+modules are then built in memory. On later runs
+:func:`yieldphonon.model.kernels.pair_kernel` finds them by key, checks that
+the file is the user's own, not writable by others, and intact (body hash),
+and imports it; anything else is regenerated, never trusted.
 """
 
 from __future__ import annotations
 
-import importlib.util
 import sys
+import types
 
-from yieldphonon.codegen.generator import read_header
-from yieldphonon.codegen.kernels import source_hash
-from yieldphonon.codegen.targets import potential_modules
-from yieldphonon.symbolic.cache import atomic_write_bytes, cache_dir
-from yieldphonon.symbolic.potential import get_potential
+from yieldphonon._cache import writable_cache_dir
+from yieldphonon._io import atomic_write
+from yieldphonon.model.kernels import register, user_module_name
+
+__all__ = ["compile_potential"]
 
 
-def _import(path, modname):
-    spec = importlib.util.spec_from_file_location(modname, path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    sys.modules[modname] = mod
+def _module_from_text(name, text):
+    mod = types.ModuleType(name)
+    mod.__file__ = f"<{name}>"
+    exec(compile(text, mod.__file__, "exec"), mod.__dict__)  # noqa: S102 - text printed by our generator
+    sys.modules[name] = mod
     return mod
 
 
-def ensure_user_module(potential, backend="numpy"):
-    """The kernel module of ``potential`` (a Potential or a name such as ``powerlaw:2``)."""
-    pot = get_potential(potential)
-    src = source_hash(pot)
-    suffix = "" if backend == "numpy" else "_mp"
-    directory = cache_dir() / "kernels"
-    path = directory / f"{pot.name}_{src[:16]}{suffix}.py"
-    modname = f"yieldphonon_user_kernels.{pot.name}_{src[:16]}{suffix}"
-    if modname in sys.modules:
-        return sys.modules[modname]
-    if path.exists():
-        try:
-            rec_src, rec_body, body = read_header(path.read_text())
-            if rec_src == src and rec_body == body:
-                return _import(path, modname)
-        except Exception:  # corrupt: regenerate below
-            pass
-    texts = dict(potential_modules(pot))
-    for fname, text in texts.items():
-        atomic_write_bytes(directory / f"{pot.name}_{src[:16]}{'_mp' if fname.endswith('_mp.py') else ''}.py", text.encode())
-    return _import(path, modname)
+def compile_potential(potential):
+    """Generate, cache and register the pair kernels of a user ``potential``; returns (module, module_mp).
+
+    Needs SymPy. Built-in potentials need no compilation (their modules are committed).
+    """
+    from yieldphonon.codegen.targets import pair_modules
+    from yieldphonon.model.kernels import _load_cached
+
+    found = _load_cached(potential)
+    if found is not None:
+        register(potential, *found)
+        return found
+    key = user_module_name(potential)
+    texts = pair_modules("user", potential, key=key)
+    directory = writable_cache_dir("kernels")
+    mods = []
+    for fname, text in texts:
+        stem = fname[:-3]
+        if directory is not None:
+            try:
+                atomic_write(directory / fname, text, mode=0o600)
+            except OSError:
+                directory = None
+        mods.append(_module_from_text(f"yieldphonon_user_kernels.{stem}", text))
+    register(potential, mods[0], mods[1])
+    return mods[0], mods[1]

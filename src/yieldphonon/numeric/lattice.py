@@ -1,109 +1,273 @@
-"""Wave vectors: periodic Nx x Ny lattices and continuum sampling.
+r"""Periodic crystals of N_1 x N_2 (x N_3) primitive cells: their wave vectors, spectra and yield strain.
 
-Conventions: spacing a = (1 - h) d (d = 1), primitive vectors
-s_1 = a (1, 0), s_2 = a (1/2 + gamma sqrt(3)/2, sqrt(3)/2), reciprocal vectors
-b_i . s_j = 2 pi delta_ij (k includes 2 pi). A periodic Nx x Ny lattice (box
-Nx s_1, Ny s_2) allows k = (m_1/Nx) b_1 + (m_2/Ny) b_2, m_i = 0..N_i - 1;
-k = 0 (uniform translation) is excluded.
+A periodic crystal of N_i cells along the deformed primitive vectors s_i allows
+k = sum_i (m_i / N_i) b_i, m_i = 0..N_i - 1 (b_i reciprocal to s_i, 2 pi
+included); k = 0 (uniform translation) is excluded. For the bond R = sum_i n_i s_i,
 
-On such a grid the bond phases k . R_{0q'} are 2 pi m_1/Nx, 2 pi m_2/Ny and
-2 pi (m_2/Ny - m_1/Nx) for q' = 1, 2, 3 (R_1 = s_1, R_2 = s_2, R_3 = s_2 - s_1),
-independent of gamma and h: :func:`lattice_phase_factors` tabulates
-4 sin^2(phase/2) once per grid.
+    k . R = 2 pi sum_i n_i m_i / N_i,
+
+independent of the strain, so the phase factors 4 sin^2(k.R / 2) of
+Lambda(k) are looked up exactly in a table of 4 sin^2(pi j / L) with the
+integer j = sum_i n_i m_i (L / N_i) mod L, L = lcm(N_i) (:class:`PhaseTable`).
+Every routine here walks the k-set in blocks of at most :data:`BLOCK` wave
+vectors, so memory is bounded in every N_i.
+
+Finite-size yield (Fig. 2a): gamma_c of the crystal is the first strain on the
+path at which min_{k != 0} lambda_min(Lambda(k)) vanishes (:func:`lattice_yield`),
+with the soft wave vectors there.
 """
 
 from __future__ import annotations
 
+import math
+import time
+from dataclasses import dataclass
+
 import numpy as np
 
-from yieldphonon.errors import ParameterError, check_finite, check_int
+from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, check_int
+from yieldphonon.numeric.dynmat import lam_from_factors, state
+from yieldphonon.numeric.eigen import eigvalsh
+from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_blocks
+
+__all__ = ["PhaseTable", "parse_cells", "k_vectors", "lattice_spectrum", "min_eigenvalue", "LatticeYield",
+           "lattice_yield", "BLOCK", "MAX_KPOINTS"]
+
+BLOCK = 1 << 16
+"""Wave vectors per block (memory ~ BLOCK x (bonds + d^2) x 8 bytes)."""
+MAX_KPOINTS = 10**9
+"""Largest k-set a finite-crystal computation accepts (time, not memory, is the limit)."""
 
 
-def primitive_vectors(gamma, h):
-    """Rows s_1, s_2, shape (2, 2), units d."""
-    check_finite("gamma", gamma)
-    check_finite("h", h)
-    a = 1.0 - h
-    if a <= 0:
-        raise ParameterError("h", f"spacing a = 1 - h must be > 0, got h = {h!r}")
-    return np.array([[a, 0.0], [a * (0.5 + gamma * np.sqrt(3) / 2), a * np.sqrt(3) / 2]])
+def parse_cells(N, dim, name="N") -> tuple:
+    """Cells per direction as a tuple of ``dim`` ints >= 1 (an int means N along every direction)."""
+    if isinstance(N, (tuple, list, np.ndarray)):
+        if len(N) != dim:
+            raise ParameterError(name, f"needs {dim} numbers of cells, got {len(N)}")
+        cells = tuple(check_int(name, n, minimum=1) for n in N)
+    else:
+        cells = (check_int(name, N, minimum=1),) * dim
+    total = math.prod(cells)
+    if total < 2:
+        raise ParameterError(name, "the crystal needs at least 2 cells")
+    if total > MAX_KPOINTS:
+        raise ParameterError(name, f"{' x '.join(map(str, cells))} = {total:.3g} cells exceeds the limit "
+                                   f"{MAX_KPOINTS:.0e} (about an hour of work)")
+    return cells
 
 
-def reciprocal_vectors(gamma, h):
-    """Rows b_1, b_2 with b_i . s_j = 2 pi delta_ij, shape (2, 2), units 1/d."""
-    S = primitive_vectors(gamma, h)
-    return 2 * np.pi * np.linalg.inv(S).T
-
-
-def lattice_indices(Nx, Ny, include_zero=False):
-    """(m1, m2) integer arrays, shape (Nx*Ny - 1,) each (or Nx*Ny), row-major in m1."""
-    Nx = check_int("Nx", Nx)
-    Ny = check_int("Ny", Ny)
-    m1, m2 = np.meshgrid(np.arange(Nx), np.arange(Ny), indexing="ij")
-    m1, m2 = m1.ravel(), m2.ravel()
-    if not include_zero:
-        keep = (m1 != 0) | (m2 != 0)
-        m1, m2 = m1[keep], m2[keep]
-    return m1, m2
-
-
-def lattice_k(Nx, Ny, gamma, h, include_zero=False):
-    """The allowed wave vectors of the periodic lattice, shape (n, 2).
+class PhaseTable:
+    """Exact phase factors 4 sin^2(k.R/2) of the bonds on the k-set of ``cells``.
 
     Parameters
     ----------
-    Nx, Ny : int
-    gamma, h : float
-    include_zero : bool
-        Keep k = 0 as the first row.
+    n : ndarray of int, shape (nb, dim)
+        Bond coordinates in the primitive basis.
+    cells : tuple of int
+    """
+
+    def __init__(self, n, cells):
+        self.cells = tuple(int(c) for c in cells)
+        self.L = math.lcm(*self.cells)
+        self.total = math.prod(self.cells)
+        scale = np.array([self.L // c for c in self.cells], dtype=np.int64)
+        self.coef = (np.asarray(n, dtype=np.int64) * scale[None, :]) % self.L  # (nb, dim)
+        j = np.arange(self.L)
+        self.table = 4.0 * np.sin(np.pi * j / self.L) ** 2
+
+    def indices(self, start, stop):
+        """m (n, dim) of the flattened k indices start..stop-1 (C order: the last index fastest)."""
+        return np.stack(np.unravel_index(np.arange(start, stop), self.cells), -1)
+
+    def factors(self, m):
+        """4 sin^2(k.R/2), shape (n, nb), for integer coordinates ``m`` (n, dim)."""
+        q = (m.astype(np.int64) @ self.coef.T) % self.L
+        return self.table[q]
+
+    def blocks(self, block=BLOCK, skip_zero=True):
+        """Yield (m, factors) over the whole k-set in blocks (k = 0 left out)."""
+        for s in range(0, self.total, block):
+            e = min(self.total, s + block)
+            m = self.indices(s, e)
+            if s == 0 and skip_zero:
+                m = m[1:]
+            if m.shape[0]:
+                yield m, self.factors(m)
+
+    def k(self, m, b):
+        """Cartesian k of coordinates m (n, dim), folded into (-N/2, N/2], for reciprocal rows ``b``."""
+        N = np.array(self.cells)
+        mf = np.where(2 * m > N, m - N, m)
+        return (mf / N) @ b
+
+
+def k_vectors(model, cells, gamma=0.0):
+    """All allowed k != 0 of the periodic crystal, shape (n, dim), folded into the cell centred on k = 0."""
+    cells = parse_cells(cells, model.dim)
+    if math.prod(cells) > 10**7:
+        raise ParameterError("N", "k_vectors returns every k at once: use at most 1e7 (the routines here work in blocks)")
+    pt = PhaseTable(model.bonds.n, cells)
+    m = pt.indices(1, pt.total)
+    return pt.k(m, model.reciprocal_vectors(gamma))
+
+
+def lattice_spectrum(model, cells, gamma):
+    """omega^2 of every branch at every k != 0, shape (n, dim) ascending (C order of m; at most 1e7 k)."""
+    cells = parse_cells(cells, model.dim)
+    if math.prod(cells) > 10**7:
+        raise ParameterError("N", "lattice_spectrum returns every mode: use at most 1e7 cells")
+    st = state(bond_arrays(model), float(model.check_gamma(gamma)))
+    pt = PhaseTable(model.bonds.n, cells)
+    return np.concatenate([eigvalsh(lam_from_factors(st, f)) for _, f in pt.blocks()])
+
+
+def min_eigenvalue(model, cells, gamma, table=None):
+    """min over k != 0 of lambda_min(Lambda(k)) (and its scale max lambda), vectorised over ``gamma`` (1-D).
 
     Returns
     -------
-    ndarray, shape (Nx*Ny - 1, 2) (or (Nx*Ny, 2))
-        Cartesian k, units 1/d, 2 pi included.
+    (ndarray, ndarray), shape (n_gamma,) each
     """
-    check_finite("gamma", gamma)
-    m1, m2 = lattice_indices(Nx, Ny, include_zero)
-    b = reciprocal_vectors(gamma, h)
-    return np.outer(m1 / Nx, b[0]) + np.outer(m2 / Ny, b[1])
+    g = np.atleast_1d(np.asarray(gamma, dtype=float))
+    pt = table or PhaseTable(model.bonds.n, cells)
+    ba = bond_arrays(model)
+    K = bond_blocks(ba, g)  # (ng, nb, d, d)
+    d = model.dim
+    Kf = K.reshape(K.shape[0], K.shape[1], d * d)
+    best = np.full(g.shape, np.inf)
+    top = np.zeros(g.shape)
+    per = max(1, BLOCK // max(1, len(g)))
+    for _, f in pt.blocks(per):
+        L = np.einsum("nb,gbe->gne", f, Kf).reshape(len(g), f.shape[0], d, d)
+        w = eigvalsh(L)
+        best = np.minimum(best, w[..., 0].min(axis=1))
+        top = np.maximum(top, w[..., -1].max(axis=1))
+    return best, top
 
 
-def lattice_phases(Nx, Ny, include_zero=False):
-    """Bond phases k . R_{0q'} on the grid, shape (3, n) (q' = 1, 2, 3)."""
-    m1, m2 = lattice_indices(Nx, Ny, include_zero)
-    p1 = 2 * np.pi * m1 / Nx
-    p2 = 2 * np.pi * m2 / Ny
-    return np.stack([p1, p2, p2 - p1])
+@dataclass(frozen=True)
+class LatticeYield:
+    """Finite-size yield point of a periodic crystal.
+
+    Attributes
+    ----------
+    model : Model
+    cells : tuple of int
+    gamma_c : float
+        Signed yield strain.
+    k_soft : ndarray, shape (n, dim)
+        Wave vectors (1/d, 2 pi included) whose lowest eigenvalue vanishes at
+        gamma_c, folded into the cell m_i / N_i in (-1/2, 1/2] (k and -k both listed
+        where both are on the grid).
+    m_soft : ndarray of int, shape (n, dim)
+        Their integer coordinates.
+    theta_soft : ndarray or None
+        2D: polar angles of k_soft in [0, pi).
+    seconds : float
+    """
+
+    model: object
+    cells: tuple
+    gamma_c: float
+    k_soft: np.ndarray
+    m_soft: np.ndarray
+    theta_soft: np.ndarray | None
+    seconds: float
+
+    @property
+    def h(self):
+        return self.model.h
+
+    def summary(self) -> dict:
+        """JSON-ready summary (with the k-set convention)."""
+        th = self.theta_soft
+        theta = float(th[0]) if th is not None and th.size and np.ptp(th) < 1e-9 else None
+        return {"gamma_c": self.gamma_c, "theta_c": theta, "k_soft": self.k_soft.tolist(),
+                "cells": list(self.cells),
+                "k_set": "k = sum_i (m_i / N_i) b_i, m_i = 0..N_i-1, b_i reciprocal to the deformed primitive "
+                         "vectors (2 pi included), k = 0 excluded; k_soft folded into m_i/N_i in (-1/2, 1/2]"}
 
 
-def lattice_phase_factors(Nx, Ny, include_zero=False):
-    """4 sin^2(k . R_{0q'} / 2), shape (3, n): Lambda = sum_q' factor_q' K_q' (m = 1)."""
-    return 4.0 * np.sin(lattice_phases(Nx, Ny, include_zero) / 2) ** 2
+def _scan(model, pt):
+    s = model.sense
+    gmax = model.gamma_max
+    n = 241 if pt.total <= 40_000 else 41
+    grid = np.unique(np.concatenate([[0.0], np.geomspace(gmax * 1e-14, gmax, 57), np.linspace(0, gmax, n)[1:]]))
+    if pt.total > 40_000:  # large crystals: start from the infinite crystal's first instability
+        from yieldphonon.numeric.stability import first_instability
+
+        try:
+            g0 = abs(first_instability(model))
+            grid = np.unique(np.concatenate([[0.0], g0 * (1 - np.geomspace(1e-2, 1e-9, 8)),
+                                             g0 * (1 + np.geomspace(1e-9, 1e-1, 17)), grid[grid > 1.2 * g0]]))
+        except NoYieldError:
+            pass
+    vals = []
+    for i in range(0, len(grid), 60):
+        w, top = min_eigenvalue(model, pt.cells, s * grid[i:i + 60], pt)
+        vals.append(w)
+        if np.any(w <= 0):
+            break
+    vals = np.concatenate(vals)
+    if not vals[0] > 0:
+        raise NoYieldError("lattice", f"the {' x '.join(map(str, pt.cells))} crystal of {model.label} is unstable at rest")
+    neg = np.nonzero(vals <= 0)[0]
+    if neg.size == 0:
+        raise NoYieldError("gamma", f"the {' x '.join(map(str, pt.cells))} crystal of {model.label} does not yield "
+                                    f"for |gamma| <= {gmax:g}")
+    i = int(neg[0])
+    return s * grid[i - 1], s * grid[i]
 
 
-def polar(k, theta):
-    """(kx, ky) = k (cos theta, sin theta), broadcast."""
-    k = np.asarray(k, dtype=float)
-    theta = np.asarray(theta, dtype=float)
-    return k * np.cos(theta), k * np.sin(theta)
+def lattice_yield(model, N=6) -> LatticeYield:
+    """Yield strain of the periodic crystal of ``N`` cells per direction (or a tuple), with the soft k.
 
+    Parameters
+    ----------
+    model : Model
+    N : int or tuple of int
+        Cells along each primitive vector (the paper: 6 x 6).
 
-def cartesian_grid(kx_range, ky_range, n):
-    """A regular (n, n) grid: (KX, KY) arrays, shape (n, n) (indexing "xy")."""
-    n = check_int("n", n, minimum=2)
-    kx = np.linspace(*kx_range, n)
-    ky = np.linspace(*ky_range, n)
-    return np.meshgrid(kx, ky, indexing="xy")
+    Returns
+    -------
+    LatticeYield
 
+    Examples
+    --------
+    >>> from yieldphonon.model import Model
+    >>> round(lattice_yield(Model("triangular", "hertz", h=0.05), 6).gamma_c, 12)
+    0.111837508581
+    """
+    t0 = time.perf_counter()
+    cells = parse_cells(N, model.dim)
+    pt = PhaseTable(model.bonds.n, cells)
+    lo, hi = _scan(model, pt)
+    from scipy.optimize import brentq
 
-def along(theta, k):
-    """Points along direction ``theta`` at magnitudes ``k`` (1-D): (kx, ky), shape (n,)."""
-    return polar(np.asarray(k, dtype=float), float(theta))
+    def f(x):
+        return float(min_eigenvalue(model, cells, [x], pt)[0][0])
 
-
-def lattice_positions(Nx, Ny, gamma, h):
-    """Reference positions, shape (Nx*Ny, 2), index p = n2 * Nx + n1."""
-    Nx, Ny = check_int("Nx", Nx), check_int("Ny", Ny)
-    S = primitive_vectors(gamma, h)
-    n1, n2 = np.meshgrid(np.arange(Nx), np.arange(Ny), indexing="xy")
-    return np.outer(n1.ravel(), S[0]) + np.outer(n2.ravel(), S[1])
+    try:
+        g = brentq(f, lo, hi, xtol=1e-300, rtol=4 * EPS, maxiter=200)
+    except (RuntimeError, ValueError) as exc:
+        raise ConvergenceError("lattice yield (brentq on min_k lambda_min)", f"on [{lo:.17g}, {hi:.17g}]: {exc}") from None
+    # the soft wave vectors: every k within rounding of the minimum
+    st = state(bond_arrays(model), g)
+    b = model.reciprocal_vectors(g)
+    found_m, found_w, top = [], [], 0.0
+    for m, fac in pt.blocks():
+        w = eigvalsh(lam_from_factors(st, fac))
+        top = max(top, float(np.abs(w[:, -1]).max()))
+        keep = np.argsort(w[:, 0])[:64]
+        found_m.append(m[keep])
+        found_w.append(w[keep, 0])
+    mm = np.concatenate(found_m)
+    ww = np.concatenate(found_w)
+    sel = ww <= ww.min() + 1e-9 * top + 1e-300
+    ms = mm[sel]
+    N_ = np.array(cells)
+    mf = np.where(2 * ms > N_, ms - N_, ms)
+    k = (mf / N_) @ b
+    theta = np.mod(np.arctan2(k[:, 1], k[:, 0]), np.pi) if model.dim == 2 else None
+    return LatticeYield(model=model, cells=cells, gamma_c=float(g), k_soft=k, m_soft=mf, theta_soft=theta,
+                        seconds=time.perf_counter() - t0)

@@ -1,344 +1,427 @@
-"""Yield strains: finite lattices (Fig. 2a) and the continuum (eqmain:lambda_0).
+r"""The continuum (long-wave) yield strain of any model, with its error bound (eqmain:lambda_0).
 
-Finite lattice: gamma_c is the first strain at which min_{k != 0} omega_-^2
-vanishes on the Nx x Ny grid (root finding with brentq on that minimum,
-bracketed by a vectorised scan). Continuum: gamma_c and theta_c solve
-det Lambda_2 = 0 = d_theta det Lambda_2 in the Fourier form
-det Lambda_2 = a0 + a2c cos 2t + a2s sin 2t + a4c cos 4t + a4s sin 4t (well
-conditioned near theta = pi/2, unlike chi = tan theta), by Newton's method
-from the h-series (or a scan), keeping the root where det Lambda_2 is minimal
-over theta. ``precise=True`` repeats the solve with the generated mpmath
-kernels (the symbolic layer's 30-digit path, without SymPy).
+gamma_c is the first strain on the loading path (gamma > 0 for the positive
+sense, < 0 for the negative) at which E(gamma) = min_u lambda_min(Lambda_2(u))
+vanishes (:mod:`~yieldphonon.numeric.longwave`); u_c is the minimiser (theta_c
+in 2D, eqmain:lambda_theta_0).
+
+How it works
+------------
+1. *Bracket from the physics.* E is evaluated, vectorised, on a grid of
+   strains that is geometric from 1e-14 gamma_max (so h = 1e-12 is resolved)
+   and linear up to gamma_max; the first sign change brackets gamma_c, and a
+   crystal with E(0) <= 0 is unstable at rest. No sign change: no long-wave
+   yield on the path (:class:`~yieldphonon.errors.NoYieldError`).
+2. *Root.* :func:`scipy.optimize.brentq` on E with the direction polished by
+   Newton's method on the sphere at every step; the root cannot leave the
+   bracket, so it is never the mirror root of the other shear sense and E
+   changes sign across it by construction.
+3. *Contact loss.* If a bond crosses its cutoff inside the final bracket,
+   the "softening" is a jump of its stiffness (Hooke, alpha <= 1): refused.
+4. *Error bound.* A first-order bound on the float64 error of E at the root
+   (rounding of the eigenvalue, and of every bond gap propagated through the
+   pair kernel) divided by |dE/dgamma| (analytic, Hellmann-Feynman) bounds
+   the error of gamma_c. Where it exceeds ``rtol`` (small h: the gap of the
+   bond that nearly opens is h^3-small and costs digits), or with
+   ``precise=True``, the root is refined with mpmath at the digits needed
+   (:func:`refine_precise`), using the same geometry code on the model's
+   exact definition and the generated mpmath pair kernels.
 """
 
 from __future__ import annotations
 
+import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from yieldphonon.errors import ParameterError, check_int, check_positive
-from yieldphonon.numeric._checks import check_gamma, resolve
-from yieldphonon.numeric import series
-from yieldphonon.numeric.kernels import eig2x2, load
-from yieldphonon.numeric.lattice import lattice_phase_factors, reciprocal_vectors
+from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, check_int, check_positive
+from yieldphonon.numeric.dynmat import dgamma_omega2, lam2, lam2_tensor, state
+from yieldphonon.numeric.eigen import KERNEL_ULPS, eigvalsh
+from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_arrays_mp, bond_blocks, gap_error, geometry
+from yieldphonon.numeric.longwave import min_over_sphere, soft_direction, sphere_grid, tangent_basis
 
-GAMMA_SCAN_MAX = 0.6
-
-
-@dataclass(frozen=True)
-class LatticeYield:
-    """Finite-size yield point.
-
-    Attributes
-    ----------
-    gamma_c : float
-    k_soft : ndarray, shape (n, 2)
-        Wave vectors (1/d, 2 pi included) whose omega_-^2 vanishes at gamma_c,
-        folded into the cell m_i/N_i in (-1/2, 1/2] of the reciprocal lattice.
-    theta_soft : ndarray, shape (n,)
-        Their polar angles in [0, pi) (k and -k share one).
-    """
-
-    h: float
-    Nx: int
-    Ny: int
-    potential: str
-    gamma_c: float
-    k_soft: np.ndarray
-    theta_soft: np.ndarray
+__all__ = ["ContinuumYield", "continuum_yield", "ellipticity", "refine_precise", "UnstableAtRest"]
 
 
-def _blocks(mod, gamma, h):
-    """Bond blocks, shape (n_gamma, 3 bonds, 3 entries)."""
-    g = np.atleast_1d(np.asarray(gamma, dtype=float))
-    K = np.array(mod.bond_blocks(g, h + 0 * g), dtype=float)  # (9, n)
-    return K.T.reshape(-1, 3, 3)
+class UnstableAtRest(NoYieldError):
+    """The unsheared crystal is already unstable (``.mode`` describes the most unstable long wave)."""
 
-
-SMALL_LATTICE = 40_000
-"""Up to this many k-points the phase factors are tabulated whole and the strain
-scan is vectorised; larger lattices are processed in row blocks (bounded memory)."""
-_BLOCK = 1 << 18
-
-
-def _phase_blocks(Nx, Ny):
-    """Phase factors 4 sin^2(k.R_q/2), shape (3, n_block), over blocks of m1 rows (k = 0 left out).
-
-    Bounded memory for any lattice: each block holds about 2^18 wave vectors.
-    """
-    rows = max(1, _BLOCK // Ny)
-    m2 = np.arange(Ny)
-    f2 = 4.0 * np.sin(np.pi * m2 / Ny) ** 2
-    for r0 in range(0, Nx, rows):
-        m1 = np.arange(r0, min(Nx, r0 + rows))
-        f1 = 4.0 * np.sin(np.pi * m1 / Nx) ** 2
-        f3 = 4.0 * np.sin(np.pi * (m2[None, :] / Ny - m1[:, None] / Nx)) ** 2
-        P = np.stack([np.repeat(f1, Ny), np.tile(f2, m1.size), f3.ravel()])
-        if r0 == 0:
-            P = P[:, 1:]  # k = 0
-        yield P
-
-
-def _min_blocked(mod, g, h, Nx, Ny):
-    K = _blocks(mod, g, h)[0]
-    best = np.inf
-    for P in _phase_blocks(Nx, Ny):
-        L = K.T @ P
-        wm, _ = eig2x2().omega2_pm(L[0], L[1], L[2])
-        best = min(best, float(wm.min()))
-    return best
-
-
-def min_omega2(Nx, Ny, gamma, h=None, potential="hertz", factors=None):
-    """min over k != 0 of omega_-^2 on the Nx x Ny lattice (Fig. 2a).
-
-    Parameters
-    ----------
-    gamma : float or 1-D array_like
-
-    Returns
-    -------
-    float or ndarray, shape of ``gamma``
-    """
-    Nx = check_int("Nx", Nx)
-    Ny = check_int("Ny", Ny)
-    if Nx * Ny < 2:
-        raise ParameterError("N", "the lattice needs at least 2 particles (Nx * Ny >= 2)")
-    mod, h = resolve(potential, h)
-    check_gamma(gamma)
-    g = np.atleast_1d(np.asarray(gamma, dtype=float))
-    if factors is None and Nx * Ny > SMALL_LATTICE:
-        out = np.array([_min_blocked(mod, x, h, Nx, Ny) for x in g])
-    else:
-        P = lattice_phase_factors(Nx, Ny) if factors is None else factors
-        out = np.empty(g.size)
-        step = max(1, 4_000_000 // P.shape[1])  # strains per vectorised chunk
-        for i in range(0, g.size, step):
-            K = _blocks(mod, g[i:i + step], h)
-            L = np.einsum("gqe,qn->gen", K, P)
-            wm, _ = eig2x2().omega2_pm(L[:, 0], L[:, 1], L[:, 2])
-            out[i:i + step] = wm.min(axis=1)
-    return float(out[0]) if np.ndim(gamma) == 0 else out
-
-
-def _bracket(Nx, Ny, h, potential, f):
-    """(lo, hi) with f(lo) > 0 > f(hi), the first sign change of f(gamma) = min omega_-^2.
-
-    Small lattices: a vectorised scan over [0, GAMMA_SCAN_MAX]. Large ones: from
-    the continuum gamma_c, which bounds the lattice's from below (the lattice
-    samples a subset of the continuum's k), stepping up geometrically; a scan if
-    that fails.
-    """
-    if Nx * Ny > SMALL_LATTICE:
-        try:
-            g0 = gamma_c_continuum(h, potential).gamma_c
-        except ParameterError:
-            g0 = None
-        if g0 is not None and f(g0 * (1 - 1e-9)) > 0:
-            lo, step = g0 * (1 - 1e-9), 1e-6 * g0
-            while step < GAMMA_SCAN_MAX:
-                hi = lo + step
-                if f(hi) < 0:
-                    return lo, hi
-                lo, step = hi, 2 * step
-    grid = np.linspace(0.0, GAMMA_SCAN_MAX, 1201 if Nx * Ny <= SMALL_LATTICE else 121)
-    vals = min_omega2(Nx, Ny, grid, h, potential)
-    neg = np.nonzero(vals < 0)[0]
-    if neg.size == 0:
-        raise ParameterError("h", f"no yield point found for gamma in [0, {GAMMA_SCAN_MAX}] (h = {h!r}, {Nx} x {Ny})")
-    if neg[0] == 0:
-        raise ParameterError("h", f"the unsheared crystal is already unstable (h = {h!r})")
-    return grid[neg[0] - 1], grid[neg[0]]
-
-
-def gamma_c_lattice(h=None, Nx=6, Ny=None, potential="hertz", xtol=1e-15) -> LatticeYield:
-    """Finite-size yield strain of an Nx x Ny periodic lattice, with the soft k.
-
-    Parameters
-    ----------
-    h : float
-    Nx, Ny : int
-        ``Ny`` defaults to ``Nx``.
-    potential : str
-
-    Returns
-    -------
-    LatticeYield
-
-    Notes
-    -----
-    Memory is bounded for any lattice (row blocks beyond ``SMALL_LATTICE`` k-points);
-    a 4000 x 4000 lattice takes some 10 s (about 50 minimum evaluations).
-    """
-    Nx = check_int("Nx", Nx)
-    Ny = Nx if Ny is None else check_int("Ny", Ny)
-    if Nx * Ny < 2:
-        raise ParameterError("N", "the lattice needs at least 2 particles (Nx * Ny >= 2)")
-    check_positive("xtol", xtol)
-    mod, h = resolve(potential, h)
-    small = Nx * Ny <= SMALL_LATTICE
-    P = lattice_phase_factors(Nx, Ny) if small else None
-
-    def f(x):
-        return min_omega2(Nx, Ny, x, h, potential, P)
-
-    lo, hi = _bracket(Nx, Ny, h, potential, f)
-    from scipy.optimize import brentq  # imported here: keeps the CLI start fast
-
-    g = brentq(f, lo, hi, xtol=xtol, rtol=4 * np.finfo(float).eps)
-    # the soft wave vectors: all k with omega_-^2 at the minimum
-    K = _blocks(mod, g, h)[0]
-    kvec, wms, wps = [], [], []
-    b = reciprocal_vectors(g, h)
-    offset = 0
-    blocks = [P] if small else _phase_blocks(Nx, Ny)
-    for Pb in blocks:
-        L = K.T @ Pb
-        wm, wp = eig2x2().omega2_pm(L[0], L[1], L[2])
-        wms.append(wm)
-        wps.append(float(np.max(np.abs(wp))))
-        idx = np.arange(offset, offset + Pb.shape[1]) + 1  # + 1: k = 0 is left out
-        offset += Pb.shape[1]
-        keep = wm <= wm.min() + 1e-9 * wps[-1] + 1e-300
-        m1, m2 = np.divmod(idx[keep], Ny)
-        m1 = np.where(2 * m1 > Nx, m1 - Nx, m1)  # fold into the cell centred on k = 0,
-        m2 = np.where(2 * m2 > Ny, m2 - Ny, m2)  # so that k and -k share one polar angle
-        kvec.append(np.outer(m1 / Nx, b[0]) + np.outer(m2 / Ny, b[1]))
-        wms[-1] = (wm[keep], kvec[-1])
-    wmin = min(float(w.min()) for w, _ in wms)
-    tol = 1e-9 * max(wps)
-    kvec = np.concatenate([kk[w <= wmin + tol] for w, kk in wms])
-    theta = np.mod(np.arctan2(kvec[:, 1], kvec[:, 0]), np.pi)
-    return LatticeYield(h=float(h), Nx=Nx, Ny=Ny, potential=str(potential), gamma_c=float(g), k_soft=kvec, theta_soft=theta)
-
-
-def inset_scaling(h=None, Nx=6, Ny=None, dgamma=None, potential="hertz"):
-    """min omega_-^2 against Delta_gamma = gamma_c - gamma (Fig. 2a inset).
-
-    Returns
-    -------
-    dict
-        ``dgamma`` (n,), ``min_omega2`` (n,), ``exponent`` (log-log slope, 1 in the paper),
-        ``gamma_c`` (the lattice's).
-    """
-    y = gamma_c_lattice(h, Nx, Ny, potential)
-    dg = np.logspace(-8, -4, 9) if dgamma is None else np.asarray(check_positive("dgamma", dgamma), dtype=float)
-    w = min_omega2(y.Nx, y.Ny, y.gamma_c - dg, y.h, potential)
-    slope = np.polyfit(np.log(dg), np.log(w), 1)[0]
-    return {"dgamma": dg, "min_omega2": w, "exponent": float(slope), "gamma_c": y.gamma_c}
+    def __init__(self, name, message, mode=None):
+        super().__init__(name, message)
+        self.mode = mode
 
 
 @dataclass(frozen=True)
 class ContinuumYield:
-    """Continuum yield point: gamma_c and theta_c (radians, in (0, pi))."""
+    """The continuum yield point of a model.
 
-    h: float
-    potential: str
+    Attributes
+    ----------
+    model : Model
+    gamma_c : float
+        Signed yield strain (negative for the negative loading sense).
+    u_c : ndarray, shape (dim,)
+        Unit soft direction of k (lab frame).
+    theta_c : float or None
+        2D: the polar angle of u_c in [0, pi) radians.
+    polarisation : ndarray, shape (dim,)
+        Soft eigenvector of Lambda_2(u_c) at gamma_c.
+    error : float
+        Bound on the relative error of gamma_c.
+    method : str
+        ``"float64"`` or ``"mpmath (N digits)"``.
+    precise : tuple or None
+        (gamma_c, u_c) as mpmath numbers when refined.
+    dgamma_E : float
+        dE/dgamma at gamma_c (d_gamma Omega_2 along u_c), for error propagation.
+    seconds : float
+    """
+
+    model: object
     gamma_c: float
-    theta_c: float
-    precise: object = None  # (gamma_c, theta_c) as mpmath numbers with precise=True
+    u_c: np.ndarray
+    theta_c: float | None
+    polarisation: np.ndarray
+    error: float
+    method: str
+    precise: tuple | None
+    dgamma_E: float
+    seconds: float
+
+    @property
+    def h(self):
+        return self.model.h
+
+    def summary(self) -> dict:
+        """JSON-ready summary."""
+        return {"gamma_c": self.gamma_c, "theta_c": self.theta_c, "soft_direction": self.u_c.tolist(),
+                "polarisation": self.polarisation.tolist(), "relative_error": self.error, "method": self.method}
 
 
-def _det_terms(al, t):
-    a0, a2c, a2s, a4c, a4s = al
-    c2, s2, c4, s4 = np.cos(2 * t), np.sin(2 * t), np.cos(4 * t), np.sin(4 * t)
-    F = a0 + a2c * c2 + a2s * s2 + a4c * c4 + a4s * s4
-    Ft = -2 * a2c * s2 + 2 * a2s * c2 - 4 * a4c * s4 + 4 * a4s * c4
-    Ftt = -4 * a2c * c2 - 4 * a2s * s2 - 16 * a4c * c4 - 16 * a4s * s4
-    return F, Ft, Ftt
+def ellipticity(model, gamma, n_grid=None):
+    """E(gamma) on the sphere grid only (no polishing), vectorised over ``gamma`` (1-D), shape (n_gamma,)."""
+    ba = bond_arrays(model)
+    g = np.atleast_1d(np.asarray(gamma, dtype=float))
+    R, _, _, _ = geometry(ba, g)  # (ng, nb, d)
+    K = bond_blocks(ba, g)  # (ng, nb, d, d)
+    T = np.einsum("gbj,gbl,gbik->gjlik", R, R, K)
+    U = sphere_grid(model.dim, n_grid)
+    L = np.einsum("uj,ul,gjlik->guik", U, U, T)
+    return eigvalsh(L)[..., 0].min(axis=1)
 
 
-def _series_guess(potential, h):
-    if series.table(potential) is None:
-        return None
-    return series.evaluate("gamma_c", h, potential), series.evaluate("theta_c", h, potential)
+def _E(ba, gamma, u0=None):
+    """(E, SoftDirection, State) at one strain: the grid min (or ``u0``) polished."""
+    st = state(ba, gamma)
+    if u0 is None:
+        sd = min_over_sphere(st.T)
+    else:
+        sd = soft_direction(st.T, u0)
+        glob = min_over_sphere(st.T, polish=1)
+        if glob.value < sd.value - 1e-12 * abs(sd.eigenvalues[-1]):
+            sd = glob
+    return sd.value, sd, st
 
 
-_THETA_GRID = np.linspace(0.0, np.pi, 721)[:-1]
+def _scan_grid(gmax):
+    geo = np.geomspace(gmax * 1e-14, gmax, 57)
+    lin = np.linspace(0.0, gmax, 41)[1:]
+    return np.unique(np.concatenate([[0.0], geo, lin]))
 
 
-def _scan_guess(mod, h):
-    g = np.linspace(0.0, GAMMA_SCAN_MAX, 601)
-    out = mod.alphas(g, h + 0 * g)
-    al = np.array(out[:5])[:, :, None]
-    F, _, _ = _det_terms(al, _THETA_GRID[None, :])
-    fmin = F.min(axis=1)
-    neg = np.nonzero(fmin < 0)[0]
-    if neg.size == 0 or neg[0] == 0:
-        raise ParameterError("h", f"no continuum yield point for gamma in [0, {GAMMA_SCAN_MAX}] (h = {h!r})")
-    i = neg[0]
-    j = np.argmin(F[i])
-    return 0.5 * (g[i - 1] + g[i]), _THETA_GRID[j]
+def _bracket(model):
+    s = model.sense
+    grid = _scan_grid(model.gamma_max)
+    E = ellipticity(model, s * grid)
+    scale = float(np.max(np.abs(E)))
+    if not E[0] > 1e-12 * scale:
+        raise _unstable_at_rest(model)
+    neg = np.nonzero(E <= 0)[0]
+    if neg.size == 0:
+        raise NoYieldError("gamma", f"no long-wave softening of {model.label} for |gamma| <= {model.gamma_max:g} "
+                                    f"(min over directions of lambda_min(Lambda_2) stays > 0)")
+    i = int(neg[0])
+    return s * grid[i - 1], s * grid[i]
 
 
-def gamma_c_continuum(h=None, potential="hertz", precise=False, digits=30) -> ContinuumYield:
-    """Continuum gamma_c(h) and theta_c(h) from the generated quartic kernels.
+def _unstable_at_rest(model):
+    ba = bond_arrays(model)
+    st = state(ba, 0.0)
+    sd = min_over_sphere(st.T)
+    mode = {"k_direction": sd.u.tolist(), "polarisation": sd.polarisation.tolist(), "lambda_min": sd.value}
+    return UnstableAtRest("lattice", f"{model.label} is unstable at rest: lambda_min(Lambda_2) = {sd.value:.4g} "
+                                     f"along u = {np.round(sd.u, 6).tolist()} (polarisation "
+                                     f"{np.round(sd.polarisation, 6).tolist()})", mode)
+
+
+def _error_bound(ba, st, sd, dE):
+    """Relative error bound of gamma_c from the float64 errors at the root.
+
+    How it works: a rounding error delta xi_b in the gap of bond b acts like a
+    strain error delta xi_b / |d xi_b / d gamma| on that bond alone, so it moves
+    the root by at most that times the bond's share of dE/dgamma; with
+    c_b = (dE/d xi_b)(d xi_b/d gamma) the shares add up to
+    C = (sum |c_b| + |c_geo|) / |dE/dgamma| (c_geo: the rest of dE/dgamma),
+    so delta gamma <= C max_b delta gamma_b + delta E_rounding / |dE/dgamma|.
+    This stays valid when the gap of the bond that nearly opens (h^3-small at
+    small h) is below its own rounding: the root is pinned by that bond's
+    geometry, linear in gamma, not by its stiffness.
+    """
+    u, v = sd.u, sd.polarisation
+    R, r, g = st.R, st.r, st.gamma
+    lam_max = abs(float(sd.eigenvalues[-1]))
+    s_ = np.sqrt(1 + g * (ba.lin + g * ba.quad))
+    dxi_dg = -ba.a * ba.norm * (ba.lin + 2 * ba.quad * g) / (2 * s_)
+    dxi = gap_error(ba, g)
+    _, dphi, ddphi, dddphi = ba.pair(st.xi)
+    nu = R / r[:, None]
+    # dK/dr at fixed direction, projected on the soft polarisation
+    a_r = dddphi - ddphi / r + dphi / r**2
+    t_r = ddphi / r - dphi / r**2
+    vKv_r = a_r * (nu @ v) ** 2 + t_r
+    dE_dxi = -((R @ u) ** 2) * vKv_r
+    c = dE_dxi * dxi_dg
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dg_b = np.where(dxi_dg != 0, dxi / np.abs(dxi_dg), 0.0)
+        static = np.where(dxi_dg == 0, np.abs(dE_dxi) * dxi, 0.0)  # gaps that do not move with gamma: noise in E
+    c_geo = dE - float(np.sum(c))
+    C = (float(np.sum(np.abs(c))) + abs(c_geo)) / max(abs(dE), 1e-300)
+    mu2 = (R @ u) ** 2
+    err_E = KERNEL_ULPS * EPS * lam_max + (len(r) + 4) * EPS * float(np.sum(mu2 * np.abs(st.K).max(axis=(1, 2))))
+    err_E += float(np.sum(static))
+    dg = C * float(np.max(dg_b, initial=0.0)) + err_E / max(abs(dE), 1e-300) + 4 * EPS * abs(g)
+    return dg / abs(g)
+
+
+def continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> ContinuumYield:
+    """The continuum yield strain gamma_c, the soft direction u_c and a bound on the error of gamma_c.
 
     Parameters
     ----------
-    h : float
-    potential : str
-    precise : bool
-        Also solve with the mpmath kernels at ``digits`` digits (result in ``.precise``).
+    model : Model
+    rtol : float
+        Relative accuracy wanted for gamma_c; where the float64 bound exceeds it
+        the root is refined with mpmath (unless ``precise=False``).
+    precise : bool or None
+        True: always refine with mpmath (to ``digits``); False: never (the bound
+        is reported as it is); None: as ``rtol`` requires.
+    digits : int, optional
+        Decimal digits of the refined root (default: what ``rtol`` needs, at least 30).
 
     Returns
     -------
     ContinuumYield
+
+    Raises
+    ------
+    UnstableAtRest, NoYieldError
+        The crystal is unstable unsheared / does not soften on the path.
+
+    Examples
+    --------
+    >>> from yieldphonon.model import Model
+    >>> c = continuum_yield(Model("triangular", "hertz", h=0.05))
+    >>> round(c.gamma_c, 10), round(c.theta_c / 3.141592653589793, 6)
+    (0.1114067326, 0.531003)
     """
-    mod, h = resolve(potential, h)
-    h = float(h)
-    guess = _series_guess(potential, h) if isinstance(potential, str) else None
-    if guess is None or not np.all(np.isfinite(guess)):
-        guess = _scan_guess(mod, h)
-    g, t = (float(x) for x in guess)
-    for _ in range(60):
-        al = mod.alphas(g, h)
-        F, Ft, Ftt = _det_terms(al[:5], t)
-        Fg, Ftg, _ = _det_terms(al[5:], t)
-        J = np.array([[Fg, Ft], [Ftg, Ftt]])
+    t0 = time.perf_counter()
+    check_positive("rtol", rtol)
+    if digits is not None:
+        digits = check_int("digits", digits, minimum=16, maximum=400)
+    ba = bond_arrays(model)
+    lo, hi = lo0, hi0 = _bracket(model)
+    from scipy.optimize import brentq
+
+    cache = {}
+
+    def f(g):
+        if g not in cache:
+            u0 = cache.get("u")
+            val, sd, st = _E(ba, g, u0)
+            cache[g] = (val, sd, st)
+            cache["u"] = sd.u
+        return cache[g][0]
+
+    if not f(lo) > 0:  # the polished minimum is below the grid's: step back
+        g = lo
+        while g != 0 and not f(g) > 0:
+            g = g / 2 if abs(g) > 1e-14 * model.gamma_max else 0.0
+        if g == 0:
+            raise _unstable_at_rest(model)
+        lo, hi = g, lo
+    if not f(hi) <= 0:
+        # the grid saw a sign change the polished minimum does not: walk up
+        g = hi
+        while abs(g) < model.gamma_max and not f(g) <= 0:
+            g = hi + 2 * (g - lo) if g != hi else hi + (hi - lo)
+            g = math.copysign(min(abs(g), model.gamma_max), g)
+        if not f(g) <= 0:
+            raise ConvergenceError("continuum yield", f"no sign change of E confirmed on [{lo:.6g}, {g:.6g}]")
+        hi = g
+    try:
+        g_c = brentq(f, lo, hi, xtol=1e-300, rtol=4 * EPS, maxiter=200)
+    except (RuntimeError, ValueError) as exc:
+        raise ConvergenceError("continuum yield (brentq on min_u lambda_min)", f"bracket [{lo:.17g}, {hi:.17g}]: {exc}") from None
+    _, sd, st = _E(ba, g_c, cache.get("u"))
+    dE = float(dgamma_omega2(st, sd.u))
+    err = _error_bound(ba, st, sd, dE)
+    theta = None if model.dim != 2 else float(np.mod(np.arctan2(sd.u[1], sd.u[0]), np.pi))
+    res = ContinuumYield(model=model, gamma_c=float(g_c), u_c=sd.u, theta_c=theta, polarisation=sd.polarisation,
+                         error=float(err), method="float64", precise=None, dgamma_E=dE,
+                         seconds=time.perf_counter() - t0)
+    if precise or (precise is None and err > rtol):
+        need = digits or max(30, int(math.ceil(math.log10(max(err, 1e-300) / (EPS * rtol)))) + 16)
         try:
-            step = np.linalg.solve(J, [F, Ft])
-        except np.linalg.LinAlgError:
-            break
-        g -= step[0]
-        t -= step[1]
-        if abs(step[0]) <= 4e-16 * max(abs(g), 1e-300) and abs(step[1]) <= 4e-16:
-            break
-    t = float(np.mod(t, np.pi))
-    # keep only a minimum of det over theta
-    al = mod.alphas(g, h)[:5]
-    Fgrid, _, _ = _det_terms(al, _THETA_GRID)
-    scale = sum(abs(x) for x in al)
-    if Fgrid.min() < -1e-9 * scale or not np.isfinite(g):
-        g_scan, _ = _scan_guess(mod, h)
-        opened = [q + 1 for q, gap in enumerate(mod.gaps(g_scan, h)) if gap <= 0.01 * abs(h)]
-        if opened:
-            raise ParameterError(
-                "potential",
-                f"{mod.NAME} has no smooth continuum yield point at h = {h!r}: det Lambda_2 jumps below 0 near "
-                f"gamma = {g_scan:.6g}, where bond {opened[0]} opens (the contact does not soften)",
-            )
-        raise ParameterError("h", f"continuum yield solve did not converge to the minimum of det Lambda_2 (h = {h!r})")
-    precise_val = None
-    if precise:
-        digits = check_int("digits", digits, minimum=5)
-        precise_val = _precise(potential, h, g, t, digits)
-    return ContinuumYield(h=h, potential=str(potential), gamma_c=float(g), theta_c=t, precise=precise_val)
+            res = refine_precise(res, need)
+        except ConvergenceError:  # the float64 root was too rough to bracket: use the scan's bracket
+            res = refine_precise(res, need, bracket=(lo0, hi0))
+        return ContinuumYield(**{**res.__dict__, "seconds": time.perf_counter() - t0})
+    if err > rtol:  # precise=False: the bound says how rough the root is
+        return res
+    # a jump of a bond's stiffness where it crosses its cutoff (alpha <= 1), not a softening: just below
+    # the root, E is still a finite fraction of its value at rest instead of ~ |dE/dgamma| delta
+    E0 = float(ellipticity(model, [0.0])[0])
+    below, _, _ = _E(ba, g_c - model.sense * 1e-9 * abs(g_c), sd.u)
+    if below > 1e-3 * E0:
+        w = 1e-6 * abs(g_c)
+        x_lo, x_hi = geometry(ba, g_c - model.sense * w)[2], geometry(ba, g_c + model.sense * w)[2]
+        cross = np.nonzero(np.sign(x_lo) != np.sign(x_hi))[0]
+        which = f"the bond n = {model.bonds.n[cross[0]].tolist()} crosses the cutoff" if cross.size else "a bond opens"
+        raise NoYieldError("potential", f"{model.potential.name} has no smooth long-wave yield point on {model.label}: "
+                                        f"lambda_min(Lambda_2) jumps below 0 at gamma = {g_c:.6g}, where {which} "
+                                        f"(the contact does not soften)")
+    return res
 
 
-def _precise(potential, h, g0, t0, digits):
+def _adjugate(M):
+    """Adjugate of a (d, d) array (d = 2, 3), any dtype."""
+    d = M.shape[0]
+    if d == 2:
+        return np.array([[M[1, 1], -M[0, 1]], [-M[1, 0], M[0, 0]]], dtype=M.dtype)
+    A = np.empty((3, 3), dtype=M.dtype)
+    for i in range(3):
+        for j in range(3):
+            r = [x for x in range(3) if x != j]
+            c = [x for x in range(3) if x != i]
+            A[i, j] = (-1) ** (i + j) * (M[r[0], c[0]] * M[r[1], c[1]] - M[r[0], c[1]] * M[r[1], c[0]])
+    return A
+
+
+def _det(M):
+    d = M.shape[0]
+    if d == 2:
+        return M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+    return sum(M[0, j] * _adjugate(M)[j, 0] for j in range(3))
+
+
+def refine_precise(cy: ContinuumYield, digits: int = 30, bracket=None) -> ContinuumYield:
+    """Refine a float64 yield point with mpmath to ``digits`` digits.
+
+    How it works: with v = u_c + E s (E the tangent basis at the float64 u_c),
+    the inner solve finds s with d det Lambda_2(v) / d s = 0 (the direction that
+    minimises det at this strain; at a zero of det the critical points of
+    det(v) and of det on the sphere coincide, so no normalisation is needed),
+    and the outer one the strain where that minimum of det crosses 0, inside
+    ``bracket`` (default: the float64 root widened by 100 times its error
+    bound, else the scan's bracket), with the Illinois method. Geometry and
+    pair kernels are the model's exact definition at ``digits + 15`` digits.
+    """
     import mpmath as mp
 
-    mm = load(potential, "mpmath")
-    with mp.workdps(digits + 20):
-        hh = mp.mpf(h)
+    model = cy.model
+    digits = check_int("digits", digits, minimum=16, maximum=400)
+    work = digits + 15
+    ba = bond_arrays_mp(model, work)
+    dim = model.dim
+    with mp.workdps(work):
+        u0 = [mp.mpf(float(x)) for x in cy.u_c]
+        E = tangent_basis(cy.u_c)
+        Em = [np.array([mp.mpf(float(E[i, a])) for i in range(dim)], dtype=object) for a in range(dim - 1)]
+        scale = [None]
+        memo = {}
 
-        def eqs(t, g):
-            a0, a2c, a2s, a4c, a4s = mm.alphas(g, hh)[:5]
-            F = a0 + a2c * mp.cos(2 * t) + a2s * mp.sin(2 * t) + a4c * mp.cos(4 * t) + a4s * mp.sin(4 * t)
-            Ft = -2 * a2c * mp.sin(2 * t) + 2 * a2s * mp.cos(2 * t) - 4 * a4c * mp.sin(4 * t) + 4 * a4s * mp.cos(4 * t)
-            return F, Ft
+        def det_and_grad(g, s):
+            if g not in memo:
+                memo.clear()
+                st_ = state(ba, g)
+                memo[g] = (st_, lam2_tensor(st_.R, st_.K))
+            st, T = memo[g]
+            v = np.array(u0, dtype=object) + sum(s[a] * Em[a] for a in range(dim - 1))
+            L = lam2(T, v)
+            if scale[0] is None:
+                scale[0] = abs(sum(L[i, i] for i in range(dim))) ** dim or mp.mpf(1)
+            adj = _adjugate(L)
+            grad = []
+            for a in range(dim - 1):
+                dL = 2 * np.einsum("j,l,jlik->ik", Em[a], v, T)
+                grad.append(sum(adj[i, k] * dL[k, i] for i in range(dim) for k in range(dim)) / scale[0])
+            return _det(L) / scale[0], grad, v, st
 
-        sol = mp.findroot(eqs, (mp.mpf(t0), mp.mpf(g0)), tol=mp.mpf(10) ** (-(2 * digits)))
-        return (+sol[1], +sol[0])
+        s_last = [[mp.mpf(0)] * (dim - 1)]
+
+        def inner(g):
+            def gr(*s):
+                return det_and_grad(g, s)[1] if dim > 2 else det_and_grad(g, s)[1][0]
+
+            x0 = s_last[0] if dim > 2 else s_last[0][0]
+            try:
+                sol = mp.findroot(gr, x0, tol=mp.mpf(10) ** (-digits - 8), maxsteps=50, verify=False)
+            except (ZeroDivisionError, ValueError):
+                sol = x0
+            s = list(sol) if dim > 2 else [sol]
+            s_last[0] = s
+            return s
+
+        def F(g):
+            return det_and_grad(g, inner(g))[0]
+
+        if bracket is None:
+            w = max(100 * cy.error, 1e-10) * abs(cy.gamma_c)
+            bracket = (cy.gamma_c - model.sense * w, cy.gamma_c + model.sense * w)
+        lo, hi = (mp.mpf(float(x)) for x in bracket)
+        flo, fhi = F(lo), F(hi)
+        if not (flo > 0 and fhi <= 0):
+            raise ConvergenceError("continuum yield (mpmath)", f"no sign change of min det Lambda_2 on "
+                                                               f"[{mp.nstr(lo, 17)}, {mp.nstr(hi, 17)}]")
+        tol = mp.mpf(10) ** (-digits - 5) * abs(lo)
+        g = None
+        try:  # Anderson-Bjoerck: fast where F is smooth
+            g = mp.findroot(F, (lo, hi), solver="anderson", tol=tol, maxsteps=60, verify=False)
+            if not (min(lo, hi) <= g <= max(lo, hi)) or abs(F(g)) > abs(flo - fhi) * mp.mpf(10) ** (-digits):
+                g = None
+        except (ZeroDivisionError, ValueError):
+            g = None
+        if g is None:  # bisection: F has a square-root kink where a contact is about to open (small h)
+            try:
+                g = mp.findroot(F, (lo, hi), solver="bisect", tol=tol, maxsteps=4 * work + 100, verify=False)
+            except (ZeroDivisionError, ValueError) as exc:
+                raise ConvergenceError("continuum yield (mpmath bisection)",
+                                       f"on [{mp.nstr(lo, 17)}, {mp.nstr(hi, 17)}]: {exc}") from None
+        if not (min(lo, hi) <= g <= max(lo, hi)):
+            raise ConvergenceError("continuum yield (mpmath Illinois)", f"left the bracket ({mp.nstr(g, 17)})")
+        s = inner(g)
+        det, grad, v, st = det_and_grad(g, s)
+        nv = mp.sqrt(sum(x * x for x in v))
+        v = [x / nv for x in v]
+        uc = np.array([float(x) for x in v])
+        if dim == 2 and (uc[1] < 0 or (uc[1] == 0 and uc[0] < 0)):
+            uc, v = -uc, [-x for x in v]
+        theta = (mp.atan2(v[1], v[0]) % mp.pi) if dim == 2 else None
+        # a bond crossing its cutoff at the root: a jump, not a softening
+        xi = st.xi
+        dxi = np.abs(np.array([float(x) for x in (ba.a * ba.norm * (ba.lin + 2 * ba.quad * g) / 2)]))
+        tol = float(mp.mpf(10) ** (-digits)) * abs(float(g))
+        crossing = [b for b in range(len(xi)) if abs(float(xi[b])) <= 8 * dxi[b] * tol + 1e-300]
+        if crossing:
+            n = model.bonds.n[crossing[0]].tolist()
+            raise NoYieldError("potential", f"{model.potential.name} has no smooth long-wave yield point on "
+                                            f"{model.label}: the stiffness jumps at gamma = {mp.nstr(g, 10)}, where "
+                                            f"the bond n = {n} crosses the cutoff (the contact does not soften)")
+        err = float(mp.mpf(10) ** (-digits))
+        return ContinuumYield(model=model, gamma_c=float(g), u_c=uc, theta_c=None if theta is None else float(theta),
+                              polarisation=cy.polarisation, error=max(err, 0.5 * EPS),
+                              method=f"mpmath ({digits} digits)",
+                              precise=(+g, (+theta) if theta is not None else [+x for x in v]),
+                              dgamma_E=cy.dgamma_E, seconds=cy.seconds)

@@ -1,0 +1,319 @@
+"""Safe arithmetic expressions: user text is parsed as data, never executed.
+
+Potentials, spacings, cutoffs and exact lattice constants are written as short
+arithmetic expressions (``"4*kappa*((d/r)**12 - (d/r)**6)"``,
+``"2**(1/6) - 1/10"``, ``"sqrt(3)/2"``). This module parses such text with
+:func:`ast.parse` in ``eval`` mode and accepts only a whitelist of nodes:
+numbers, the names given by the caller, the constants ``pi`` and ``E``, the
+operators ``+ - * / **`` and unary ``+ -``, and calls of a few elementary
+functions (``sqrt exp log sin cos tan sinh cosh tanh atan``). Nothing is
+ever evaluated by Python: the checked tree is turned into a float here
+(:func:`evaluate`) or into SymPy in :mod:`yieldphonon.symbolic`
+(``to_sympy``), node by node.
+
+Limits keep hostile text harmless: at most :data:`MAX_CHARS` characters,
+:data:`MAX_DEPTH` levels of nesting and integer exponents up to
+:data:`MAX_INT_EXPONENT` in magnitude (``9**9**9`` is refused, not computed).
+
+Standard library only.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import re
+from dataclasses import dataclass
+from fractions import Fraction
+
+from yieldphonon.errors import ParameterError
+
+MAX_CHARS = 2000
+MAX_DEPTH = 40
+MAX_INT_EXPONENT = 64
+FUNCTIONS = ("sqrt", "exp", "log", "sin", "cos", "tan", "sinh", "cosh", "tanh", "atan")
+CONSTANTS = ("pi", "E")
+
+_BINOPS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}
+_UNARY = {ast.UAdd: "+", ast.USub: "-"}
+
+
+@dataclass(frozen=True)
+class Expr:
+    """A checked expression tree.
+
+    ``node`` is a nested tuple: ``("num", Fraction)``, ``("name", str)``,
+    ``("const", "pi" | "E")``, ``("op", symbol, left, right)``,
+    ``("neg", operand)``, ``("call", function, argument)``. ``text`` is the
+    source as given; ``names`` the free names it uses.
+    """
+
+    text: str
+    node: tuple
+    names: frozenset
+
+    def __str__(self):
+        return self.text
+
+
+def _number(value, name):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(name, f"only numbers, names and arithmetic are allowed, got the literal {value!r}")
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ParameterError(name, "numbers must be finite")
+        return Fraction(value).limit_denominator(10**15) if value != int(value) or abs(value) > 2**53 else Fraction(int(value))
+    return Fraction(value)
+
+
+def _decimal(text):
+    """A decimal literal as an exact Fraction (``"0.1"`` is 1/10, not the nearest float)."""
+    return Fraction(text)
+
+
+def _convert(node, allowed, name, depth, used, src, functions=FUNCTIONS):
+    if depth > MAX_DEPTH:
+        raise ParameterError(name, f"expression nested deeper than {MAX_DEPTH} levels")
+    if isinstance(node, ast.Constant):
+        if isinstance(node.value, float):
+            seg = ast.get_source_segment(src, node)
+            try:
+                return ("num", _decimal(seg))
+            except (TypeError, ValueError):
+                return ("num", _number(node.value, name))
+        return ("num", _number(node.value, name))
+    if isinstance(node, ast.Name):
+        if node.id in CONSTANTS:
+            return ("const", node.id)
+        if node.id not in allowed:
+            valid = ", ".join(sorted(allowed) + list(CONSTANTS))
+            raise ParameterError(name, f"unknown name {node.id!r} (allowed: {valid})")
+        used.add(node.id)
+        return ("name", node.id)
+    if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
+        left = _convert(node.left, allowed, name, depth + 1, used, src, functions)
+        right = _convert(node.right, allowed, name, depth + 1, used, src, functions)
+        op = _BINOPS[type(node.op)]
+        if op == "**" and right[0] == "num" and right[1].denominator == 1 and abs(right[1]) > MAX_INT_EXPONENT:
+            raise ParameterError(name, f"integer exponents are limited to |n| <= {MAX_INT_EXPONENT}")
+        if op == "**" and right[0] == "op" and right[1] == "**":
+            raise ParameterError(name, "nested exponents a**b**c are not allowed; use parentheses")
+        return ("op", op, left, right)
+    if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
+        inner = _convert(node.operand, allowed, name, depth + 1, used, src, functions)
+        return inner if isinstance(node.op, ast.UAdd) else ("neg", inner)
+    if isinstance(node, ast.Call):
+        if not isinstance(node.func, ast.Name) or node.func.id not in functions:
+            fn = node.func.id if isinstance(node.func, ast.Name) else ast.dump(node.func)[:40]
+            raise ParameterError(name, f"unknown function {fn!r} (allowed: {', '.join(functions)})")
+        if len(node.args) != 1 or node.keywords:
+            raise ParameterError(name, f"{node.func.id}() takes exactly one argument")
+        return ("call", node.func.id, _convert(node.args[0], allowed, name, depth + 1, used, src, functions))
+    what = type(node).__name__
+    raise ParameterError(name, f"only numbers, names, + - * / ** and {', '.join(FUNCTIONS)}() are allowed (found {what})")
+
+
+def parse(text, allowed=(), name="expression", functions=()) -> Expr:
+    """Parse ``text`` into a checked :class:`Expr` (never executed).
+
+    Parameters
+    ----------
+    text : str or int or float or Expr
+        The expression; numbers are accepted as themselves.
+    allowed : iterable of str
+        Free names it may use (e.g. ``("r", "d", "kappa")``).
+    name : str
+        The parameter's public name, for error messages.
+    functions : iterable of str
+        Extra functions beyond :data:`FUNCTIONS` (``"Gamma"`` for series coefficients).
+
+    Raises
+    ------
+    ParameterError
+        Text that is not such an expression (named ``name``).
+
+    Examples
+    --------
+    >>> parse("2**(1/6) - 1/10").node[0]
+    'op'
+    >>> evaluate(parse("sqrt(3)/2"))
+    0.8660254037844386
+    >>> parse("__import__('os')", name="--potential")
+    Traceback (most recent call last):
+    ...
+    yieldphonon.errors.ParameterError: --potential: unknown function '__import__' (allowed: sqrt, exp, log, sin, cos, tan, sinh, cosh, tanh, atan)
+    """
+    if isinstance(text, Expr):
+        if not text.names <= set(allowed):
+            raise ParameterError(name, f"uses names {sorted(text.names - set(allowed))} not allowed here")
+        return text
+    if isinstance(text, bool):
+        raise ParameterError(name, f"must be an expression or a number, got {text!r}")
+    if isinstance(text, (int, float, Fraction)):
+        if isinstance(text, float) and not math.isfinite(text):
+            raise ParameterError(name, f"must be finite, got {text!r}")
+        text = repr(text) if not isinstance(text, Fraction) else f"{text.numerator}/{text.denominator}"
+    if not isinstance(text, str):
+        raise ParameterError(name, f"must be a string expression or a number, got {type(text).__name__}")
+    if len(text) > MAX_CHARS:
+        raise ParameterError(name, f"expression longer than {MAX_CHARS} characters")
+    if not text.strip():
+        raise ParameterError(name, "empty expression")
+    if "__" in text or "lambda" in text:
+        raise ParameterError(name, f"only numbers, names and arithmetic are allowed, got {text[:60]!r}")
+    try:
+        tree = ast.parse(text.strip(), mode="eval")
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        raise ParameterError(name, f"not an arithmetic expression: {text[:60]!r}") from None
+    used: set = set()
+    try:
+        node = _convert(tree.body, frozenset(allowed), name, 0, used, text.strip(), FUNCTIONS + tuple(functions))
+    except RecursionError:
+        raise ParameterError(name, f"expression nested deeper than {MAX_DEPTH} levels") from None
+    return Expr(text=text.strip(), node=node, names=frozenset(used))
+
+
+_MATH = {"sqrt": math.sqrt, "exp": math.exp, "log": math.log, "sin": math.sin, "cos": math.cos, "tan": math.tan,
+         "sinh": math.sinh, "cosh": math.cosh, "tanh": math.tanh, "atan": math.atan, "Gamma": math.gamma}
+
+
+def _eval(node, env):
+    kind = node[0]
+    if kind == "num":
+        return float(node[1])
+    if kind == "const":
+        return math.pi if node[1] == "pi" else math.e
+    if kind == "name":
+        return float(env[node[1]])
+    if kind == "neg":
+        return -_eval(node[1], env)
+    if kind == "call":
+        return _MATH[node[1]](_eval(node[2], env))
+    a, b = _eval(node[2], env), _eval(node[3], env)
+    op = node[1]
+    if op == "+":
+        return a + b
+    if op == "-":
+        return a - b
+    if op == "*":
+        return a * b
+    if op == "/":
+        return a / b
+    return math.pow(a, b)
+
+
+def evaluate_mp(expr: Expr, env=None):
+    """The value of ``expr`` in mpmath at the current working precision (names bound by ``env``)."""
+    import mpmath as mp
+
+    fns = {"sqrt": mp.sqrt, "exp": mp.exp, "log": mp.log, "sin": mp.sin, "cos": mp.cos, "tan": mp.tan,
+           "sinh": mp.sinh, "cosh": mp.cosh, "tanh": mp.tanh, "atan": mp.atan, "Gamma": mp.gamma}
+    env = env or {}
+
+    def go(node):
+        kind = node[0]
+        if kind == "num":
+            return mp.mpf(node[1].numerator) / node[1].denominator
+        if kind == "const":
+            return +mp.pi if node[1] == "pi" else +mp.e
+        if kind == "name":
+            return mp.mpf(env[node[1]])
+        if kind == "neg":
+            return -go(node[1])
+        if kind == "call":
+            return fns[node[1]](go(node[2]))
+        a, b = go(node[2]), go(node[3])
+        return {"+": lambda: a + b, "-": lambda: a - b, "*": lambda: a * b, "/": lambda: a / b,
+                "**": lambda: a**b}[node[1]]()
+
+    return go(expr.node)
+
+
+def evaluate(expr: Expr, env=None, name="expression") -> float:
+    """The float value of ``expr`` with the names bound by ``env`` (a dict of numbers).
+
+    Raises ParameterError if a name is unbound or the value is not a finite real.
+    """
+    env = env or {}
+    missing = expr.names - set(env)
+    if missing:
+        raise ParameterError(name, f"needs values for {sorted(missing)}")
+    try:
+        v = _eval(expr.node, env)
+    except (ValueError, ZeroDivisionError, OverflowError) as exc:
+        raise ParameterError(name, f"cannot evaluate {expr.text!r}: {exc}") from None
+    if not math.isfinite(v):
+        raise ParameterError(name, f"{expr.text!r} is not finite")
+    return v
+
+
+def exact_fraction(expr: Expr):
+    """The exact rational value of ``expr`` if it is built from numbers and + - * / only, else None."""
+
+    def go(node):
+        kind = node[0]
+        if kind == "num":
+            return node[1]
+        if kind == "neg":
+            v = go(node[1])
+            return None if v is None else -v
+        if kind == "op":
+            a, b = go(node[2]), go(node[3])
+            if a is None or b is None:
+                return None
+            op = node[1]
+            if op == "+":
+                return a + b
+            if op == "-":
+                return a - b
+            if op == "*":
+                return a * b
+            if op == "/":
+                return None if b == 0 else a / b
+            if b.denominator == 1 and abs(b) <= MAX_INT_EXPONENT and not (a == 0 and b < 0):
+                return a ** int(b)
+        return None
+
+    return go(expr.node)
+
+
+_NUMBER = re.compile(r"^\s*([+-]?)\s*([0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE]([+-]?[0-9]{1,3}))?\s*(?:/\s*([0-9]+)\s*)?$")
+
+
+def parse_number(text, name="value") -> Fraction:
+    """A strict number: an integer, a decimal (``1.5``, ``2e-3``) or a fraction ``p/q``, exactly.
+
+    The grammar is a regular expression; nothing is evaluated.
+
+    Examples
+    --------
+    >>> parse_number("5/2")
+    Fraction(5, 2)
+    >>> parse_number("1.5")
+    Fraction(3, 2)
+    """
+    if isinstance(text, Fraction):
+        return text
+    if isinstance(text, bool):
+        raise ParameterError(name, f"must be a number or a fraction p/q, got {text!r}")
+    if isinstance(text, int):
+        return Fraction(text)
+    if isinstance(text, float):
+        if not math.isfinite(text):
+            raise ParameterError(name, f"must be finite, got {text!r}")
+        return Fraction(repr(text)) if "e" not in repr(text) else Fraction(text)
+    if not isinstance(text, str) or len(text) > 64:
+        raise ParameterError(name, f"must be a number or a fraction p/q, got {text!r}"[:200])
+    m = _NUMBER.match(text)
+    if not m:
+        raise ParameterError(name, f"must be a number or a fraction p/q (e.g. 3/2 or 1.5), got {text!r}")
+    value = Fraction(m.group(2))
+    if m.group(3):
+        e = int(m.group(3))
+        value *= Fraction(10) ** e
+    if m.group(4):
+        q = int(m.group(4))
+        if q == 0:
+            raise ParameterError(name, f"division by zero in {text!r}")
+        value /= q
+    return -value if m.group(1) == "-" else value

@@ -1,0 +1,144 @@
+r"""The bond set: every lattice vector that can come inside the cutoff on the strain path.
+
+For a Bravais lattice with primitive vectors a_i (unit nearest-neighbour
+distance) at spacing a, oriented by Q and loaded by F(gamma) = I + gamma G,
+the bond to the neighbour at integer coordinates n is
+
+    R(gamma) = a F(gamma) e,   e = Q (n_i a_i),
+
+and |R|^2 = a^2 |e|^2 (1 + w), w = lin gamma + quad gamma^2 with
+lin = 2 e.Ge / |e|^2, quad = |Ge|^2 / |e|^2. Each pair +-R is kept once
+(first nonzero n_i positive): the dynamical matrix sums
+4 sin^2(k.R/2) K_R over these pairs.
+
+A bond belongs to the set if |R(gamma)| < r_c for some gamma in
+[-gamma_max, gamma_max]: contacts that open and close along the path keep
+their switch. The gap r_c - |R| is computed as
+
+    (r_c - a) - a (|e| - 1) - a |e| w / (1 + sqrt(1 + w)),
+
+with r_c - a = h exactly for a contact at spacing (1 - h) d and |e| - 1 from
+the exact Gram matrix, so no term cancels (the overlap of a contact keeps full
+relative accuracy down to h = 1e-12).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from yieldphonon.errors import ParameterError
+
+__all__ = ["BondSet", "enumerate_bonds", "MAX_BONDS"]
+
+MAX_BONDS = 4000
+"""Most bond pairs a model may have (a cutoff of ~6 spacings in 3D)."""
+
+
+@dataclass(frozen=True, eq=False)
+class BondSet:
+    """The bonds of a model (one of each +-pair), numeric arrays.
+
+    Attributes
+    ----------
+    n : ndarray of int, shape (nb, dim)
+        Coordinates in the primitive basis.
+    e : ndarray, shape (nb, dim)
+        Lab-frame vectors at gamma = 0 in units of the spacing (Q n_i a_i).
+    norm : ndarray, shape (nb,)
+        |e|.
+    norm_minus_one : ndarray, shape (nb,)
+        |e| - 1 without cancellation.
+    Ge : ndarray, shape (nb, dim)
+        G e.
+    lin, quad : ndarray, shape (nb,)
+        w(gamma) = lin gamma + quad gamma^2 = |R(gamma)|^2 / |R(0)|^2 - 1.
+    """
+
+    n: np.ndarray
+    e: np.ndarray
+    norm: np.ndarray
+    norm_minus_one: np.ndarray
+    Ge: np.ndarray
+    lin: np.ndarray
+    quad: np.ndarray
+
+    def __len__(self):
+        return self.n.shape[0]
+
+    @property
+    def dim(self):
+        return self.n.shape[1]
+
+
+def _w_min(lin, quad, gmax):
+    """min over |gamma| <= gmax of w = lin gamma + quad gamma^2 (quad >= 0)."""
+    cands = [lin * gmax + quad * gmax**2, -lin * gmax + quad * gmax**2, np.zeros_like(lin)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g0 = np.where(quad > 0, -lin / (2 * np.where(quad > 0, quad, 1.0)), 0.0)
+    inside = np.abs(g0) <= gmax
+    cands.append(np.where(inside, lin * g0 + quad * g0**2, np.inf))
+    return np.min(np.stack(cands), axis=0)
+
+
+def enumerate_bonds(lattice, Q, G, spacing, cutoff, gamma_max) -> BondSet:
+    """All bond pairs with |R(gamma)| < cutoff for some |gamma| <= gamma_max.
+
+    Parameters
+    ----------
+    lattice : Lattice
+    Q : ndarray, shape (dim, dim)
+        Orientation (lab = Q crystal).
+    G : ndarray, shape (dim, dim)
+        Loading direction, F = I + gamma G.
+    spacing : float
+        a, the nearest-neighbour distance at gamma = 0 (units d).
+    cutoff : float
+        r_c (units d).
+    gamma_max : float
+
+    Returns
+    -------
+    BondSet
+        Sorted by |e|, then by n.
+    """
+    dim = lattice.dim
+    A = lattice.primitive
+    # |F e| >= s_min(F) |e| >= s_min(F) s_min(A) |n|: bound the search box
+    gs = np.linspace(-gamma_max, gamma_max, 41)
+    smin_F = min(float(np.linalg.svd(np.eye(dim) + g * G, compute_uv=False)[-1]) for g in gs)
+    smin_A = float(np.linalg.svd(Q @ A.T, compute_uv=False)[-1])
+    if smin_F <= 1e-6:
+        raise ParameterError("gamma_max", f"the loading F(gamma) becomes singular for |gamma| <= {gamma_max:g}")
+    nmax = int(math.ceil(cutoff / (spacing * smin_F * smin_A) * (1 + 1e-9)))
+    est = (2 * nmax + 1) ** dim
+    vol_est = (cutoff / spacing) ** dim * (math.pi if dim == 2 else 4 * math.pi / 3) / abs(np.linalg.det(A)) / smin_F**dim
+    if vol_est / 2 > MAX_BONDS or est > 50 * MAX_BONDS * 8:
+        raise ParameterError("potential", f"cutoff {cutoff:g} d at spacing {spacing:g} d gives about {vol_est / 2:.0f} "
+                                          f"bond pairs (at most {MAX_BONDS})")
+    rng = range(-nmax, nmax + 1)
+    ns = np.array([n for n in itertools.product(rng, repeat=dim) if any(n)], dtype=np.int64)
+    # one of each pair: first nonzero coordinate positive
+    first = ns[np.arange(ns.shape[0]), np.argmax(ns != 0, axis=1)]
+    ns = ns[first > 0]
+    e_cry = ns @ A  # crystal frame
+    e = e_cry @ Q.T
+    norm2 = lattice.norm2(ns)
+    Ge = e @ G.T
+    lin = 2 * np.einsum("bi,bi->b", e, Ge) / norm2
+    quad = np.einsum("bi,bi->b", Ge, Ge) / norm2
+    wmin = _w_min(lin, quad, gamma_max)
+    rmin = spacing * np.sqrt(norm2) * np.sqrt(np.maximum(1 + wmin, 0.0))
+    keep = rmin < cutoff * (1 + 1e-12)
+    if np.count_nonzero(keep) > MAX_BONDS:
+        raise ParameterError("potential", f"{np.count_nonzero(keep)} bond pairs inside the cutoff (at most {MAX_BONDS})")
+    if not np.any(keep):
+        raise ParameterError("spacing", f"no neighbour comes within the cutoff {cutoff:g} d at spacing {spacing:g} d "
+                                        f"for |gamma| <= {gamma_max:g}")
+    ns, e, Ge, lin, quad, norm2 = ns[keep], e[keep], Ge[keep], lin[keep], quad[keep], norm2[keep]
+    order = np.lexsort(tuple(ns[:, i] for i in reversed(range(dim))) + (np.round(norm2, 12),))
+    ns, e, Ge, lin, quad, norm2 = (x[order] for x in (ns, e, Ge, lin, quad, norm2))
+    return BondSet(n=ns, e=e, norm=np.sqrt(norm2), norm_minus_one=lattice.norm_minus_one(ns), Ge=Ge, lin=lin, quad=quad)

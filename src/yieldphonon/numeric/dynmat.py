@@ -1,0 +1,156 @@
+r"""The dynamical matrix Lambda(k) and its small-k expansion, for any model (eqmain:eigenvalue_equation).
+
+Over the model's bond pairs (one of each +-R),
+
+    Lambda(k) = (1/m) sum_R 4 sin^2(k.R / 2) K_R                 (1 - cos x = 2 sin^2(x/2): no cancellation)
+    Lambda ~ Lambda_2(u) k^2 - Lambda_4(u) k^4,   k = k u,        (eqmain:lambda_expansion)
+    Lambda_2(u) = sum_R (R.u)^2 K_R = u_j u_l T_jl,   Lambda_4(u) = (1/12) sum_R (R.u)^4 K_R,
+
+with T_jl = sum_R R_j R_l K_R (shape (d, d, d, d): [j, l, i, k]); per unit volume
+T / V is the acoustic tensor A_ijkl of elasticity. The soft branch near k = 0 is
+omega_-^2 ~ Omega_2 k^2 + Omega_4 k^4 (eqmain:expansion_k) with
+
+    Omega_2(u) = lambda_min(Lambda_2(u)),   Omega_4(u) = -v.Lambda_4(u) v,
+
+v the soft eigenvector of Lambda_2(u): the exact expansion coefficients of the
+lowest eigenvalue (at the yield point they equal eqmain:Omega2 and
+eqmain:Omega4, whose det/tr form approximates omega_-^2 near yield). m = 1.
+
+Every function takes the model's :class:`~yieldphonon.numeric.geometry.BondArrays`
+(float64 or mpmath) and works in d = 2 and 3.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from yieldphonon.numeric.eigen import eigh, eigvalsh
+from yieldphonon.numeric.geometry import bond_blocks, geometry
+
+__all__ = ["State", "state", "lam", "lam_from_factors", "lam2_tensor", "lam2", "lam2_dgamma", "lam4",
+           "omega2_omega4", "dgamma_omega2"]
+
+
+class State:
+    """Bond vectors R (nb, d) and blocks K (nb, d, d) of a model at one strain.
+
+    Attributes
+    ----------
+    gamma : float or mpf
+    R : ndarray, shape (nb, d)
+    K : ndarray, shape (nb, d, d)
+    ba : BondArrays
+    """
+
+    def __init__(self, ba, gamma):
+        self.ba = ba
+        self.gamma = gamma
+        R, r, xi, w = geometry(ba, gamma)
+        self.R, self.r, self.xi = R, r, xi
+        self.K = bond_blocks(ba, gamma)
+
+    @property
+    def dim(self):
+        return self.R.shape[-1]
+
+    @property
+    def T(self):
+        """T_jl = sum_R R_j R_l K_R, shape (d, d, d, d) [j, l, i, k]."""
+        if not hasattr(self, "_T"):
+            self._T = lam2_tensor(self.R, self.K)
+        return self._T
+
+
+def state(ba, gamma) -> State:
+    """The :class:`State` of the bond arrays ``ba`` at strain ``gamma`` (a scalar)."""
+    return State(ba, gamma)
+
+
+def _sin2(x):
+    if isinstance(x, np.ndarray) and x.dtype == object:
+        import mpmath as mp
+
+        return np.frompyfunc(lambda v: mp.sin(v / 2) ** 2, 1, 1)(x)
+    return np.sin(x / 2) ** 2
+
+
+def lam(st: State, k):
+    """Lambda(k), shape (..., d, d), for wave vectors ``k`` (..., d) (1/d, 2 pi included)."""
+    k = np.asarray(k)
+    phase = k @ st.R.T  # (..., nb)
+    f = 4 * _sin2(phase)
+    return lam_from_factors(st, f)
+
+
+def lam_from_factors(st: State, f):
+    """sum_R f_R K_R for phase factors f (..., nb) = 4 sin^2(k.R/2), shape (..., d, d)."""
+    d = st.dim
+    if f.dtype == object or st.K.dtype == object:
+        return np.einsum("...b,bij->...ij", f, st.K)
+    return (f.reshape(-1, f.shape[-1]) @ st.K.reshape(st.K.shape[0], d * d)).reshape(f.shape[:-1] + (d, d))
+
+
+def lam2_tensor(R, K):
+    """T_jl (i, k) = sum_R R_j R_l K_R,ik, shape (d, d, d, d)."""
+    return np.einsum("bj,bl,bik->jlik", R, R, K)
+
+
+def lam2(T, u):
+    """Lambda_2(u) = u_j u_l T_jl, shape (..., d, d) for directions ``u`` (..., d) (not normalised)."""
+    return np.einsum("...j,...l,jlik->...ik", u, u, T)
+
+
+def lam4(st: State, u):
+    """Lambda_4(u) = (1/12) sum_R (R.u)^4 K_R, shape (..., d, d)."""
+    mu = np.asarray(u) @ st.R.T
+    return np.einsum("...b,bik->...ik", mu**4, st.K) / 12
+
+
+def _dgamma_blocks(st: State):
+    """dR/dgamma (nb, d) and dK/dgamma (nb, d, d) from phi'''(r) (analytic, float64)."""
+    ba = st.ba
+    R, r = st.R, st.r
+    dR = ba.a * ba.Ge
+    dr = np.einsum("bi,bi->b", R, dR) / r
+    _, dphi, ddphi, dddphi = ba.pair(st.xi)
+    nu = R / r[:, None]
+    dnu = (dR - nu * dr[:, None]) / r[:, None]
+    t = dphi / r
+    dt = (ddphi * dr) / r - dphi * dr / r**2
+    a = ddphi - t
+    da = dddphi * dr - dt
+    nn = nu[:, :, None] * nu[:, None, :]
+    dnn = dnu[:, :, None] * nu[:, None, :] + nu[:, :, None] * dnu[:, None, :]
+    dK = da[:, None, None] * nn + a[:, None, None] * dnn + dt[:, None, None] * np.eye(R.shape[1])
+    return dR, dK
+
+
+def lam2_dgamma(st: State, u):
+    """d Lambda_2(u) / d gamma at fixed u, shape (..., d, d) (analytic)."""
+    dR, dK = _dgamma_blocks(st)
+    mu = np.asarray(u) @ st.R.T
+    dmu = np.asarray(u) @ dR.T
+    return np.einsum("...b,bik->...ik", 2 * mu * dmu, st.K) + np.einsum("...b,bik->...ik", mu**2, dK)
+
+
+def omega2_omega4(st: State, u):
+    """(Omega_2, Omega_4) along unit directions ``u`` (..., d): the soft branch's k^2, k^4 coefficients."""
+    u = np.asarray(u, dtype=float)
+    L2 = lam2(st.T, u)
+    w, V = eigh(L2)
+    v = V[..., :, 0]
+    L4 = lam4(st, u)
+    return w[..., 0], -np.einsum("...i,...ij,...j->...", v, L4, v)
+
+
+def dgamma_omega2(st: State, u):
+    """d Omega_2 / d gamma at fixed unit u (Hellmann-Feynman: v.(dLambda_2/dgamma) v), shape (...)."""
+    u = np.asarray(u, dtype=float)
+    w, V = eigh(lam2(st.T, u))
+    v = V[..., :, 0]
+    return np.einsum("...i,...ij,...j->...", v, lam2_dgamma(st, u), v)
+
+
+def soft_eigvals(L):
+    """Eigenvalues of Lambda matrices (..., d, d), ascending (:func:`yieldphonon.numeric.eigen.eigvalsh`)."""
+    return eigvalsh(L)

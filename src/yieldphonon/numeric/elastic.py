@@ -1,0 +1,91 @@
+r"""Stress and elastic stiffness of the homogeneously deformed crystal (eqmain:stress; Born criterion).
+
+Per particle (volume V: the cell area times the depth d in 2D, the cell volume in 3D),
+
+    sigma_ij = (1/V) sum_R phi'(r) R_i R_j / r                          (Cauchy stress, tension > 0)
+    C_ijkl   = (1/V) sum_R (phi'' - phi'/r) R_i R_j R_k R_l / r^2        (Born-Huang, at the current state)
+    A_ijkl   = C_ijkl + delta_ik sigma_jl = (1/V) sum_R R_j R_l K_R,ik   (acoustic tensor: Lambda_2 / V)
+    B_ijkl   = C_ijkl + (delta_ik sigma_jl + delta_jk sigma_il + delta_il sigma_jk + delta_jl sigma_ik
+                         - 2 delta_kl sigma_ij) / 2                       (Wallace's stress-strain coefficients)
+
+sums over bond pairs. sigma = -P (the virial pressure), so sigma_xy > 0 under
+positive simple shear, as LAMMPS's -pxy; the paper's eqmain:stress taken
+literally is -sigma (README, errata). Born's criterion for the stressed
+crystal (Wang, Li, Yip and Phillpot, PRB 52, 12627 (1995); Mouhat and
+Coudert, PRB 90, 224104 (2014) for the unstressed case) is that the
+symmetrised B, as a 3 x 3 (2D) or 6 x 6 (3D) matrix on symmetric strains
+in Mandel notation, be positive definite. Units kappa d^(alpha-2) in 2D.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from yieldphonon.numeric.dynmat import state
+from yieldphonon.numeric.geometry import bond_arrays
+
+__all__ = ["stress", "elastic_constants", "born_matrix", "born_min_eigenvalue", "mandel_pairs"]
+
+
+def _volume(model):
+    return model.cell_volume
+
+
+def stress(model, gamma) -> np.ndarray:
+    """Cauchy stress sigma_ij of the affinely deformed crystal, shape (..., d, d) (``gamma`` broadcasts).
+
+    Examples
+    --------
+    >>> from yieldphonon.model import Model
+    >>> round(float(stress(Model("triangular", "hertz", h=0.05), 0.1)[0, 1]), 8)
+    0.01251107
+    """
+    ba = bond_arrays(model)
+    g = np.asarray(model.check_gamma(gamma), dtype=float)
+    from yieldphonon.numeric.geometry import geometry
+
+    R, r, xi, _ = geometry(ba, g)
+    _, dphi, _, _ = ba.pair(xi)
+    dphi = np.asarray(dphi)
+    vol = _volume(model) * abs(np.linalg.det(model.loading.F(g)))
+    return np.einsum("...b,...bi,...bj->...ij", dphi / r, R, R) / np.asarray(vol)[..., None, None]
+
+
+def elastic_constants(model, gamma) -> np.ndarray:
+    """C_ijkl at the deformed state, shape (d, d, d, d)."""
+    st = state(bond_arrays(model), float(model.check_gamma(gamma)))
+    _, dphi, ddphi, _ = st.ba.pair(st.xi)
+    c = (ddphi - dphi / st.r) / st.r**2
+    vol = _volume(model) * abs(np.linalg.det(model.loading.F(gamma)))
+    return np.einsum("b,bi,bj,bk,bl->ijkl", c, st.R, st.R, st.R, st.R) / vol
+
+
+def mandel_pairs(d):
+    """Index pairs (i, j) of the Mandel basis of symmetric d x d tensors and their weights (1 or sqrt 2)."""
+    pairs = [(i, i) for i in range(d)] + ([(0, 1)] if d == 2 else [(1, 2), (0, 2), (0, 1)])
+    w = [1.0] * d + [np.sqrt(2.0)] * (len(pairs) - d)
+    return pairs, np.array(w)
+
+
+def born_matrix(model, gamma) -> np.ndarray:
+    """The symmetrised stress-strain coefficients B in Mandel notation, shape (3, 3) in 2D, (6, 6) in 3D."""
+    d = model.dim
+    C = elastic_constants(model, gamma)
+    s = stress(model, gamma)
+    I = np.eye(d)
+    B = C + 0.5 * (np.einsum("ik,jl->ijkl", I, s) + np.einsum("jk,il->ijkl", I, s) + np.einsum("il,jk->ijkl", I, s)
+                   + np.einsum("jl,ik->ijkl", I, s) - 2 * np.einsum("kl,ij->ijkl", I, s))
+    pairs, w = mandel_pairs(d)
+    M = np.array([[w[a] * w[b] * B[i, j, k, l] for b, (k, l) in enumerate(pairs)] for a, (i, j) in enumerate(pairs)])
+    return 0.5 * (M + M.T)
+
+
+def born_min_eigenvalue(model, gamma):
+    """(smallest eigenvalue of the Born matrix, its eigen-strain as a symmetric d x d tensor)."""
+    M = born_matrix(model, gamma)
+    w, V = np.linalg.eigh(M)
+    pairs, wt = mandel_pairs(model.dim)
+    eps = np.zeros((model.dim, model.dim))
+    for a, (i, j) in enumerate(pairs):
+        eps[i, j] = eps[j, i] = V[a, 0] / wt[a]
+    return float(w[0]), eps

@@ -1,0 +1,190 @@
+r"""Bond geometry along the loading path and the bond blocks K_R (eqmain:positions, eqmain:Kpq).
+
+For each bond pair of the model (:class:`~yieldphonon.model.bonds.BondSet`),
+
+    R(gamma) = a (e + gamma G e),  r = a |e| sqrt(1 + w),
+    xi = r_c - r = (r_c - a) - a (|e| - 1) - a |e| w / (1 + sqrt(1 + w)),
+
+with w = lin gamma + quad gamma^2 (no term cancels; see the bond module), and
+
+    K_R = phi''(r) nu nu^T + (phi'(r) / r) (1 - nu nu^T),   nu = R / r,
+
+from the potential's generated pair kernel at the gap xi (zero for an open
+bond). The same code runs on float64 arrays and, for the 50-digit reference
+path, on object arrays of mpmath numbers built from the model's exact
+definition (:func:`bond_arrays_mp`): no formula is written twice.
+
+Shapes: ``gamma`` (...) gives R (..., nb, d), r and xi (..., nb), K
+(..., nb, d, d). Units d = kappa = 1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+__all__ = ["BondArrays", "bond_arrays", "bond_arrays_mp", "geometry", "bond_blocks", "gap_error"]
+
+EPS = np.finfo(float).eps
+
+
+@dataclass(frozen=True, eq=False)
+class BondArrays:
+    """The model's bonds as arrays (float64, or object arrays of mpf).
+
+    Attributes
+    ----------
+    e, Ge : ndarray, shape (nb, d)
+    lin, quad, norm, nm1 : ndarray, shape (nb,)
+    a : float or mpf
+        Spacing.
+    deficit : float or mpf
+        r_c - a (h exactly for a contact).
+    kernel : PairKernel
+    precise : bool
+    """
+
+    e: np.ndarray
+    Ge: np.ndarray
+    lin: np.ndarray
+    quad: np.ndarray
+    norm: np.ndarray
+    nm1: np.ndarray
+    a: object
+    deficit: object
+    kernel: object
+    precise: bool = False
+
+    def pair(self, xi):
+        """(phi, dphi, ddphi, dddphi) of the gaps ``xi`` with the right backend."""
+        if not self.precise:
+            return self.kernel.pair(xi)
+        f = np.frompyfunc(self.kernel.pair_mp, 1, 4)
+        return f(xi)
+
+
+@lru_cache(maxsize=64)
+def bond_arrays(model) -> BondArrays:
+    """The float64 bond arrays of ``model`` (cached)."""
+    b = model.bonds
+    return BondArrays(e=b.e, Ge=b.Ge, lin=b.lin, quad=b.quad, norm=b.norm, nm1=b.norm_minus_one,
+                      a=model.spacing, deficit=model.deficit, kernel=model.kernel)
+
+
+@lru_cache(maxsize=16)
+def bond_arrays_mp(model, dps: int) -> BondArrays:
+    """The bond arrays at ``dps`` digits from the model's exact definition (mpmath objects).
+
+    Lattice vectors, orientation and loading come from their exact expressions,
+    |e| - 1 from the exact Gram matrix, the spacing from how it was given
+    (h and spacings given as floats are taken at their exact binary value).
+    """
+    import mpmath as mp
+
+    from yieldphonon.expressions import evaluate_mp
+
+    with mp.workdps(dps):
+        lat = model.lattice
+        A = [[evaluate_mp(x) for x in row] for row in lat.vectors]
+        Q = [[evaluate_mp(x) for x in row] for row in model.orientation.matrix]
+        G = [[evaluate_mp(x) for x in row] for row in model.loading.G_exact]
+        d = model.dim
+        n = model.bonds.n
+        e_c = [[sum(int(n[b, i]) * A[i][j] for i in range(d)) for j in range(d)] for b in range(n.shape[0])]
+        e = [[sum(Q[i][j] * ec[j] for j in range(d)) for i in range(d)] for ec in e_c]
+        Ge = [[sum(G[i][j] * v[j] for j in range(d)) for i in range(d)] for v in e]
+        if lat.gram is not None:
+            norm2 = [sum(int(row[i]) * int(row[j]) * (mp.mpf(lat.gram[i][j].numerator) / lat.gram[i][j].denominator)
+                         for i in range(d) for j in range(d)) for row in n]
+        else:
+            norm2 = [sum(x * x for x in v) for v in e]
+        norm = [mp.sqrt(x) for x in norm2]
+        nm1 = [(x - 1) / (y + 1) for x, y in zip(norm2, norm)]
+        lin = [2 * sum(x * y for x, y in zip(v, gv)) / n2 for v, gv, n2 in zip(e, Ge, norm2)]
+        quad = [sum(y * y for y in gv) / n2 for gv, n2 in zip(Ge, norm2)]
+        rc = evaluate_mp(model.potential.cutoff, {"d": 1})
+        kind, val = model.spacing_source
+        if kind == "h":
+            a = 1 - mp.mpf(val)
+            deficit = mp.mpf(val) if model.deficit == val else rc - a
+        elif kind == "spacing":
+            a = mp.mpf(val)
+            deficit = rc - a
+        else:
+            a = evaluate_mp(val, {"d": 1})
+            deficit = rc - a
+
+        def arr(x):
+            return np.array(x, dtype=object)
+
+        return BondArrays(e=arr(e), Ge=arr(Ge), lin=arr(lin), quad=arr(quad), norm=arr(norm), nm1=arr(nm1),
+                          a=a, deficit=deficit, kernel=model.kernel, precise=True)
+
+
+def _sqrt(x):
+    if isinstance(x, np.ndarray) and x.dtype == object:
+        import mpmath as mp
+
+        return np.frompyfunc(mp.sqrt, 1, 1)(x)
+    return np.sqrt(x)
+
+
+def geometry(ba: BondArrays, gamma):
+    """(R, r, xi, w) of every bond at strains ``gamma``.
+
+    Parameters
+    ----------
+    ba : BondArrays
+    gamma : float, mpf or ndarray, shape (...)
+
+    Returns
+    -------
+    R : ndarray, shape (..., nb, d)
+        Bond vectors, units d.
+    r : ndarray, shape (..., nb)
+        Lengths |R|.
+    xi : ndarray, shape (..., nb)
+        Gaps r_c - |R| (> 0: interacting).
+    w : ndarray, shape (..., nb)
+        |R|^2 / |R(0)|^2 - 1.
+    """
+    g = np.asarray(gamma, dtype=object if ba.precise else float)[..., None]
+    w = g * (ba.lin + g * ba.quad)
+    s = _sqrt(1 + w)
+    R = ba.a * (ba.e + g[..., None] * ba.Ge)
+    r = ba.a * ba.norm * s
+    xi = ba.deficit - ba.a * ba.nm1 - ba.a * ba.norm * w / (1 + s)
+    return R, r, xi, w
+
+
+def blocks_from(R, r, dphi, ddphi):
+    """K = (phi'' - phi'/r) nu nu^T + (phi'/r) 1 (eqmain:Kpq for any central potential), shape (..., nb, d, d)."""
+    nu = R / r[..., None]
+    t = dphi / r
+    d = R.shape[-1]
+    eye = np.eye(d, dtype=R.dtype) if R.dtype != object else np.array(np.eye(d), dtype=object)
+    return (ddphi - t)[..., None, None] * nu[..., :, None] * nu[..., None, :] + t[..., None, None] * eye
+
+
+def bond_blocks(ba: BondArrays, gamma):
+    """K_R of every bond pair at strains ``gamma``, shape (..., nb, d, d) (zero for open bonds)."""
+    R, r, xi, _ = geometry(ba, gamma)
+    _, dphi, ddphi, _ = ba.pair(xi)
+    return blocks_from(R, r, np.asarray(dphi), np.asarray(ddphi))
+
+
+def gap_error(ba: BondArrays, gamma, dgamma_abs=0.0):
+    """A first-order bound on the absolute float64 error of each gap xi, shape (..., nb).
+
+    Rounding in the three terms of xi (each a few ulps of its magnitude) plus,
+    with ``dgamma_abs``, the effect of an absolute error in gamma itself
+    (|d xi / d gamma| dgamma_abs, d xi/d gamma = -a |e| (lin + 2 quad gamma) / (2 s)).
+    """
+    g = np.asarray(gamma, dtype=float)[..., None]
+    w = g * (ba.lin + g * ba.quad)
+    s = np.sqrt(1 + w)
+    terms = abs(ba.deficit) + ba.a * np.abs(ba.nm1) + ba.a * ba.norm * np.abs(w) / (1 + s)
+    dxi = ba.a * ba.norm * np.abs(ba.lin + 2 * ba.quad * g) / (2 * s)
+    return 8 * EPS * terms + dxi * np.asarray(dgamma_abs, dtype=float)[..., None]
