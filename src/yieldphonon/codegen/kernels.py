@@ -251,3 +251,33 @@ Axx, Ayy, Azz, Axy, Ayz, Axz : float or ndarray
                    doc="Eigenvalues l1 <= l2 <= l3 and unit eigenvectors (v1x, v1y, v1z for l1, ...).\n"
                    + doc_in + "\nReturns\n-------\nl1, l2, l3, v1x, v1y, v1z, v2x, ..., v3z : float or ndarray\n"),
     ]
+
+
+def vdos_law_specs():
+    """D(omega) ~ C omega^p at the yield point (:mod:`yieldphonon.symbolic.vdos_law`): C in 2D and 3D."""
+    from yieldphonon.symbolic.vdos_law import law_symbols, vdos_law
+
+    out = []
+    for d in (2, 3):
+        C, p = vdos_law(d)
+        kap, B, V, _ = law_symbols(d)
+        names = ", ".join(str(k) for k in kap)
+        Cn = C.replace(sp.gamma, lambda x: sp.Float(sp.gamma(x).evalf(30), 30))  # Gamma(1/4) etc. as constants
+        out.append(KernelSpec(f"prefactor_{d}d", [*kap, B, V], [("C", Cn)], mpmath=True, doc=f"""C of D(omega) ~ C omega^({p}) at gamma_c in {d}D (eqmain:analytical_vdos in 2D).
+
+C = {sp.sstr(C)}
+
+Parameters
+----------
+{names} : float
+    Principal curvatures of Omega_2(u) on the unit sphere at u_c (d_theta^2 Omega_2 in 2D).
+B : float
+    Omega_4(u_c).
+V : float
+    Volume (2D: area times depth) per particle.
+
+Returns
+-------
+C : float
+"""))
+    return out

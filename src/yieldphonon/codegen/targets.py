@@ -7,6 +7,8 @@ Built-in targets (committed under ``yieldphonon/numeric/_generated``):
   (r_c a parameter);
 - ``eig2x2.py``, ``eig3x3.py`` and their mpmath twins: stable eigen-pairs of
   symmetric 2x2 and 3x3 matrices;
+- ``vdos_law.py``: the prefactor C of D(omega) ~ C omega^{d-3/2} at the
+  yield point in 2D and 3D (:mod:`yieldphonon.symbolic.vdos_law`);
 - ``series_hertz.py``: the exact h-series of the paper's yield point (exact
   strings and floats), so numeric code needs no SymPy.
 
@@ -67,6 +69,17 @@ def eig_modules():
     return out
 
 
+def vdos_law_module():
+    """(filename, text) of the generated VDOS-law prefactors (NumPy only)."""
+    from yieldphonon.codegen.kernels import vdos_law_specs
+    from yieldphonon.symbolic.vdos_law import vdos_law
+
+    consts = {"EXPONENT_2D": float(vdos_law(2)[1]), "EXPONENT_3D": float(vdos_law(3)[1])}
+    text = Generator("numpy").module_source(vdos_law_specs(), title="Low-frequency VDOS law at the yield point.",
+                                            key="builtin-vdos-law", kind="asymptotics", constants=consts)
+    return ("vdos_law.py", text)
+
+
 def series_module(name: str, order: int):
     """The h-series as data: SERIES[name] = [(p, q, exact coefficient, float), ...] for terms c h^(p/q)."""
     from yieldphonon.symbolic.cache import cached_yield_series, derivation_key
@@ -99,6 +112,7 @@ def all_targets():
     for kernel in BUILTIN_KERNELS:
         out += pair_modules(kernel)
     out += eig_modules()
+    out.append(vdos_law_module())
     for name, order in SERIES_POTENTIALS.items():
         out.append(series_module(name, order))
     out.append(("__init__.py", '"""Generated kernels (see yieldphonon.codegen). Do not edit."""\n'))

@@ -136,8 +136,8 @@ def enumerate_bonds(lattice, Q, G, spacing, cutoff, gamma_max) -> BondSet:
     if np.count_nonzero(keep) > MAX_BONDS:
         raise ParameterError("potential", f"{np.count_nonzero(keep)} bond pairs inside the cutoff (at most {MAX_BONDS})")
     if not np.any(keep):
-        raise ParameterError("spacing", f"no neighbour comes within the cutoff {cutoff:g} d at spacing {spacing:g} d "
-                                        f"for |gamma| <= {gamma_max:g}")
+        raise ParameterError("spacing", f"no contact: no neighbour comes within the cutoff {cutoff:g} d at spacing "
+                                        f"{spacing:g} d for |gamma| <= {gamma_max:g}")
     ns, e, Ge, lin, quad, norm2 = ns[keep], e[keep], Ge[keep], lin[keep], quad[keep], norm2[keep]
     order = np.lexsort(tuple(ns[:, i] for i in reversed(range(dim))) + (np.round(norm2, 12),))
     ns, e, Ge, lin, quad, norm2 = (x[order] for x in (ns, e, Ge, lin, quad, norm2))

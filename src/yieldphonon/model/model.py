@@ -44,8 +44,9 @@ class Model:
     potential : str or Potential
         ``hertz`` (default), ``hooke``, ``wca``, ``powerlaw:ALPHA``, ``lj:RC``,
         a TOML file, or a :class:`~yieldphonon.model.potentials.Potential`.
-    h : float, optional
-        Overlap: spacing (1 - h) d. Required for contacts unless ``spacing``.
+    h : float or str, optional
+        Overlap: spacing (1 - h) d. Required for contacts unless ``spacing``. A
+        decimal string (``"1e-4"``) is exact on the 50-digit mpmath path.
     spacing : float, optional
         Nearest-neighbour distance (units d), instead of ``h``.
     orientation : optional
@@ -82,6 +83,11 @@ class Model:
         if h is not None and spacing is not None:
             raise ParameterError("h", "give h or spacing, not both")
         if h is not None:
+            h_exact = h  # a decimal string keeps all its digits on the mpmath path
+            if isinstance(h, str):
+                from yieldphonon.expressions import parse_number
+
+                h = float(parse_number(h, "h"))
             h = float(check_finite("h", h))
             if pot.is_contact:
                 if not H_MIN <= h < 1:
@@ -90,7 +96,7 @@ class Model:
                 raise ParameterError("h", f"must be < 1 (spacing (1 - h) d > 0), got {h!r}")
             a = 1.0 - h
             deficit = h if abs(rc - 1.0) == 0 else rc - a
-            self.spacing_source = ("h", h)
+            self.spacing_source = ("h", h_exact if isinstance(h_exact, str) else h)
         elif spacing is not None:
             a = float(check_finite("spacing", spacing))
             if not a > 0:
@@ -212,6 +218,11 @@ class Model:
 
     @property
     def is_paper_family(self) -> bool:
-        """Triangular, power-law contact, simple shear, crystal axes along the lab's (the h-series apply)."""
+        """Triangular, power-law contact, simple shear, a bond along the lab x axis (the h-series apply).
+
+        The crystal may be turned by any multiple of 60 degrees (the same crystal)
+        and loaded in either sense (the mirror image).
+        """
+        ang = self.orientation.angle
         return (self.lattice.name == "triangular" and self.potential.exponent is not None and self.potential.is_contact
-                and self.loading.name == "simple-shear" and self.orientation.is_identity)
+                and self.loading.name == "simple-shear" and ang is not None and ang % 60 == 0)

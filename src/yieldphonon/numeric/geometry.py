@@ -107,8 +107,9 @@ def bond_arrays_mp(model, dps: int) -> BondArrays:
         rc = evaluate_mp(model.potential.cutoff, {"d": 1})
         kind, val = model.spacing_source
         if kind == "h":
-            a = 1 - mp.mpf(val)
-            deficit = mp.mpf(val) if model.deficit == val else rc - a
+            hv = mp.mpf(val)  # a float exactly, or a decimal string at the working precision
+            a = 1 - hv
+            deficit = hv if model.deficit == model.h and model.potential.is_contact else rc - a
         elif kind == "spacing":
             a = mp.mpf(val)
             deficit = rc - a

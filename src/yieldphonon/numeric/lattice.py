@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -39,53 +40,102 @@ MAX_KPOINTS = 10**9
 """Largest k-set a finite-crystal computation accepts (time, not memory, is the limit)."""
 
 
-def parse_cells(N, dim, name="N") -> tuple:
-    """Cells per direction as a tuple of ``dim`` ints >= 1 (an int means N along every direction)."""
-    if isinstance(N, (tuple, list, np.ndarray)):
-        if len(N) != dim:
-            raise ParameterError(name, f"needs {dim} numbers of cells, got {len(N)}")
-        cells = tuple(check_int(name, n, minimum=1) for n in N)
+def parse_cells(N, dim, name="N") -> np.ndarray:
+    """The supercell as an integer matrix S (rows: supercell vectors in primitive coordinates), shape (dim, dim).
+
+    ``N`` may be an int (N cells along every primitive vector: S = N I), a
+    sequence of ``dim`` ints (S = diag), or a ``dim x dim`` integer matrix (any
+    periodic supercell, e.g. an orthogonal box of an oriented crystal).
+    """
+    arr = np.asarray(N, dtype=object) if not isinstance(N, np.ndarray) else N
+    if np.ndim(arr) == 0:
+        S = np.eye(dim, dtype=np.int64) * check_int(name, N, minimum=1)
+    elif np.ndim(arr) == 1:
+        if len(arr) != dim:
+            raise ParameterError(name, f"needs {dim} numbers of cells, got {len(arr)}")
+        S = np.diag([check_int(name, n, minimum=1) for n in arr]).astype(np.int64)
+    elif np.shape(arr) == (dim, dim):
+        S = np.array([[check_int(name, x, minimum=-10**9) for x in row] for row in arr], dtype=np.int64)
     else:
-        cells = (check_int(name, N, minimum=1),) * dim
-    total = math.prod(cells)
+        raise ParameterError(name, f"must be an int, {dim} ints or a {dim} x {dim} integer matrix")
+    total = abs(round(np.linalg.det(S.astype(float))))
     if total < 2:
         raise ParameterError(name, "the crystal needs at least 2 cells")
     if total > MAX_KPOINTS:
-        raise ParameterError(name, f"{' x '.join(map(str, cells))} = {total:.3g} cells exceeds the limit "
-                                   f"{MAX_KPOINTS:.0e} (about an hour of work)")
-    return cells
+        raise ParameterError(name, f"{total:.3g} cells exceeds the limit {MAX_KPOINTS:.0e} (about an hour of work)")
+    return S
+
+
+def _hnf_lower(S):
+    """Lower-triangular column Hermite form H = S U (U unimodular) with positive diagonal (exact integers)."""
+    H = [list(map(int, row)) for row in S]
+    d = len(H)
+    for i in range(d):
+        # make H[i][j] = 0 for j > i by column operations between column i and j
+        for j in range(i + 1, d):
+            while H[i][j] != 0:
+                q = H[i][i] // H[i][j] if H[i][j] else 0
+                for r in range(d):
+                    H[r][i] -= q * H[r][j]
+                for r in range(d):
+                    H[r][i], H[r][j] = H[r][j], H[r][i]
+        if H[i][i] < 0:
+            for r in range(d):
+                H[r][i] = -H[r][i]
+    return H
 
 
 class PhaseTable:
-    """Exact phase factors 4 sin^2(k.R/2) of the bonds on the k-set of ``cells``.
+    """Exact phase factors 4 sin^2(k.R/2) of the bonds on the k-set of a supercell.
+
+    The k-set of the supercell S (rows A_j = S_ji a_i) is k = x.b with reduced
+    coordinates x = S^{-1} m mod 1; with L the exponent of Z^d / S Z^d (the
+    smallest L with L S^{-1} integral; lcm(N_i) for S = diag(N)), x = P m / L with
+    the integer matrix P = L S^{-1}, so k.R = 2 pi (n.P m) / L exactly.
 
     Parameters
     ----------
     n : ndarray of int, shape (nb, dim)
         Bond coordinates in the primitive basis.
-    cells : tuple of int
+    S : ndarray of int, shape (dim, dim), or an int / tuple (see :func:`parse_cells`)
     """
 
-    def __init__(self, n, cells):
-        self.cells = tuple(int(c) for c in cells)
-        self.L = math.lcm(*self.cells)
-        self.total = math.prod(self.cells)
-        scale = np.array([self.L // c for c in self.cells], dtype=np.int64)
-        self.coef = (np.asarray(n, dtype=np.int64) * scale[None, :]) % self.L  # (nb, dim)
+    def __init__(self, n, S):
+        n = np.asarray(n, dtype=np.int64)
+        dim = n.shape[1]
+        S = parse_cells(S, dim) if np.ndim(S) != 2 else np.asarray(S, dtype=np.int64)
+        self.S = S
+        from fractions import Fraction
+
+        Sf = [[Fraction(int(x)) for x in row] for row in S]
+        inv = _inverse_fraction(Sf)
+        self.L = math.lcm(*[x.denominator for row in inv for x in row])
+        self.P = np.array([[int(x * self.L) for x in row] for row in inv], dtype=np.int64)
+        H = _hnf_lower(S.tolist())  # column Hermite form of S: m_i in [0, H_ii) represent Z^d / S Z^d
+        self.box = tuple(int(H[i][i]) for i in range(dim))
+        self.total = math.prod(self.box)
+        self.diagonal = bool(np.array_equal(S, np.diag(np.diag(S))))
+        self.cells = tuple(int(x) for x in np.diag(S)) if self.diagonal else None
+        self.coef = (n @ self.P) % self.L  # (nb, dim): j_b = coef_b . m mod L
         j = np.arange(self.L)
         self.table = 4.0 * np.sin(np.pi * j / self.L) ** 2
 
     def indices(self, start, stop):
-        """m (n, dim) of the flattened k indices start..stop-1 (C order: the last index fastest)."""
-        return np.stack(np.unravel_index(np.arange(start, stop), self.cells), -1)
+        """m (n, dim) of the flattened indices start..stop-1 (C order over the representative box)."""
+        return np.stack(np.unravel_index(np.arange(start, stop), self.box), -1)
 
     def factors(self, m):
         """4 sin^2(k.R/2), shape (n, nb), for integer coordinates ``m`` (n, dim)."""
         q = (m.astype(np.int64) @ self.coef.T) % self.L
         return self.table[q]
 
+    def reduced(self, m):
+        """Reduced k coordinates x = P m / L folded into (-1/2, 1/2]^d, shape (n, dim)."""
+        x = ((m.astype(np.int64) @ self.P.T) % self.L) / self.L
+        return np.where(x > 0.5, x - 1.0, x)
+
     def blocks(self, block=BLOCK, skip_zero=True):
-        """Yield (m, factors) over the whole k-set in blocks (k = 0 left out)."""
+        """Yield (m, factors) over the whole k-set in blocks (k = 0, the first index, left out)."""
         for s in range(0, self.total, block):
             e = min(self.total, s + block)
             m = self.indices(s, e)
@@ -95,29 +145,50 @@ class PhaseTable:
                 yield m, self.factors(m)
 
     def k(self, m, b):
-        """Cartesian k of coordinates m (n, dim), folded into (-N/2, N/2], for reciprocal rows ``b``."""
-        N = np.array(self.cells)
-        mf = np.where(2 * m > N, m - N, m)
-        return (mf / N) @ b
+        """Cartesian k of coordinates m (n, dim), folded into the reduced cell (-1/2, 1/2]^d, for reciprocal rows ``b``."""
+        return self.reduced(m) @ b
+
+    def describe(self) -> dict:
+        """The k-set convention, for JSON outputs."""
+        return {"supercell": self.S.tolist(), "k_points": self.total,
+                "k_set": "k = x_i b_i, x = S^-1 m mod 1 (S: supercell vectors as rows in the primitive basis; for S = "
+                         "diag(N) this is m_i / N_i), b_i reciprocal to the deformed primitive vectors, 2 pi included; "
+                         "k = 0 excluded"}
+
+
+def _inverse_fraction(A):
+    """Exact inverse of a small square matrix of Fractions (Gauss-Jordan)."""
+    from fractions import Fraction
+
+    d = len(A)
+    M = [list(row) + [Fraction(int(i == j)) for j in range(d)] for i, row in enumerate(A)]
+    for c in range(d):
+        p = next(r for r in range(c, d) if M[r][c] != 0)
+        M[c], M[p] = M[p], M[c]
+        piv = M[c][c]
+        M[c] = [x / piv for x in M[c]]
+        for r in range(d):
+            if r != c and M[r][c] != 0:
+                f = M[r][c]
+                M[r] = [x - f * y for x, y in zip(M[r], M[c])]
+    return [row[d:] for row in M]
 
 
 def k_vectors(model, cells, gamma=0.0):
-    """All allowed k != 0 of the periodic crystal, shape (n, dim), folded into the cell centred on k = 0."""
-    cells = parse_cells(cells, model.dim)
-    if math.prod(cells) > 10**7:
+    """All allowed k != 0 of the periodic crystal, shape (n, dim), folded into the reduced cell (-1/2, 1/2]^d."""
+    pt = PhaseTable(model.bonds.n, parse_cells(cells, model.dim))
+    if pt.total > 10**7:
         raise ParameterError("N", "k_vectors returns every k at once: use at most 1e7 (the routines here work in blocks)")
-    pt = PhaseTable(model.bonds.n, cells)
     m = pt.indices(1, pt.total)
     return pt.k(m, model.reciprocal_vectors(gamma))
 
 
 def lattice_spectrum(model, cells, gamma):
     """omega^2 of every branch at every k != 0, shape (n, dim) ascending (C order of m; at most 1e7 k)."""
-    cells = parse_cells(cells, model.dim)
-    if math.prod(cells) > 10**7:
+    pt = PhaseTable(model.bonds.n, parse_cells(cells, model.dim))
+    if pt.total > 10**7:
         raise ParameterError("N", "lattice_spectrum returns every mode: use at most 1e7 cells")
     st = state(bond_arrays(model), float(model.check_gamma(gamma)))
-    pt = PhaseTable(model.bonds.n, cells)
     return np.concatenate([eigvalsh(lam_from_factors(st, f)) for _, f in pt.blocks()])
 
 
@@ -152,25 +223,26 @@ class LatticeYield:
     Attributes
     ----------
     model : Model
-    cells : tuple of int
+    supercell : ndarray of int, shape (dim, dim)
+        The periodic crystal (rows: supercell vectors in primitive coordinates).
     gamma_c : float
         Signed yield strain.
     k_soft : ndarray, shape (n, dim)
         Wave vectors (1/d, 2 pi included) whose lowest eigenvalue vanishes at
-        gamma_c, folded into the cell m_i / N_i in (-1/2, 1/2] (k and -k both listed
-        where both are on the grid).
-    m_soft : ndarray of int, shape (n, dim)
-        Their integer coordinates.
+        gamma_c, with reduced coordinates folded into (-1/2, 1/2] (k and -k both
+        listed where both are on the grid).
+    x_soft : ndarray, shape (n, dim)
+        Their reduced coordinates.
     theta_soft : ndarray or None
         2D: polar angles of k_soft in [0, pi).
     seconds : float
     """
 
     model: object
-    cells: tuple
+    supercell: np.ndarray
     gamma_c: float
     k_soft: np.ndarray
-    m_soft: np.ndarray
+    x_soft: np.ndarray
     theta_soft: np.ndarray | None
     seconds: float
 
@@ -183,9 +255,7 @@ class LatticeYield:
         th = self.theta_soft
         theta = float(th[0]) if th is not None and th.size and np.ptp(th) < 1e-9 else None
         return {"gamma_c": self.gamma_c, "theta_c": theta, "k_soft": self.k_soft.tolist(),
-                "cells": list(self.cells),
-                "k_set": "k = sum_i (m_i / N_i) b_i, m_i = 0..N_i-1, b_i reciprocal to the deformed primitive "
-                         "vectors (2 pi included), k = 0 excluded; k_soft folded into m_i/N_i in (-1/2, 1/2]"}
+                **PhaseTable(self.model.bonds.n, self.supercell).describe()}
 
 
 def _scan(model, pt):
@@ -204,29 +274,41 @@ def _scan(model, pt):
             pass
     vals = []
     for i in range(0, len(grid), 60):
-        w, top = min_eigenvalue(model, pt.cells, s * grid[i:i + 60], pt)
+        w, top = min_eigenvalue(model, pt.S, s * grid[i:i + 60], pt)
         vals.append(w)
         if np.any(w <= 0):
             break
     vals = np.concatenate(vals)
+    size = " x ".join(map(str, pt.cells)) if pt.cells else f"supercell {pt.S.tolist()}"
     if not vals[0] > 0:
-        raise NoYieldError("lattice", f"the {' x '.join(map(str, pt.cells))} crystal of {model.label} is unstable at rest")
+        raise NoYieldError("lattice", f"the {size} crystal of {model.label} is unstable at rest")
     neg = np.nonzero(vals <= 0)[0]
     if neg.size == 0:
-        raise NoYieldError("gamma", f"the {' x '.join(map(str, pt.cells))} crystal of {model.label} does not yield "
-                                    f"for |gamma| <= {gmax:g}")
+        raise NoYieldError("gamma", f"the {size} crystal of {model.label} does not yield for |gamma| <= {gmax:g}")
     i = int(neg[0])
     return s * grid[i - 1], s * grid[i]
 
 
 def lattice_yield(model, N=6) -> LatticeYield:
+    """Yield strain of the periodic crystal (cached per model and supercell; see :func:`_lattice_yield`)."""
+    S = parse_cells(N, model.dim)
+    return _lattice_yield_cached(model, tuple(map(tuple, S.tolist())))
+
+
+@lru_cache(maxsize=64)
+def _lattice_yield_cached(model, S):
+    return _lattice_yield(model, np.array(S, dtype=np.int64))
+
+
+def _lattice_yield(model, N=6) -> LatticeYield:
     """Yield strain of the periodic crystal of ``N`` cells per direction (or a tuple), with the soft k.
 
     Parameters
     ----------
     model : Model
-    N : int or tuple of int
-        Cells along each primitive vector (the paper: 6 x 6).
+    N : int, tuple of int or integer matrix
+        Cells along each primitive vector (the paper: 6 x 6), or a supercell
+        matrix (:func:`parse_cells`).
 
     Returns
     -------
@@ -264,10 +346,8 @@ def lattice_yield(model, N=6) -> LatticeYield:
     mm = np.concatenate(found_m)
     ww = np.concatenate(found_w)
     sel = ww <= ww.min() + 1e-9 * top + 1e-300
-    ms = mm[sel]
-    N_ = np.array(cells)
-    mf = np.where(2 * ms > N_, ms - N_, ms)
-    k = (mf / N_) @ b
+    x = pt.reduced(mm[sel])
+    k = x @ b
     theta = np.mod(np.arctan2(k[:, 1], k[:, 0]), np.pi) if model.dim == 2 else None
-    return LatticeYield(model=model, cells=cells, gamma_c=float(g), k_soft=k, m_soft=mf, theta_soft=theta,
+    return LatticeYield(model=model, supercell=cells, gamma_c=float(g), k_soft=k, x_soft=x, theta_soft=theta,
                         seconds=time.perf_counter() - t0)

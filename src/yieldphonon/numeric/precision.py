@@ -1,357 +1,236 @@
-"""Extended precision for omega_+-^2 near yield, and a float64 path that knows its accuracy.
+r"""omega^2 with a bound that holds, and the 50-digit path where float64 cannot give it.
 
-The float64 kernels are backward stable: omega_-^2 carries an absolute error of
-a few ulps of omega_+^2, i.e. a relative error ~ eps omega_+^2 / |omega_-^2|
-(:func:`~yieldphonon.numeric.spectrum.relative_error_bound`). Near yield at small
-k the ratio omega_-^2 / omega_+^2 falls like Delta_gamma, and below ~1e-10 float64
-has lost the digits a user typically needs. Two remedies live here:
+:func:`omega2_precise` runs the same geometry and dynamical-matrix code as the
+float64 path on the model's exact definition with mpmath (the generated mpmath
+pair kernels and eigen-solvers), at ``dps`` digits; with ``dgamma`` the strain
+gamma_c - s Delta_gamma is formed in mpmath from the continuum gamma_c solved
+at those digits, so Delta_gamma = 1e-14 is not rounded away.
 
-- :func:`omega2_precise` evaluates the same generated expressions with mpmath
-  (``load(potential, "mpmath")``, the symbolic layer printed once for mpmath) at
-  ``dps`` digits. With ``dgamma`` given, gamma = gamma_c - dgamma is formed in
-  mpmath from the continuum gamma_c solved at ``dps`` digits, so a
-  Delta_gamma of 1e-12 is not rounded away (in float64, gamma = gamma_c - dgamma
-  alone costs ulp(gamma_c)/2 / dgamma ~ 7e-6 relative at 1e-12).
-- :func:`omega2_checked` returns float64 values with the condition estimate,
-  and where that estimate exceeds ``rtol`` it recomputes those points with the
-  mpmath path (or warns / raises, as asked): never silent garbage, and never
-  NaN for valid input.
+:func:`omega2_checked` returns float64 values with a first-order bound on the
+error of every eigenvalue, and recomputes with mpmath where the bound exceeds
+``rtol``.
 
-np.longdouble does not help
----------------------------
-The generated NumPy kernels accept np.longdouble arrays and compute in them, but
-their constants are float64 (``numpy.sqrt(3)``, the rational exponents are
-exact but sqrt(3) is rounded to 53 bits), and that rounding perturbs the
-lattice geometry by ~1e-16 relative, which the near-yield cancellation amplifies
-exactly as it amplifies float64 rounding. Measured at h = 0.05 along theta_c
-(:mod:`yieldphonon.numeric.work_precision`): longdouble inputs give the same
-relative error as float64 to within a factor 1-3 at every Delta_gamma, at ~3x
-the cost. (Scalar longdouble inputs are even converted back to float by the
-kernels' output shaping.) So no longdouble option is offered; use mpmath.
-:func:`omega2_longdouble` exists only so that the work-precision report can show
-this.
+How the bound is built
+----------------------
+Each input error is propagated to Lambda(k) and then to the eigenvalues by
+Weyl's inequality |delta lambda_j| <= ||delta Lambda||_2 <= ||delta Lambda||_F:
 
-Units d = m = kappa = 1; k includes 2 pi.
+* the gap xi_b of every bond: its rounding (a few ulps of each of its three
+  terms, :func:`~yieldphonon.numeric.geometry.gap_error`) and the strain's own
+  error (d xi_b/d gamma times the strain error: rounding of gamma_c - s
+  Delta_gamma and the error bound of gamma_c), taken through the pair kernel
+  at xi_b +- delta xi_b (not linearised: near contact loss the overlap of the
+  bond that nearly opens is smaller than its own rounding at small h, which is
+  where float64 stops being usable);
+* the bond vectors and the phase factors 4 sin^2(k.R/2) (a few ulps);
+* the sum over bonds and the eigen-solver (KERNEL_ULPS ulps of the largest
+  eigenvalue).
+
+The bound is what the inputs' rounding can do to the result, with a safety
+factor of 4; it is tested against 50-digit values on a stiff grid (h in
+[1e-8, 0.3], Delta_gamma in [1e-14, 1e-1], |k| from 1e-8 to the zone edge).
 """
 
 from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
-from yieldphonon.errors import ParameterError, check_finite, check_positive
-from yieldphonon.numeric._checks import check_contacts, check_gamma, resolve
-from yieldphonon.numeric.kernels import load
-from yieldphonon.numeric.spectrum import KERNEL_ULPS, relative_error_bound  # noqa: F401  (KERNEL_ULPS re-exported)
+from yieldphonon.errors import ParameterError, check_choice, check_int, check_positive
+from yieldphonon.numeric.dynmat import lam, state
+from yieldphonon.numeric.eigen import KERNEL_ULPS, eigvalsh
+from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_arrays_mp, blocks_from, gap_error, geometry
+from yieldphonon.numeric.spectrum import wave_vectors
+from yieldphonon.numeric.strain import resolve_strain
 
-EPS = np.finfo(float).eps
+__all__ = ["CheckedOmega2", "PrecisionWarning", "omega2_checked", "omega2_precise", "omega2_error_bound",
+           "gamma_c_precise", "SAFETY"]
 
-__all__ = [
-    "CheckedOmega2",
-    "PrecisionWarning",
-    "condition_estimate",
-    "gamma_c_precise",
-    "omega2_checked",
-    "omega2_longdouble",
-    "omega2_precise",
-]
+SAFETY = 4.0
+"""Factor on the first-order bound (covers second-order terms and the rounding of the bound itself)."""
 
 
 class PrecisionWarning(UserWarning):
     """float64 cannot give the requested relative accuracy at some points."""
 
 
-def _mpf(x):
-    """An mpmath number from a float, int, str (decimal, read exactly) or mpf."""
-    import mpmath as mp
-
-    if isinstance(x, str):
-        v = mp.mpf(x)
-    elif isinstance(x, (mp.mpf,)):
-        v = x
-    else:
-        v = mp.mpf(float(x)) if not isinstance(x, (int, np.integer)) else mp.mpf(int(x))
-    if not mp.isfinite(v):
-        raise ValueError(x)
-    return v
-
-
-def _as_checked_array(name, x):
-    """Object or float ndarray of the input, after a finiteness check."""
-    arr = np.asarray(x, dtype=object) if _has_strings_or_mp(x) else np.asarray(x, dtype=float)
-    if arr.dtype == object:
-        try:
-            arr = np.vectorize(_mpf, otypes=[object])(arr) if arr.size else arr
-        except (ValueError, TypeError):
-            raise ParameterError(name, f"must be finite real numbers, got {x!r}") from None
-    else:
-        check_finite(name, arr)
-    return arr
-
-
-def _has_strings_or_mp(x):
-    import mpmath as mp
-
-    if isinstance(x, (str, mp.mpf)):
-        return True
-    if isinstance(x, np.ndarray):
-        return x.dtype == object or x.dtype.kind in "US"
-    if isinstance(x, (list, tuple)):
-        return any(_has_strings_or_mp(v) for v in x)
-    return False
-
-
-@lru_cache(maxsize=64)
-def _gamma_c_precise_cached(potential, h, dps):
-    from yieldphonon.numeric.yielding import gamma_c_continuum
-
-    c = gamma_c_continuum(h, potential, precise=True, digits=dps)
-    return c.precise, c.gamma_c, c.theta_c
-
-
-def gamma_c_precise(h=None, potential="hertz", dps=50):
-    """Continuum (gamma_c, theta_c) as mpmath numbers accurate to ~``dps`` digits (cached).
-
-    Solved with the generated mpmath kernels (:func:`~yieldphonon.numeric.yielding.gamma_c_continuum`
-    with ``precise=True``) for the float64 value of ``h`` taken exactly.
-    """
-    _, h = resolve(potential, h)
-    if not isinstance(potential, str):
-        raise ParameterError("potential", "gamma_c_precise needs a potential name")
-    dps = _check_dps(dps)
-    (g, t), _, _ = _gamma_c_precise_cached(potential, float(h), dps)
-    return g, t
-
-
 def _check_dps(dps):
-    from yieldphonon.errors import check_int
-
-    dps = check_int("dps", dps, minimum=16)
-    if dps > 1000:
-        raise ParameterError("dps", f"must be an integer in [16, 1000], got {dps!r}")
-    return dps
+    return check_int("dps", dps, minimum=16, maximum=1000)
 
 
-def _strain(gamma, dgamma, h, potential, dps):
-    """gamma as an mpmath number (dgamma subtracted in mpmath from the dps-digit gamma_c)."""
+def gamma_c_precise(model, dps=50):
+    """The continuum (gamma_c, u_c or theta_c) as mpmath numbers to ``dps`` digits."""
+    from yieldphonon.numeric.yielding import continuum_yield
+
+    return continuum_yield(model, precise=True, digits=_check_dps(dps)).precise
+
+
+def _mp_strain(model, gamma, dgamma, dps):
+    import mpmath as mp
+
     if (gamma is None) == (dgamma is None):
         raise ParameterError("gamma", "give exactly one of gamma and dgamma")
     if gamma is not None:
-        try:
-            return _mpf(gamma)
-        except (ValueError, TypeError):
-            raise ParameterError("gamma", f"must be a finite real number, got {gamma!r}") from None
-    try:
-        dg = _mpf(dgamma)
-    except (ValueError, TypeError):
-        raise ParameterError("dgamma", f"must be a finite number > 0 (distance to yield), got {dgamma!r}") from None
-    if not dg > 0:
-        raise ParameterError("dgamma", f"must be > 0 (distance to yield gamma_c - gamma), got {dgamma!r}")
-    gc, _ = gamma_c_precise(h, potential, dps)
-    return gc - dg
+        return mp.mpf(float(model.check_gamma(gamma))) if not isinstance(gamma, (str, mp.mpf)) else mp.mpf(gamma)
+    st = resolve_strain(model, dgamma=float(dgamma))  # validates dgamma
+    del st
+    gc, _ = gamma_c_precise(model, dps)
+    return gc - model.sense * mp.mpf(dgamma)
 
 
-def omega2_precise(kx, ky, *, gamma=None, dgamma=None, h=None, potential="hertz", dps=50):
-    """omega_-^2 and omega_+^2 with the generated mpmath kernels at ``dps`` digits.
+def omega2_precise(model, k, *, gamma=None, dgamma=None, dps=50):
+    """omega^2 of every branch at wave vectors ``k`` with mpmath at ``dps`` digits.
 
     Parameters
     ----------
-    kx, ky : float, str, mpmath.mpf or array_like of these
-        Cartesian wave vector (1/d, 2 pi included); broadcast together. Floats are
-        taken exactly (their binary value); decimal strings are read at ``dps`` digits.
-    gamma : float, str or mpmath.mpf, optional
-        Shear strain (may exceed gamma_c: omega_-^2 < 0 is returned as is).
-    dgamma : float, str or mpmath.mpf, optional
-        Delta_gamma = gamma_c - gamma > 0 from the continuum gamma_c at ``dps``
-        digits; gamma is formed in mpmath. Exactly one of ``gamma``, ``dgamma``.
-    h : float
-        Overlap parameter (taken exactly); default from the potential (WCA).
-    potential : str
+    model : Model
+    k : array_like, shape (..., dim)
+        Wave vectors (floats taken at their exact binary value).
+    gamma, dgamma : float
+        Exactly one; ``dgamma`` is subtracted in mpmath from the ``dps``-digit gamma_c.
     dps : int
-        Decimal digits of the working precision (16 ... 1000).
+        16 ... 1000.
 
     Returns
     -------
-    (omega2_minus, omega2_plus) : mpmath.mpf, or object ndarrays of mpf with the broadcast shape
-        Units kappa d^{alpha-1}/m. Relative accuracy of omega_-^2 ~
-        10^-dps omega_+^2 / |omega_-^2| (the float64 analysis with eps = 10^-dps).
-
-    Notes
-    -----
-    ~0.1-0.3 ms per point at 50 digits; for many points use :func:`omega2_checked`,
-    which calls this only where float64 is not accurate enough.
+    ndarray of mpmath.mpf, shape (..., dim), ascending
+        Relative accuracy of the soft branch ~ 10^-dps lambda_max / |lambda_min|.
     """
     import mpmath as mp
 
-    mod, h = resolve(potential, h)
     dps = _check_dps(dps)
-    KX = _as_checked_array("kx", kx)
-    KY = _as_checked_array("ky", ky)
-    mm = load(potential, "mpmath")
+    kk = wave_vectors(model, k)
+    if kk.size // model.dim > 100_000:
+        raise ParameterError("k", "the mpmath path takes at most 1e5 wave vectors (~0.3 ms each)")
     with mp.workdps(dps):
-        g = _strain(gamma, dgamma, h, potential, dps)
-        check_contacts(mod, float(g), h)
-        hh = mp.mpf(float(h))
-        KX, KY = np.broadcast_arrays(KX, KY)
-        wm = np.empty(KX.shape, dtype=object)
-        wp = np.empty(KX.shape, dtype=object)
-        for idx in np.ndindex(KX.shape):
-            a, b = mm.omega2(_mpf(KX[idx]), _mpf(KY[idx]), g, hh)
-            wm[idx], wp[idx] = +a, +b
-    if wm.ndim == 0:
-        return wm[()], wp[()]
-    return wm, wp
+        g = _mp_strain(model, gamma, dgamma, dps)
+        ba = bond_arrays_mp(model, dps)
+        st = state(ba, g)
+        ko = np.vectorize(lambda x: mp.mpf(float(x)), otypes=[object])(kk)
+        return eigvalsh(lam(st, ko))
 
 
-def omega2_longdouble(kx, ky, *, gamma, h=None, potential="hertz"):
-    """The float64 NumPy kernels fed np.longdouble arrays (for the work-precision report only).
-
-    Returns np.longdouble arrays (at least 1-d), but the accuracy is not better
-    than float64's: the kernels' constants are float64 (see the module docstring).
-    """
-    mod, h = resolve(potential, h)
-    ld = np.longdouble
-    kx = np.atleast_1d(np.asarray(kx, dtype=ld))
-    ky = np.atleast_1d(np.asarray(ky, dtype=ld))
-    g = np.atleast_1d(np.asarray(gamma, dtype=ld))
-    hh = np.atleast_1d(np.asarray(h, dtype=ld))
-    return mod.omega2(kx, ky, g, hh)
-
-
-condition_estimate = relative_error_bound
-"""Alias of :func:`yieldphonon.numeric.spectrum.relative_error_bound`."""
+def omega2_error_bound(model, k, gamma, w, strain_error=0.0):
+    """The absolute error bound of the float64 eigenvalues ``w`` (..., dim) at ``k`` and ``gamma`` (see the module)."""
+    ba = bond_arrays(model)
+    st = state(ba, gamma)
+    R, r, xi = st.R, st.r, st.xi
+    dxi = gap_error(ba, gamma, dgamma_abs=strain_error)
+    dK = np.zeros_like(st.K)
+    for sgn in (1.0, -1.0):
+        _, dphi, ddphi, _ = ba.pair(xi + sgn * dxi)
+        dK = np.maximum(dK, np.abs(blocks_from(R, r, np.asarray(dphi), np.asarray(ddphi)) - st.K))
+    Kn = np.sqrt(np.einsum("bij,bij->b", st.K, st.K))
+    dKn = np.sqrt(np.einsum("bij,bij->b", dK, dK)) + 4 * EPS * Kn + Kn * np.linalg.norm(ba.Ge, axis=1) * strain_error
+    phase = k @ R.T
+    f = 4 * np.sin(phase / 2) ** 2
+    df = 2 * np.abs(np.sin(phase)) * (4 * EPS * (np.abs(k) @ np.abs(R).T) + np.abs(k) @ np.abs(ba.a * ba.Ge).T
+                                      * strain_error) + 4 * EPS * f
+    dL = f @ dKn + df @ Kn + (len(r) + 2) * EPS * (f @ Kn)
+    lam_max = np.max(np.abs(w), axis=-1)
+    return SAFETY * (dL + KERNEL_ULPS * EPS * lam_max)
 
 
 @dataclass(frozen=True)
 class CheckedOmega2:
-    """omega_+-^2 in float64 with their accuracy.
+    """omega^2 in float64 with their error bounds.
 
     Attributes
     ----------
-    omega2_minus, omega2_plus : ndarray (float64), broadcast shape of the inputs
-        Units kappa d^{alpha-1}/m; omega2_minus < 0 past yield.
-    error_bound : ndarray
-        Estimated relative error of each omega2_minus as returned (float64
-        condition estimate, plus the Delta_gamma rounding term with ``dgamma``;
-        10^-dps-based where the mpmath path was used).
-    flagged : ndarray of bool
-        Where the float64 kernels could not give ``rtol``.
-    precise : ndarray of bool
-        Where the value comes from the mpmath path.
+    omega2 : ndarray, shape (..., dim)
+        All branches, ascending (the lowest < 0 past yield).
+    error_bound : ndarray, shape (..., dim)
+        Bound on the relative error of each value as returned (inf where the value is 0).
+    precise : ndarray of bool, shape (...)
+        Where the mpmath path was used.
     rtol : float
     gamma : float
-        The float64 strain of the float64 evaluation.
+    warnings : list of str
     """
 
-    omega2_minus: np.ndarray
-    omega2_plus: np.ndarray
+    omega2: np.ndarray
     error_bound: np.ndarray
-    flagged: np.ndarray
     precise: np.ndarray
     rtol: float
     gamma: float
+    warnings: list
 
     @property
     def ok(self):
-        """True where the returned omega2_minus meets ``rtol``."""
-        return self.error_bound <= self.rtol
+        """True where every branch meets ``rtol``."""
+        return np.all(self.error_bound <= self.rtol, axis=-1)
+
+    @property
+    def omega2_minus(self):
+        return self.omega2[..., 0]
 
 
-def omega2_checked(kx, ky, *, gamma=None, dgamma=None, h=None, potential="hertz", rtol=1e-8,
-                   on_loss="precise", dps=50, max_precise=20000):
-    """omega_+-^2 in float64, with a condition estimate and a switch to mpmath where needed.
+def omega2_checked(model, k, *, gamma=None, dgamma=None, rtol=1e-8, on_loss="precise", dps=50, max_precise=20000):
+    """omega^2 in float64 with an error bound; mpmath where the bound exceeds ``rtol``.
 
     Parameters
     ----------
-    kx, ky : array_like
-        Wave vector (1/d, 2 pi included), broadcast together.
+    model : Model
+    k : array_like, shape (..., dim)
     gamma, dgamma : float
-        Exactly one; ``dgamma`` = gamma_c - gamma > 0 from the continuum gamma_c.
-        In float64, gamma = gamma_c - dgamma costs an absolute error of about
-        4 eps gamma_c in Delta_gamma (rounding and the float64 gamma_c), counted
-        in the estimate as that over dgamma.
-    h : float
-    potential : str
+        Exactly one (:func:`~yieldphonon.numeric.strain.resolve_strain`).
     rtol : float
-        Relative accuracy wanted for omega_-^2 (omega_+^2 is always accurate to
-        a few ulps).
+        Relative accuracy wanted for every branch.
     on_loss : {"precise", "warn", "raise"}
-        Where the estimate exceeds ``rtol``: recompute those points with
-        :func:`omega2_precise` (at most ``max_precise`` of them, else warn), only
-        warn (:class:`PrecisionWarning`; the points stay flagged), or raise
-        ParameterError("rtol", ...).
-    dps : int
-        Digits of the mpmath path.
+        Where the bound exceeds ``rtol``: recompute those points with mpmath (at
+        most ``max_precise`` of them, else warn), warn (:class:`PrecisionWarning`),
+        or raise ParameterError("rtol").
 
     Returns
     -------
     CheckedOmega2
-    """
-    if on_loss not in ("precise", "warn", "raise"):
-        raise ParameterError("on_loss", f"must be 'precise', 'warn' or 'raise', got {on_loss!r}")
-    check_positive("rtol", rtol)
-    mod, h = resolve(potential, h)
-    if (gamma is None) == (dgamma is None):
-        raise ParameterError("gamma", "give exactly one of gamma and dgamma")
-    kx = np.asarray(kx, dtype=float)
-    ky = np.asarray(ky, dtype=float)
-    check_finite("kx", kx)
-    check_finite("ky", ky)
-    rounding = 0.0
-    if dgamma is not None:
-        check_finite("dgamma", dgamma)
-        dg = float(dgamma)
-        if not dg > 0:
-            raise ParameterError("dgamma", f"must be > 0 (distance to yield gamma_c - gamma), got {dgamma!r}")
-        from yieldphonon.numeric.yielding import gamma_c_continuum
 
-        gc = gamma_c_continuum(h, potential).gamma_c
-        g = gc - dg
-        rounding = 4 * EPS * abs(gc) / dg
-    else:
-        check_gamma(gamma)
-        g = float(gamma)
-    check_contacts(mod, g, h)
-    shape = np.broadcast_shapes(kx.shape, ky.shape)
-    kx, ky = (np.broadcast_to(a, shape).ravel() for a in (kx, ky))  # 1-d internally
-    wm, wp = mod.omega2(kx, ky, g, h)
-    wm = np.array(wm, dtype=float)
-    wp = np.array(wp, dtype=float)
-    bound = condition_estimate(wm, wp)
-    if rounding:
-        # omega_-^2 is ~ linear in Delta_gamma near yield: its relative error is the relative error of Delta_gamma
-        bound = np.where((wm == 0) & (wp == 0), 0.0, bound + rounding)
-    flagged = bound > rtol
-    precise = np.zeros(wm.shape, dtype=bool)
-    n_bad = int(np.count_nonzero(flagged))
+    Examples
+    --------
+    >>> from yieldphonon.model import Model
+    >>> c = omega2_checked(Model("triangular", "hertz", h=0.05), [[0.01, 0.1]], dgamma=1e-12, rtol=1e-8)
+    >>> bool(c.precise[0]), bool(c.ok[0])
+    (True, True)
+    """
+    check_choice("on_loss", on_loss, ("precise", "warn", "raise"))
+    check_positive("rtol", rtol)
+    st = resolve_strain(model, gamma, dgamma)
+    kk = wave_vectors(model, k)
+    shape = kk.shape[:-1]
+    flat = kk.reshape(-1, model.dim)
+    w = eigvalsh(lam(state(bond_arrays(model), st.gamma), flat))
+    err = omega2_error_bound(model, flat, st.gamma, w, st.abs_error)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = np.where(w != 0, err[:, None] / np.abs(w), np.where(err[:, None] > 0, np.inf, 0.0))
+    bad = np.any(rel > rtol, axis=-1)
+    precise = np.zeros(flat.shape[0], dtype=bool)
+    msgs = list(st.warnings)
+    n_bad = int(np.count_nonzero(bad))
     if n_bad:
         if on_loss == "raise":
-            raise ParameterError("rtol", f"float64 cannot give rtol = {rtol:g} at {n_bad} point(s) "
-                                         f"(estimated error up to {float(np.max(bound)):.2g}); use omega2_precise")
+            raise ParameterError("rtol", f"float64 cannot give rtol = {rtol:g} at {n_bad} point(s) (bound up to "
+                                         f"{float(np.max(rel[bad])):.2g}); use omega2_precise")
         if on_loss == "precise" and n_bad <= max_precise:
             import mpmath as mp
 
-            idx = np.nonzero(flagged)
-            pm, pp = omega2_precise(kx[idx], ky[idx], gamma=gamma,
-                                    dgamma=dgamma, h=h, potential=potential, dps=dps)
-            wm = wm.copy()
-            wp = wp.copy()
-            wm[idx] = [float(v) for v in pm]
-            wp[idx] = [float(v) for v in pp]
-            # after rounding to float64: half an ulp, plus the mpmath path's own conditioning
-            eps_mp = float(mp.mpf(10) ** (-dps))
-            bound = bound.copy()
-            bound[idx] = EPS / 2 + condition_estimate(wm[idx], wp[idx], eps_mp)
+            idx = np.nonzero(bad)[0]
+            wp = omega2_precise(model, flat[idx], gamma=gamma, dgamma=dgamma, dps=dps)
+            w = w.copy()
+            w[idx] = np.array([[float(x) for x in row] for row in wp])
+            # the mpmath value rounded to float64, and the mpmath path's own conditioning
+            with mp.workdps(dps):
+                eps_mp = float(mp.mpf(10) ** (-dps + 5))
+            lam_max = np.max(np.abs(w[idx]), axis=-1, keepdims=True)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                rel[idx] = EPS / 2 + eps_mp * lam_max / np.abs(w[idx])
             precise[idx] = True
         else:
-            why = (f"more than max_precise = {max_precise} points" if on_loss == "precise" else "on_loss='warn'")
-            warnings.warn(f"omega2: float64 misses rtol = {rtol:g} at {n_bad} point(s) (estimated relative error "
-                          f"up to {float(np.max(bound)):.2g}); not recomputed ({why}); see .flagged",
-                          PrecisionWarning, stacklevel=2)
-    wm, wp, bound, flagged, precise = (np.asarray(a).reshape(shape) for a in (wm, wp, bound, flagged, precise))
-    return CheckedOmega2(omega2_minus=wm, omega2_plus=wp, error_bound=bound,
-                         flagged=flagged, precise=precise,
-                         rtol=float(rtol), gamma=float(g))
+            why = f"more than max_precise = {max_precise} points" if on_loss == "precise" else "on_loss='warn'"
+            text = (f"omega2: float64 misses rtol = {rtol:g} at {n_bad} point(s) (bound up to "
+                    f"{float(np.max(rel[bad])):.2g}); not recomputed ({why})")
+            warnings.warn(text, PrecisionWarning, stacklevel=2)
+            msgs.append(text)
+    return CheckedOmega2(omega2=w.reshape(shape + (model.dim,)), error_bound=rel.reshape(shape + (model.dim,)),
+                         precise=precise.reshape(shape), rtol=float(rtol), gamma=st.gamma, warnings=msgs)

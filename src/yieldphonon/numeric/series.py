@@ -1,20 +1,28 @@
-"""The exact h-series of the yield point as data (no SymPy).
+"""The exact h-series of the paper's yield point as data (no SymPy).
 
 ``numeric/_generated/series_<potential>.py`` is written by ``yieldphonon
 codegen`` from :func:`yieldphonon.symbolic.yielding.yield_series`; each entry
-is ``(p, q, exact coefficient, float)`` for a term c h^(p/q), m = d = kappa = 1.
+is ``(p, q, exact coefficient, float)`` for a term c h^(p/q), m = d = kappa = 1,
+for the paper's crystal loaded in the positive sense (the negative sense is
+its mirror image: gamma_c -> -gamma_c, theta_c -> pi - theta_c, the
+prefactors unchanged). The scaling powers of the collapse (eqmain:scaled_omega:
+h^{11/4} and h^2 for Hertz) are derived from the leading powers here, not
+typed in.
 """
 
 from __future__ import annotations
 
 import importlib
+from fractions import Fraction
 from functools import lru_cache
+
+__all__ = ["table", "evaluate", "leading", "collapse_powers", "for_model"]
 
 
 @lru_cache(maxsize=None)
 def table(potential="hertz"):
-    """``{name: [(p, q, exact, value), ...]}`` for ``potential``, or None if it has no series."""
-    if not isinstance(potential, str):
+    """``{name: [(p, q, exact, value), ...]}`` for a potential name, or None if no series data is committed."""
+    if not isinstance(potential, str) or not potential.isidentifier():
         return None
     try:
         return importlib.import_module(f"yieldphonon.numeric._generated.series_{potential}").SERIES
@@ -22,13 +30,40 @@ def table(potential="hertz"):
         return None
 
 
-def evaluate(name, h, potential="hertz", terms=None):
-    """The truncated series ``name`` at ``h`` (first ``terms`` terms; all by default)."""
+def for_model(model):
+    """The series table of a model of the paper's family (:attr:`Model.is_paper_family`), else None."""
+    if not model.is_paper_family:
+        return None
+    return table(model.potential.name)
+
+
+def evaluate(name, h, potential="hertz", terms=None, sense=1):
+    """The truncated series ``name`` at ``h`` (first ``terms`` terms; all by default), for the loading ``sense``."""
+    import math
+
     rows = table(potential)[name]
-    return sum(c * h ** (p / q) for p, q, _, c in rows[: terms if terms is not None else len(rows)])
+    val = sum(c * h ** (p / q) for p, q, _, c in rows[: terms if terms is not None else len(rows)])
+    if sense < 0 and name == "gamma_c":
+        return -val
+    if sense < 0 and name == "theta_c":
+        return math.pi - val
+    return val
 
 
 def leading(name, potential="hertz"):
     """(coefficient, power) of the first term of ``name``."""
     p, q, _, c = table(potential)[name][0]
     return c, p / q
+
+
+def collapse_powers(potential="hertz"):
+    """(x power, y power) of the collapse x = k Delta_gamma^{-1/2} h^px, y = omega_- Delta_gamma^{-1} h^py.
+
+    With -d_gamma Omega_2 ~ h^lg and Omega_4 ~ h^l4 (leading powers),
+    omega_-^2 ~ A h^lg Dg k^2 + B h^l4 k^4 collapses for px = (l4 - lg)/2 and
+    py = l4/2 - lg (Fraction objects; (2, 11/4) for Hertz).
+    """
+    rows = table(potential)
+    lg = Fraction(rows["dgamma_Omega2"][0][0], rows["dgamma_Omega2"][0][1])
+    l4 = Fraction(rows["Omega4"][0][0], rows["Omega4"][0][1])
+    return (l4 - lg) / 2, l4 / 2 - lg

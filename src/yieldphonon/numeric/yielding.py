@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -196,6 +197,16 @@ def _error_bound(ba, st, sd, dE):
 
 
 def continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> ContinuumYield:
+    """The continuum yield strain (cached per model and options; see :func:`_continuum_yield`)."""
+    return _continuum_yield_cached(model, float(rtol) if isinstance(rtol, (int, float)) else rtol, precise, digits)
+
+
+@lru_cache(maxsize=256)
+def _continuum_yield_cached(model, rtol, precise, digits):
+    return _continuum_yield(model, rtol=rtol, precise=precise, digits=digits)
+
+
+def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> ContinuumYield:
     """The continuum yield strain gamma_c, the soft direction u_c and a bound on the error of gamma_c.
 
     Parameters

@@ -40,11 +40,6 @@ def area_expr(C1, C2, C3):
     return 4 * quartic_area_integral() * C3 ** sp.Rational(3, 2) / (C1 * C2)
 
 
-def reciprocal_cell_area(a):
-    """|b_1 x b_2| = (2 pi)^2 / (sqrt(3) a^2 / 2) for spacing a."""
-    return (2 * sp.pi) ** 2 / (sp.sqrt(3) * a**2 / 2)
-
-
 def vdos_prefactor_series(dtheta2_Omega2: HSeries, Omega4: HSeries, potential, D):
     """P(h) with D(omega) ~ P(h) omega^{1/2} at gamma_c, as an HSeries (units kept).
 

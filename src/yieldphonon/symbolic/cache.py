@@ -1,79 +1,167 @@
-"""An on-disk cache of derived series (pickled SymPy objects).
+"""An on-disk cache of derived h-series, as data that cannot execute.
 
-Keyed by potential (its source hash), order and package version. Entries are
-written atomically (temporary file, then ``os.replace``); a corrupt, stale or
-unreadable entry is rebuilt, never trusted. The directory is
-``$YIELDPHONON_CACHE`` or ``~/.cache/yieldphonon``.
+Each entry is a JSON file ``<cache>/series/series-<key>.json`` with the exact
+coefficients as SymPy's plain-text print (``sstr``), read back through the safe
+expression parser (:mod:`yieldphonon.symbolic.expr`: no ``sympify``, no
+``eval``, no pickle) and a sha256 checksum of its content. The key covers the
+format, the package and SymPy versions, the potential's definition, the order,
+the model's bonds and loading sense and the source of the derivation modules.
+On load an entry is also checked numerically: its gamma_c and theta_c at a
+small h must agree with the float64 continuum yield point of the same model
+(:func:`yieldphonon.numeric.yielding.continuum_yield`) to the truncation
+order, so a tampered coefficient with a recomputed checksum is caught too. A
+corrupt, tampered, wrong-typed or stale entry is rebuilt, never trusted; an
+unwritable cache directory is a warning, and the series is then kept in memory.
 """
 
 from __future__ import annotations
 
 import hashlib
-import os
-import pickle
+import json
+import logging
 from functools import lru_cache
 from pathlib import Path
 
 import sympy as sp
 
 import yieldphonon
+from yieldphonon._cache import writable_cache_dir
+from yieldphonon.errors import ParameterError
 from yieldphonon._io import atomic_write
-from yieldphonon.symbolic.potential import get_potential
+from yieldphonon.expressions import parse_number
+from yieldphonon.symbolic.expr import coefficient
+from yieldphonon.symbolic.series import Term
 
-_FORMAT = 2
-
-
-def cache_dir() -> Path:
-    """The cache directory (created on demand)."""
-    base = os.environ.get("YIELDPHONON_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "yieldphonon")
-    return Path(base)
-
-
-def _key(potential, order) -> str:
-    pot = get_potential(potential)
-    raw = f"{_FORMAT}|{yieldphonon.__version__}|{sp.__version__}|{pot.source_hash()}|{order}"
-    return hashlib.sha256(raw.encode()).hexdigest()[:32]
+log = logging.getLogger("yieldphonon")
+FORMAT = 3
+_SOURCES = ("yielding.py", "yielding_alpha.py", "series.py", "asymptotics.py", "lattice.py", "contact.py",
+            "potential.py", "expr.py", "tidy.py", "dynmat.py", "small_k.py")
 
 
-def atomic_write_bytes(path: Path, data: bytes):
-    """Write ``data`` to ``path`` atomically (see :mod:`yieldphonon._io`)."""
-    atomic_write(path, data)
+@lru_cache(maxsize=1)
+def _source_hash():
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for name in _SOURCES:
+        h.update(name.encode())
+        h.update((root / name).read_bytes())
+    return h.hexdigest()
 
 
-def _load(path: Path, key: str):
-    try:
-        with open(path, "rb") as f:
-            payload = pickle.load(f)
-        if not isinstance(payload, dict) or payload.get("key") != key:
-            return None
-        return payload["value"]
-    except Exception:  # corrupt or unreadable: rebuild
+def _model_key(model):
+    return f"{model.lattice.name}|{model.bonds.n.tolist()}|{model.orientation.label}|{model.loading.G_exact}|{model.sense}"
+
+
+def derivation_key(potential, order, model=None) -> str:
+    """The cache key of a series: everything its value depends on."""
+    from yieldphonon.symbolic.dynmat import paper_model
+    from yieldphonon.symbolic.potential import sym
+
+    pot = sym(potential).model
+    mk = _model_key(model or paper_model())
+    raw = f"{FORMAT}|{yieldphonon.__version__}|{sp.__version__}|{pot.definition()}|{order}|{mk}|{_source_hash()}"
+    return hashlib.sha256(raw.encode()).hexdigest()
+
+
+def _payload(ys, key):
+    series = {name: [[str(sp.Rational(t.power)), sp.sstr(t.coefficient)] for t in terms]
+              for name, terms in ys.series.items()}
+    body = {"format": FORMAT, "key": key, "potential": ys.potential, "alpha": str(ys.alpha), "order": ys.order,
+            "series": series}
+    text = json.dumps(body, sort_keys=True)
+    return {**body, "checksum": hashlib.sha256(text.encode()).hexdigest()}
+
+
+def _decode(data, key):
+    """The YieldSeries of a JSON payload, or None if it is not exactly what we wrote."""
+    from yieldphonon.symbolic.yielding import SERIES_NAMES, YieldSeries
+
+    if not isinstance(data, dict) or data.get("format") != FORMAT or data.get("key") != key:
         return None
+    check = data.get("checksum")
+    body = {k: v for k, v in data.items() if k != "checksum"}
+    if not isinstance(check, str) or hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest() != check:
+        return None
+    series = data.get("series")
+    if not isinstance(series, dict) or set(series) != set(SERIES_NAMES):
+        return None
+    out = {}
+    for name, rows in series.items():
+        if not isinstance(rows, list) or not rows:
+            return None
+        terms = []
+        for row in rows:
+            if not (isinstance(row, list) and len(row) == 2 and all(isinstance(x, str) for x in row)):
+                return None
+            p = parse_number(row[0], "power")
+            terms.append(Term(sp.Rational(p.numerator, p.denominator), coefficient(row[1])))
+        out[name] = terms
+    if not isinstance(data.get("order"), int) or not isinstance(data.get("potential"), str):
+        return None
+    alpha = parse_number(data["alpha"], "alpha")
+    return YieldSeries(potential=data["potential"], alpha=sp.Rational(alpha.numerator, alpha.denominator),
+                       order=data["order"], series=out)
 
 
-def cached_yield_series_uncached_memo(potential, order):
-    """Load or derive (and store) :func:`~yieldphonon.symbolic.yielding.yield_series`."""
+def numeric_check(ys, model, h_check=1e-3) -> bool:
+    """The series' gamma_c and theta_c agree with the float64 continuum root at ``h_check`` to the truncation order."""
+    from yieldphonon.numeric.yielding import continuum_yield
+    from yieldphonon.symbolic.symbols import UNITS
+
+    m = model.with_(h=h_check)
+    cy = continuum_yield(m)
+
+    def value(name):
+        return float(sum(sp.N(t.coefficient.subs(UNITS), 30) * sp.Float(h_check, 30) ** t.power
+                         for t in ys.series[name]))
+
+    g, t = value("gamma_c"), value("theta_c")
+    return abs(g / cy.gamma_c - 1) < 1e-5 and abs(t - cy.theta_c) < 1e-5
+
+
+def _path(key) -> Path | None:
+    d = writable_cache_dir("series")
+    return None if d is None else d / f"series-{key[:32]}.json"
+
+
+def load_or_derive(potential, order, model=None):
+    """The series from the disk cache if it is intact and passes :func:`numeric_check`, else derived (and stored)."""
+    from yieldphonon.symbolic.dynmat import paper_model
+    from yieldphonon.symbolic.potential import sym
     from yieldphonon.symbolic.yielding import yield_series
 
-    key = _key(potential, order)
-    path = cache_dir() / f"series-{key}.pkl"
-    value = _load(path, key)
-    if value is not None:
-        return value
-    value = yield_series(potential, order)
-    try:
-        atomic_write_bytes(path, pickle.dumps({"key": key, "value": value}))
-    except OSError:
-        pass  # a read-only cache is not an error
-    return value
+    pot = sym(potential)
+    model = model or paper_model().with_(potential=pot.model)
+    key = derivation_key(pot, order, model)
+    path = _path(key)
+    if path is not None and path.exists():
+        try:
+            ys = _decode(json.loads(path.read_text()), key)
+        except (OSError, ValueError, TypeError, KeyError, AttributeError, ZeroDivisionError, ParameterError) as exc:
+            log.debug("series cache %s unreadable (%s): rebuilding", path, exc)
+            ys = None
+        if ys is not None and numeric_check(ys, model):
+            return ys
+        log.warning("series cache entry %s is corrupt or fails its numeric check: rebuilding it", path.name)
+    ys = yield_series(pot.model, order, model=model)
+    if path is not None:
+        try:
+            atomic_write(path, json.dumps(_payload(ys, key), sort_keys=True), mode=0o600)
+        except OSError as exc:
+            log.warning("cannot write the series cache (%s); keeping the series in memory", exc)
+    return ys
 
 
 @lru_cache(maxsize=32)
-def _memo(name, order):
-    return cached_yield_series_uncached_memo(name, order)
+def _memo(definition, order, model_key, potential, model):
+    return load_or_derive(potential, order, model)
 
 
-def cached_yield_series(potential="hertz", order: int = 2):
-    """The yield series from memory, disk cache, or a fresh derivation."""
-    pot = get_potential(potential)
-    return _memo(pot.name if isinstance(potential, str) else pot, order)
+def cached_yield_series(potential="hertz", order: int = 2, model=None):
+    """The yield series from memory, the disk cache, or a fresh derivation (:func:`load_or_derive`)."""
+    from yieldphonon.symbolic.dynmat import paper_model
+    from yieldphonon.symbolic.potential import sym
+
+    pot = sym(potential)
+    model = model or paper_model().with_(potential=pot.model)
+    return _memo(pot.model.definition(), order, _model_key(model), pot.model, model)

@@ -1,4 +1,4 @@
-"""The bond block K_pq of the Hessian (eqmain:Kpq), for any central potential.
+"""The bond block K_pq of the Hessian (eqmain:Kpq), for any central potential, in 2D or 3D.
 
 For a pair at separation R (length R, unit vector nu),
 
@@ -12,47 +12,36 @@ from __future__ import annotations
 
 import sympy as sp
 
-from yieldphonon.symbolic.potential import Potential
 from yieldphonon.symbolic.symbols import r
 
 
 def projectors(R):
-    """(P_par, P_perp) for the separation ``R`` (sympy Matrix, shape (2, 1))."""
-    length = sp.sqrt(R[0] ** 2 + R[1] ** 2)
+    """(P_par, P_perp) for the separation ``R`` (SymPy column matrix)."""
+    length = sp.sqrt(sum(x**2 for x in R))
     nu = R / length
     P_par = nu * nu.T
-    return P_par, sp.eye(2) - P_par
+    return P_par, sp.eye(R.shape[0]) - P_par
 
 
-def bond_block(R, potential: Potential, contact_switch: bool = True):
+def bond_block(R, potential, contact_switch: bool = True):
     """K_pq (eqmain:Kpq) for the separation ``R``.
 
     Parameters
     ----------
-    R : sympy.Matrix, shape (2, 1)
+    R : sympy.Matrix, shape (d, 1)
         R_q - R_p.
-    potential : Potential
+    potential : SymbolicPotential
     contact_switch : bool
         Keep Theta(r_c - R) as a Heaviside factor. With ``False`` the bond is
         assumed to interact (what the series derivation needs).
 
     Returns
     -------
-    sympy.Matrix, shape (2, 2), symmetric
+    sympy.Matrix, shape (d, d), symmetric
     """
-    length = sp.sqrt(R[0] ** 2 + R[1] ** 2)
+    length = sp.sqrt(sum(x**2 for x in R))
     P_par, P_perp = projectors(R)
     K = potential.ddphi.subs(r, length) * P_par + (potential.dphi.subs(r, length) / length) * P_perp
     if contact_switch:
         K = K * sp.Heaviside(potential.cutoff - length, 0)
     return K
-
-
-def bond_block_from_derivatives(nu, length, dphi, ddphi):
-    """K = ddphi nu nu^T + (dphi/length)(1 - nu nu^T) from given pieces.
-
-    Used by the generator, which supplies numerically stable forms of the
-    overlap and of phi', phi''.
-    """
-    P_par = nu * nu.T
-    return ddphi * P_par + (dphi / length) * (sp.eye(2) - P_par)

@@ -2,20 +2,24 @@
 
 eqmain:eigenvalue_equation: with the plane wave eqmain:plane_wave,
 
-    omega^2 U = Lambda U,   Lambda = (2/m) sum_{q'=1}^{3} [1 - cos(k.R_{0q'})] K_{0q'},
+    omega^2 U = Lambda U,   Lambda = (2/m) sum_{pairs} [1 - cos(k.R)] K_R,
 
-obtained from the six-neighbour sum (1/m) sum_{q'=1}^{6} [1 - e^{i k.R_{0q'}}] K_{0q'}
-by grouping the opposite pairs (1,4), (2,5), (3,6) (K_{0,q'+3} = K_{0q'} because
-R_{0,q'+3} = -R_{0q'}). Both forms are built here so the tests can prove it.
+obtained from the neighbour sum (1/m) sum_{R} [1 - e^{i k.R}] K_R by grouping
+the opposite pairs +-R (K_{-R} = K_R); for the paper's crystal the pairs are
+(1,4), (2,5), (3,6). Both forms are built here so the tests can prove it. The
+bonds are the model's (:mod:`~yieldphonon.symbolic.lattice`); the 2x2 closed
+forms below are the paper's eqmain:eigenvalue and eqmain:eigenvector.
 """
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import sympy as sp
 
 from yieldphonon.symbolic.contact import bond_block
-from yieldphonon.symbolic.lattice import neighbour_vectors
-from yieldphonon.symbolic.potential import Potential, hertz
+from yieldphonon.symbolic.lattice import bond_vectors
+from yieldphonon.symbolic.potential import sym
 from yieldphonon.symbolic.symbols import a as a_sym
 from yieldphonon.symbolic.symbols import gamma as gamma_sym
 from yieldphonon.symbolic.symbols import h as h_sym
@@ -24,56 +28,65 @@ from yieldphonon.symbolic.symbols import ky as ky_sym
 from yieldphonon.symbolic.symbols import m as m_sym
 
 
-def bonds(potential: Potential | None = None, gamma=gamma_sym, h=h_sym, contact_switch=True, six=False):
-    """The bond vectors R_{0q'} and blocks K_{0q'}.
+@lru_cache(maxsize=None)
+def paper_model():
+    """The paper's crystal (triangular, lab x along a bond, simple shear, Hertz); its bond set."""
+    from yieldphonon.model import Model
+
+    return Model("triangular", "hertz", h=0.05)
+
+
+def bonds(potential=None, gamma=gamma_sym, h=h_sym, contact_switch=True, six=False, model=None):
+    """The bond vectors R and blocks K of a model's bond pairs (the paper's crystal by default).
+
+    Parameters
+    ----------
+    potential : str or Potential, optional
+        Default: the model's.
+    model : Model, optional
+        Which crystal, orientation and loading (its bond set); default :func:`paper_model`.
+    six : bool
+        Both members of each +-R pair (for the complex-phase sum of eqmain:eigenvalue_equation).
 
     Returns
     -------
-    list of (sympy.Matrix (2, 1), sympy.Matrix (2, 2))
-        q' = 1..3, or 1..6 with ``six=True``.
+    list of (sympy.Matrix (d, 1), sympy.Matrix (d, d))
     """
-    potential = potential or hertz()
-    # Build with a positive spacing symbol so that |R| = a sqrt(...) carries no
-    # Abs(1 - h), then substitute the potential's spacing.
-    spacing = potential.spacing.subs(h_sym, h)
+    model = model or paper_model()
+    pot = sym(potential if potential is not None else model.potential)
+    # Build with a positive spacing symbol so that |R| = a sqrt(...) carries no Abs(1 - h), then substitute
+    spacing = pot.spacing.subs(h_sym, h)
     out = []
-    for Rq in neighbour_vectors(a_sym, gamma)[: 6 if six else 3]:
-        Kq = bond_block(Rq, potential, contact_switch)
-        out.append((Rq.subs(a_sym, spacing), Kq.subs(a_sym, spacing)))
+    for Rq in bond_vectors(model, a_sym, gamma):
+        Kq = bond_block(Rq, pot, contact_switch)
+        for sign in ((1, -1) if six else (1,)):
+            out.append(((sign * Rq).subs(a_sym, spacing), Kq.subs(a_sym, spacing)))
     return out
 
 
-def dynamical_matrix(
-    potential: Potential | None = None,
-    kx=kx_sym,
-    ky=ky_sym,
-    gamma=gamma_sym,
-    h=h_sym,
-    m=m_sym,
-    contact_switch=True,
-    six=False,
-):
+def dynamical_matrix(potential=None, kx=kx_sym, ky=ky_sym, gamma=gamma_sym, h=h_sym, m=m_sym, contact_switch=True,
+                     six=False, model=None, k=None):
     """Lambda_ab(k) (eqmain:eigenvalue_equation).
 
     Parameters
     ----------
     six : bool
-        Sum the six neighbours with complex phases instead of the three-bond
+        Sum both members of every pair with complex phases instead of the pair
         cosine form (the result is the same; see the module docstring).
+    k : sequence of sympy.Expr, optional
+        The wave vector (default (kx, ky) in 2D).
 
     Returns
     -------
-    sympy.Matrix, shape (2, 2), symmetric; units kappa d^{alpha-1} / m.
+    sympy.Matrix, shape (d, d), symmetric; units kappa d^{alpha-1} / m.
     """
-    Lam = sp.zeros(2, 2)
-    if six:
-        for Rq, Kq in bonds(potential, gamma, h, contact_switch, six=True):
-            phase = kx * Rq[0] + ky * Rq[1]
-            Lam += (1 - sp.exp(sp.I * phase)) * Kq / m
-    else:
-        for Rq, Kq in bonds(potential, gamma, h, contact_switch):
-            phase = kx * Rq[0] + ky * Rq[1]
-            Lam += 2 * (1 - sp.cos(phase)) * Kq / m
+    bl = bonds(potential, gamma, h, contact_switch, six=six, model=model)
+    dim = bl[0][0].shape[0]
+    kv = sp.Matrix(list(k) if k is not None else [kx, ky])
+    Lam = sp.zeros(dim, dim)
+    for Rq, Kq in bl:
+        phase = (kv.T * Rq)[0]
+        Lam += ((1 - sp.exp(sp.I * phase)) if six else 2 * (1 - sp.cos(phase))) * Kq / m
     return Lam
 
 

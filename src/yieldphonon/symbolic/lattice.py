@@ -1,46 +1,46 @@
-"""The sheared triangular lattice (eqmain:positions).
+"""The model's bonds as exact SymPy vectors (eqmain:positions for the paper's crystal).
 
-Spacing ``a``; shear strain ``gamma`` applied as x -> x + gamma y.
+For the bond pair with integer coordinates n (one of each +-R, from the
+model's bond set), the lab-frame vector at strain gamma and spacing a is
+
+    R(gamma) = a F(gamma) Q sum_i n_i a_i,   F = I + gamma G,
+
+with the lattice vectors a_i, the orientation Q and the loading G read
+exactly from the model's definitions. For the paper's crystal (triangular,
+lab x along a bond, simple shear) these are a (cos phi + gamma sin phi, sin phi),
+phi = 0, pi/3, 2 pi/3 up to sign.
 """
 
 from __future__ import annotations
 
 import sympy as sp
 
+from yieldphonon.symbolic.expr import to_sympy
 from yieldphonon.symbolic.symbols import gamma as gamma_sym
 
+__all__ = ["exact_matrices", "unit_bond_vectors", "bond_vectors"]
 
-def neighbour_vectors(a, gamma=gamma_sym):
-    """R_{0q'} for q' = 1..6 (eqmain:positions).
 
-    Returns
-    -------
-    list of sympy.Matrix, shape (2, 1) each
-        a (cos phi + gamma sin phi, sin phi), phi = (q' - 1) pi / 3.
-    """
+def exact_matrices(model):
+    """(A, Q, G): primitive vectors (rows), orientation and loading as exact SymPy matrices."""
+    A = sp.Matrix([[to_sympy(x) for x in row] for row in model.lattice.vectors])
+    Q = sp.Matrix([[to_sympy(x) for x in row] for row in model.orientation.matrix])
+    G = sp.Matrix([[to_sympy(x) for x in row] for row in model.loading.G_exact])
+    return A, Q, G
+
+
+def unit_bond_vectors(model):
+    """e_b = Q n_b.a (lab frame, units of the spacing, gamma = 0) for every bond pair: list of (dim, 1) matrices."""
+    A, Q, _ = exact_matrices(model)
     out = []
-    for q in range(6):
-        phi = q * sp.pi / 3
-        out.append(sp.Matrix([a * (sp.cos(phi) + gamma * sp.sin(phi)), a * sp.sin(phi)]))
+    for n in model.bonds.n:
+        e = Q * (sp.Matrix([[int(x) for x in n]]) * A).T
+        out.append(e.applyfunc(sp.radsimp))
     return out
 
 
-def primitive_vectors(a, gamma=gamma_sym):
-    """s_1 = a (1, 0), s_2 = a (1/2 + gamma sqrt(3)/2, sqrt(3)/2)."""
-    R = neighbour_vectors(a, gamma)
-    return R[0], R[1]
-
-
-def reciprocal_vectors(a, gamma=gamma_sym):
-    """b_1, b_2 with b_i . s_j = 2 pi delta_ij (k includes 2 pi)."""
-    s1, s2 = primitive_vectors(a, gamma)
-    S = sp.Matrix.hstack(s1, s2)  # columns s_j
-    B = 2 * sp.pi * S.inv().T  # columns b_i
-    B = B.applyfunc(sp.simplify)
-    return B[:, 0], B[:, 1]
-
-
-def cell_area(a, gamma=gamma_sym):
-    """|s_1 x s_2| = sqrt(3) a^2 / 2 (independent of gamma)."""
-    s1, s2 = primitive_vectors(a, gamma)
-    return sp.simplify(s1[0] * s2[1] - s1[1] * s2[0])
+def bond_vectors(model, a, gamma=gamma_sym):
+    """R_b(gamma) = a (I + gamma G) e_b for every bond pair: list of (dim, 1) SymPy matrices."""
+    _, _, G = exact_matrices(model)
+    F = sp.eye(model.dim) + gamma * G
+    return [a * F * e for e in unit_bond_vectors(model)]

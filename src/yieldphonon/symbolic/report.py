@@ -5,6 +5,7 @@ from __future__ import annotations
 import sympy as sp
 
 from yieldphonon.symbolic.symbols import UNITS
+from yieldphonon.symbolic.tidy import tidy  # noqa: F401  (re-exported)
 from yieldphonon.symbolic.yielding import SERIES_NAMES
 
 _LABELS = {
@@ -15,20 +16,6 @@ _LABELS = {
     "Omega4": "Omega_4 at (theta_c, gamma_c) (eqmain:O4)",
     "vdos_prefactor": "D(omega) / omega^(1/2) (eqmain:analytical_vdos)",
 }
-
-
-def tidy(expr, units=False):
-    """A compact exact form of a coefficient (units set to 1 unless ``units``).
-
-    :func:`~yieldphonon.symbolic.yielding.yield_series` already stores tidied
-    coefficients, so rendering only substitutes the units.
-    """
-    e = sp.sympify(expr)
-    if not units:
-        e = e.subs(UNITS)
-    e = sp.powsimp(sp.radsimp(sp.together(e)))
-    alt = sp.simplify(e)
-    return alt if sp.count_ops(alt) <= sp.count_ops(e) else e
 
 
 def _render(expr):

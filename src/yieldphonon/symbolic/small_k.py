@@ -29,7 +29,6 @@ from functools import lru_cache
 import sympy as sp
 
 from yieldphonon.symbolic.dynmat import bonds, trace_det
-from yieldphonon.symbolic.potential import Potential
 from yieldphonon.symbolic.symbols import chi as chi_sym
 from yieldphonon.symbolic.symbols import gamma as gamma_sym
 from yieldphonon.symbolic.symbols import h as h_sym
@@ -52,16 +51,20 @@ def mu(R, theta=theta_sym):
     return R[0] * sp.cos(theta) + R[1] * sp.sin(theta)
 
 
-def lam2_lam4(potential: Potential | None = None, theta=theta_sym, gamma=gamma_sym, h=h_sym, m=m_sym, contact_switch=False):
-    """Lambda_2 and Lambda_4 (eqmain:lambda_expansion), 2x2 SymPy matrices.
+def lam2_lam4(potential=None, theta=theta_sym, gamma=gamma_sym, h=h_sym, m=m_sym, contact_switch=False, model=None,
+              u=None):
+    """Lambda_2 and Lambda_4 (eqmain:lambda_expansion), d x d SymPy matrices, over the model's bonds.
 
     Units kappa d^{alpha+1}/m and kappa d^{alpha+3}/m for a power-law contact.
-    ``contact_switch=False`` assumes all three bonds interact.
+    ``contact_switch=False`` assumes every bond interacts. The direction is
+    (cos theta, sin theta) in 2D, or the unit vector ``u`` (3D).
     """
     c2, c4 = cosine_series_coefficients()
-    L2, L4 = sp.zeros(2, 2), sp.zeros(2, 2)
-    for Rq, Kq in bonds(potential, gamma, h, contact_switch):
-        muq = mu(Rq, theta)
+    bl = bonds(potential, gamma, h, contact_switch, model=model)
+    dim = bl[0][0].shape[0]
+    L2, L4 = sp.zeros(dim, dim), sp.zeros(dim, dim)
+    for Rq, Kq in bl:
+        muq = mu(Rq, theta) if u is None else sum(x * y for x, y in zip(Rq, u))
         L2 += c2.subs(_mu, muq) * Kq / m
         L4 += c4.subs(_mu, muq) * Kq / m
     return L2, L4
@@ -109,8 +112,8 @@ def _quadratic_form_to_fourier(expr, c, s):
     return (X + Y) / 2, (X - Y) / 2, Z / 2
 
 
-def abc_matrices(potential: Potential | None = None, gamma=gamma_sym, h=h_sym, m=m_sym):
-    """A, B, C with Lambda_2 = A + B cos 2 theta + C sin 2 theta exactly.
+def abc_matrices(potential=None, gamma=gamma_sym, h=h_sym, m=m_sym, model=None):
+    """A, B, C with Lambda_2 = A + B cos 2 theta + C sin 2 theta exactly (2D models).
 
     Returns
     -------
@@ -119,21 +122,11 @@ def abc_matrices(potential: Potential | None = None, gamma=gamma_sym, h=h_sym, m
     c, s = sp.symbols("c s", real=True)
     c2, _ = cosine_series_coefficients()
     A, B, C = sp.zeros(2, 2), sp.zeros(2, 2), sp.zeros(2, 2)
-    for Rq, Kq in bonds(potential, gamma, h, contact_switch=False):
+    for Rq, Kq in bonds(potential, gamma, h, contact_switch=False, model=model):
         a0, ac, as_ = _quadratic_form_to_fourier(c2.subs(_mu, Rq[0] * c + Rq[1] * s), c, s)
         A += a0 * Kq / m
         B += ac * Kq / m
         C += as_ * Kq / m
-    return A, B, C
-
-
-def abc_matrices_paper(potential: Potential | None = None, gamma=gamma_sym, h=h_sym):
-    """A, B, C exactly as printed in the End Matter (sums with 1/4, 1/4, 1/2)."""
-    A, B, C = sp.zeros(2, 2), sp.zeros(2, 2), sp.zeros(2, 2)
-    for Rq, Kq in bonds(potential, gamma, h, contact_switch=False):
-        A += (Rq[0] ** 2 + Rq[1] ** 2) / 4 * Kq
-        B += (Rq[0] ** 2 - Rq[1] ** 2) / 4 * Kq
-        C += Rq[0] * Rq[1] / 2 * Kq
     return A, B, C
 
 

@@ -1,15 +1,13 @@
-"""The virial shear stress of the perfect sheared crystal (eqmain:stress).
+"""The virial stress of the perfect deformed crystal (eqmain:stress), for any model.
 
 Sign convention of this package: sigma_ab = -P_ab, P the virial pressure
-tensor (P_ab = (1/(A d)) sum_pairs r_{pq,a} f_{pq,b}, r_pq = r_p - r_q, f_pq the
-force on p from q; A the area, d the out-of-plane depth), so sigma_xy > 0
-under positive shear, as LAMMPS's -pxy. Per particle (three bonds, area
-sqrt(3) a^2 / 2),
+tensor, so sigma_xy > 0 under positive shear, as LAMMPS's -pxy. Per particle
+(volume V: the cell area times the depth d in 2D),
 
-    sigma_ab = -(2 / (sqrt(3) a^2 d)) sum_{q'=1}^{3} R_{0q',a} F_{q',b},
+    sigma_ab = (1/V) sum_{pairs} phi'(R) R_a R_b / R,
 
-where F_{q'} = -phi'(R) R_{0q'}/R is the force exerted by particle 0 on q'
-(R_{0q'} = r_{q'} - r_0, so R_{0q'} F_{q'} is the virial of the pair). The
+which for the paper's crystal is -(2 / (sqrt(3) a^2 d)) sum_{q'=1}^{3} R_{0q',a} F_{q',b}
+with F_{q'} = -phi'(R) R_{0q'}/R the force exerted by particle 0 on q'. The
 paper's eqmain:stress has the same prefactor but f_{0q'} = -F_{q'}, the force
 on 0, so taken literally it gives +P = -sigma; see the README's errata.
 """
@@ -18,53 +16,36 @@ from __future__ import annotations
 
 import sympy as sp
 
-from yieldphonon.symbolic.lattice import neighbour_vectors
-from yieldphonon.symbolic.potential import Potential, hertz
+from yieldphonon.symbolic.dynmat import bonds, paper_model
+from yieldphonon.symbolic.lattice import exact_matrices
+from yieldphonon.symbolic.potential import sym
 from yieldphonon.symbolic.symbols import d as d_sym
 from yieldphonon.symbolic.symbols import gamma as gamma_sym
 from yieldphonon.symbolic.symbols import h as h_sym
 from yieldphonon.symbolic.symbols import r
 
 
-def stress_tensor(potential: Potential | None = None, gamma=gamma_sym, h=h_sym, depth=d_sym, contact_switch=True):
+def stress_tensor(potential=None, gamma=gamma_sym, h=h_sym, depth=d_sym, contact_switch=True, model=None):
     """sigma_ab of eqmain:stress in this package's sign convention.
 
     Returns
     -------
-    sympy.Matrix, shape (2, 2), symmetric; units kappa d^{alpha} / d^2 for a
-    power-law contact (kappa / d^{1/2} for Hertz with depth d).
+    sympy.Matrix, shape (d, d), symmetric; units kappa d^{alpha} / d^2 for a
+    power-law contact in 2D (kappa / d^{1/2} for Hertz with depth d).
     """
-    potential = potential or hertz()
-    a = potential.spacing.subs(h_sym, h)
-    sigma = sp.zeros(2, 2)
-    for Rq in neighbour_vectors(a, gamma)[:3]:
-        length = sp.sqrt(Rq[0] ** 2 + Rq[1] ** 2)
-        F = -potential.dphi.subs(r, length) * Rq / length
+    model = model or paper_model()
+    pot = sym(potential if potential is not None else model.potential)
+    a = pot.spacing.subs(h_sym, h)
+    A, _, G = exact_matrices(model)
+    dim = model.dim
+    sigma = sp.zeros(dim, dim)
+    for Rq, _ in bonds(pot.model, gamma, h, contact_switch=False, model=model):
+        length = sp.sqrt(sum(x**2 for x in Rq))
+        w = pot.dphi.subs(r, length) / length
         if contact_switch:
-            F = F * sp.Heaviside(potential.cutoff - length, 0)
-        sigma -= Rq * F.T
-    area = sp.sqrt(3) * a**2 / 2
-    return sigma / (area * depth)
-
-
-def stress_tensor_paper(potential: Potential | None = None, gamma=gamma_sym, h=h_sym, contact_switch=True):
-    """eqmain:stress exactly as printed (with f_{0q'} the force on particle 0)."""
-    return -stress_tensor(potential, gamma, h, contact_switch=contact_switch)
-
-
-def stress_from_bonds(bond_list, area, depth=1):
-    """sigma_ab from given bond pieces (used by the generator with stable forms).
-
-    Parameters
-    ----------
-    bond_list : sequence of (sympy.Matrix (2, 1), sympy.Expr, sympy.Expr)
-        (R_{0q'}, phi'(R), Theta) for q' = 1..3; the force on q' is -phi'(R) nu.
-    area : sympy.Expr
-        Area per particle, sqrt(3) a^2 / 2.
-    """
-    sigma = sp.zeros(2, 2)
-    for Rq, dphi, switch in bond_list:
-        length = sp.sqrt(Rq[0] ** 2 + Rq[1] ** 2)
-        F = -dphi * switch * Rq / length
-        sigma -= Rq * F.T
-    return sigma / (area * depth)
+            w = w * sp.Heaviside(pot.cutoff - length, 0)
+        sigma += w * Rq * Rq.T
+    vol = sp.Abs(A.det()) * a**dim * (sp.eye(dim) + gamma * G).det()
+    if dim == 2:
+        vol = vol * depth
+    return sigma / sp.simplify(vol)

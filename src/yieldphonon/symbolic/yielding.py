@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from yieldphonon.errors import ParameterError, check_int
-from yieldphonon.symbolic.potential import Potential, get_potential
+from yieldphonon.symbolic.potential import sym
 from yieldphonon.symbolic.series import HSeries, RingDomain, Term, TSeries
 from yieldphonon.symbolic.symbols import d, kappa, m
 
@@ -88,7 +88,7 @@ class YieldSeries:
         return self.series[name][0]
 
 
-def _check_alpha(potential: Potential):
+def _check_alpha(potential):
     a = potential.exponent
     if a is None:
         raise ParameterError(
@@ -101,40 +101,70 @@ def _check_alpha(potential: Potential):
     return sp.Rational(a)
 
 
-def _geometry(alpha, D, N, u: TSeries, xi2: TSeries, tau: TSeries):
+def series_bonds(model):
+    """The nearest-neighbour bonds of a paper-family model as exact data, the opening bond first.
+
+    Returns
+    -------
+    list of (e, Ge, lin, quad)
+        e (2, 1) the unit bond vector, Ge its loading image (times the loading
+        sense, so that the path runs towards gamma > 0), and |R|^2/a^2 =
+        1 + lin gamma + quad gamma^2. The first entry is the bond that stretches
+        most (it nearly opens at gamma_c).
+
+    Raises
+    ------
+    ParameterError
+        The model is not one the perturbation applies to (:attr:`Model.is_paper_family`).
+    """
+    if not model.is_paper_family:
+        raise ParameterError("model", "h-series apply to the paper's family: a triangular crystal with a bond along "
+                                      f"the lab x axis, a power-law contact and simple shear (got {model.label})")
+    from yieldphonon.symbolic.lattice import exact_matrices, unit_bond_vectors
+
+    _, _, G = exact_matrices(model)
+    G = G * model.sense
+    out = []
+    for e in unit_bond_vectors(model):
+        if sp.nsimplify(e.dot(e)) != 1:
+            continue
+        Ge = (G * e).applyfunc(sp.radsimp)
+        out.append((e, Ge, sp.radsimp(2 * e.dot(Ge)), sp.radsimp(Ge.dot(Ge))))
+    out.sort(key=lambda b: -float(b[2]))
+    return out
+
+
+def _geometry(alpha, D, N, u: TSeries, xi2: TSeries, tau: TSeries, bonds):
     """Bond blocks / h^{alpha-1}, positions and gamma as e-series (d = m = kappa = 1).
 
-    ``u`` is the series of the scaled stiffness of bond 2 and ``xi2`` that of its
-    overlap h^{1+beta} u^beta (both polynomial in the unknowns, see :func:`_solve`).
+    ``u`` is the series of the scaled stiffness of the opening bond and ``xi2`` that
+    of its overlap h^{1+beta} u^beta (both polynomial in the unknowns, see
+    :func:`_solve`); ``bonds`` is :func:`series_bonds` of the model. gamma follows
+    exactly from the opening bond's length, |R|/a = sqrt(1 + lin gamma + quad gamma^2)
+    = (1 - xi_2)/a.
     """
     dom = u.dom
     hh = TSeries.monomial(D, N, dom=dom)
     a = 1 - hh
     ainv = a.inv()
-    s3 = sp.sqrt(3)
-    # bond 2: xi_2 = h^{1+beta} u^beta, stiffness alpha xi_2^{alpha-1} = alpha h^alpha u
+    _, _, lin_o, quad_o = bonds[0]
     X = ((1 - xi2) * ainv) * ((1 - xi2) * ainv) - 1
-    gam = ((1 + 4 * X).sqrt() - 1) / s3
-    R = [
-        (a, TSeries.const(0, N, dom)),
-        (a * (sp.Rational(1, 2) + s3 / 2 * gam), a * (s3 / 2)),
-        (a * (-sp.Rational(1, 2) + s3 / 2 * gam), a * (s3 / 2)),
-    ]
-    L1 = a
-    L2 = 1 - xi2
-    L3 = a * (1 - s3 / 2 * gam + sp.Rational(3, 4) * gam * gam).sqrt()
-    xi3 = 1 - L3
-    s3pow = xi3.shift(-D).pow(alpha - 1)  # (xi_3/h)^{alpha-1}, leading 2^{alpha-1}
-    kpar = [TSeries.const(alpha, N, dom), alpha * u.shift(D), alpha * s3pow]
-    kperp = [-(hh * ainv), -(xi2 * u.shift(D)) / L2, -(xi3 * s3pow) / L3]
-    lengths = [L1, L2, L3]
-    blocks = []
-    for (Rx, Ry), Lq, kp, kq in zip(R, lengths, kpar, kperp):
+    gam = ((lin_o**2 + 4 * quad_o * X).sqrt() - lin_o) / (2 * quad_o)
+    blocks, R = [], []
+    for q, (e, Ge, lin, quad) in enumerate(bonds):
+        Rx, Ry = a * (e[0] + gam * Ge[0]), a * (e[1] + gam * Ge[1])
+        if q == 0:  # xi_2 = h^{1+beta} u^beta, stiffness alpha xi_2^{alpha-1} = alpha h^alpha u
+            Lq = 1 - xi2
+            kp, kq = alpha * u.shift(D), -(xi2 * u.shift(D)) / Lq
+        else:
+            Lq = a * (1 + lin * gam + quad * gam * gam).sqrt()
+            xiq = 1 - Lq
+            spow = xiq.shift(-D).pow(alpha - 1)  # (xi/h)^{alpha-1}
+            kp, kq = alpha * spow, -(xiq * spow) / Lq
         nx, ny = Rx / Lq, Ry / Lq
         pxx, pxy, pyy = nx * nx, nx * ny, ny * ny
-        blocks.append(
-            (kp * pxx + kq * (1 - pxx), (kp - kq) * pxy, kp * pyy + kq * (1 - pyy))
-        )
+        blocks.append((kp * pxx + kq * (1 - pxx), (kp - kq) * pxy, kp * pyy + kq * (1 - pyy)))
+        R.append((Rx, Ry))
     return gam, R, blocks
 
 
@@ -149,9 +179,9 @@ def _lam(R, blocks, weights):
     return xx, xy, yy
 
 
-def _series_pass(alpha, D, N, u, xi2, tau):
+def _series_pass(alpha, D, N, u, xi2, tau, bonds):
     """All e-series needed, for given u(e), xi_2(e) and tau(e) series."""
-    gam, R, blocks = _geometry(alpha, D, N, u, xi2, tau)
+    gam, R, blocks = _geometry(alpha, D, N, u, xi2, tau, bonds)
     st, ct = tau.sin(), tau.cos()
     nx, ny = -st, ct  # (cos theta, sin theta) with theta = pi/2 + tau
     mu = [Rx * nx + Ry * ny for Rx, Ry in R]
@@ -180,7 +210,7 @@ def _series_pass(alpha, D, N, u, xi2, tau):
     }
 
 
-def _solve(alpha, D, K, N):
+def _solve(alpha, D, K, N, bonds):
     """Solve the perturbation to order K with series length N."""
     # u = w^q and u^beta = w^p with beta = p/q: every series is then polynomial in
     # the unknowns w_j, t_j, and every number lies in Q(sqrt 3, 2^{alpha-1})
@@ -193,7 +223,7 @@ def _solve(alpha, D, K, N):
     u = w.pow(int(q_beta))
     ubeta = w.pow(int(p_beta))
     tau = TSeries([0] * D + list(ts[D:]), N, dom)
-    S = _series_pass(alpha, D, N, u, ubeta.shift(int(D * (1 + beta))), tau)
+    S = _series_pass(alpha, D, N, u, ubeta.shift(int(D * (1 + beta))), tau, bonds)
     F = S["det"].shift(-D)
     G = S["ddet"].shift(-D)
     if F.N < K + 1 or G.N < K + 1:
@@ -217,7 +247,11 @@ def _solve(alpha, D, K, N):
     return known, S, us, ts
 
 
-def yield_series(potential="hertz", order: int = 2) -> YieldSeries:
+MAX_ORDER = 4
+"""Highest ``order`` accepted (order 4 takes minutes for Hertz; beyond, the derivation would run for hours)."""
+
+
+def yield_series(potential="hertz", order: int = 2, model=None) -> YieldSeries:
     """Derive the h-series at the continuum yield point.
 
     Parameters
@@ -225,17 +259,25 @@ def yield_series(potential="hertz", order: int = 2) -> YieldSeries:
     potential : str or Potential
         A power-law contact (``"hertz"``, ``"powerlaw:ALPHA"``, alpha > 1 rational).
     order : int
-        Perturbation orders beyond the leading one; 1 reproduces the paper's
-        printed orders (gamma_c to h^4, theta_c to h^2, the leading term of each
-        prefactor), 2 (default) gives one more term of each.
+        Perturbation orders beyond the leading one, 1 to MAX_ORDER; 1 reproduces
+        the paper's printed orders (gamma_c to h^4, theta_c to h^2, the leading
+        term of each prefactor), 2 (default) gives one more term of each.
+    model : Model, optional
+        The crystal (its bond set, orientation and loading sense); default the
+        paper's. Must be of the paper's family (:func:`series_bonds`). For the
+        negative loading sense gamma_c is negative (the mirror image).
 
     Returns
     -------
     YieldSeries
     """
-    order = check_int("order", order, minimum=1)
-    pot = get_potential(potential)
+    order = check_int("order", order, minimum=1, maximum=MAX_ORDER)
+    pot = sym(potential)
     alpha = _check_alpha(pot)
+    from yieldphonon.symbolic.dynmat import paper_model
+
+    model = paper_model().with_(potential=pot.model) if model is None else model
+    bonds = series_bonds(model)
     beta = 1 / (alpha - 1)
     D = int(sp.fraction(beta)[1])
     # gamma_c powers: 1, 2, ..., (1 + beta) + K/D; theta_c: 1 .. 1 + K/D.
@@ -243,8 +285,8 @@ def yield_series(potential="hertz", order: int = 2) -> YieldSeries:
     while True:
         K = order + extra
         N = K + 2 * D + 3 + int(D * (1 + beta))
-        known, S, us, ts = _solve(alpha, D, K, N)
-        result = _assemble(pot, alpha, D, order, known, S, us, ts)
+        known, S, us, ts = _solve(alpha, D, K, N, bonds)
+        result = _assemble(pot, alpha, D, order, known, S, us, ts, model.sense)
         if result is not None:
             return result
         extra += 1
@@ -252,7 +294,7 @@ def yield_series(potential="hertz", order: int = 2) -> YieldSeries:
             raise AssertionError("perturbation did not determine the requested terms")
 
 
-def _assemble(pot, alpha, D, order, known, S, us, ts):
+def _assemble(pot, alpha, D, order, known, S, us, ts, sense=1):
     if known is None:
         return None
     from yieldphonon.symbolic.asymptotics import vdos_prefactor_series
@@ -323,9 +365,11 @@ def _assemble(pot, alpha, D, order, known, S, us, ts):
     if t is None:
         return None
     out["vdos_prefactor"] = t
-    from yieldphonon.symbolic.report import tidy
+    from yieldphonon.symbolic.tidy import tidy
 
     out = {k: [Term(x.power, tidy(x.coefficient, units=True)) for x in v] for k, v in out.items()}
+    if sense < 0:  # solved along G' = -G (gamma' = -gamma > 0); theta_c is already in the lab frame
+        out["gamma_c"] = [Term(t.power, -t.coefficient) for t in out["gamma_c"]]
     return YieldSeries(potential=pot.name, alpha=alpha, order=order, series=out, unknowns=dict(known))
 
 

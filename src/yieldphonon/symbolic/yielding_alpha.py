@@ -26,7 +26,7 @@ import sympy as sp
 from yieldphonon.symbolic.series import EXPR, Term, TSeries
 from yieldphonon.symbolic.symbols import alpha as alpha_sym
 from yieldphonon.symbolic.symbols import d, kappa, m
-from yieldphonon.symbolic.yielding import _series_pass
+from yieldphonon.symbolic.yielding import _series_pass, series_bonds
 
 
 def leading_terms(alpha=alpha_sym) -> dict:
@@ -51,7 +51,9 @@ def leading_terms(alpha=alpha_sym) -> dict:
     u = TSeries([u0], N, EXPR)
     tau = TSeries([0, t1], N, EXPR)
     zero = TSeries.const(0, N, EXPR)  # xi_2 does not enter the order-0 equations
-    S = _series_pass(alpha, 1, N, u, zero, tau)
+    from yieldphonon.symbolic.dynmat import paper_model
+
+    S = _series_pass(alpha, 1, N, u, zero, tau, series_bonds(paper_model()))
     F0 = sp.expand(S["det"].c[1])
     G0 = sp.expand(S["ddet"].c[1])
     u0_val = sp.solve(F0, u0)

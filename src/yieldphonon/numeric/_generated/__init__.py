@@ -1,1 +1,1 @@
-"""Generated kernels (written by `yieldphonon codegen` from yieldphonon.symbolic). Do not edit."""
+"""Generated kernels (see yieldphonon.codegen). Do not edit."""
