@@ -130,12 +130,11 @@ def soft_direction(T, u0, max_iter=40) -> SoftDirection:
         scale = abs(lam) + float(np.abs(H).max()) + 1e-300
         if float(np.abs(g).max()) <= 1e-15 * scale:  # stationary (an isotropic crystal is flat everywhere)
             break
+        # Levenberg-Marquardt: Newton where H is positive, damped where it is flat or negative
+        evals = np.linalg.eigvalsh(0.5 * (H + H.T))
+        mu = max(0.0, -float(evals.min())) * 1.5 + 1e-12 * scale
         try:
-            evals = np.linalg.eigvalsh(H)
-            if evals.min() > 1e-12 * scale:
-                s = -np.linalg.solve(H, g)
-            else:  # not yet in the basin: a bounded gradient step
-                s = -g / (float(np.linalg.norm(g)) + 1e-300) * 0.05
+            s = -np.linalg.solve(H + mu * np.eye(len(g)), g)
         except np.linalg.LinAlgError:
             break
         nrm = float(np.linalg.norm(s))

@@ -101,10 +101,16 @@ class ContinuumYield:
                 "polarisation": self.polarisation.tolist(), "relative_error": self.error, "method": self.method}
 
 
-def ellipticity(model, gamma, n_grid=None):
-    """E(gamma) on the sphere grid only (no polishing), vectorised over ``gamma`` (1-D), shape (n_gamma,)."""
+def ellipticity(model, gamma, n_grid=None, polish=False):
+    """E(gamma) = min_u lambda_min(Lambda_2(u)), shape (n_gamma,) for ``gamma`` (1-D).
+
+    ``polish=False``: the sphere grid only (vectorised; an upper bound of E);
+    ``polish=True``: the grid minima polished by Newton's method (exact E).
+    """
     ba = bond_arrays(model)
     g = np.atleast_1d(np.asarray(gamma, dtype=float))
+    if polish:
+        return np.array([_E(ba, float(x))[0] for x in g])
     R, _, _, _ = geometry(ba, g)  # (ng, nb, d)
     K = bond_blocks(ba, g)  # (ng, nb, d, d)
     T = np.einsum("gbj,gbl,gbik->gjlik", R, R, K)
@@ -239,6 +245,8 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
     """
     t0 = time.perf_counter()
     check_positive("rtol", rtol)
+    if not rtol < 1:
+        raise ParameterError("rtol", f"must be in (0, 1), got {rtol!r}")
     if digits is not None:
         digits = check_int("digits", digits, minimum=16, maximum=400)
     ba = bond_arrays(model)
@@ -284,6 +292,12 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
                          seconds=time.perf_counter() - t0)
     if precise or (precise is None and err > rtol):
         need = digits or max(30, int(math.ceil(math.log10(max(err, 1e-300) / (EPS * rtol)))) + 16)
+        need = max(need, _contact_digits(model))
+        if need > 400:
+            a = float(model.potential.exponent)
+            raise NoYieldError("h", f"the long-wave yield point of {model.label} lies within h^(1 + 1/(alpha - 1)) = "
+                                    f"1e{-_contact_digits(model) + 20} of the opening of a contact (alpha = {a:g}): "
+                                    "beyond 400 digits; use a larger h or the h-series (yieldphonon series)")
         try:
             res = refine_precise(res, need)
         except ConvergenceError:  # the float64 root was too rough to bracket: use the scan's bracket
@@ -291,11 +305,12 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
         return ContinuumYield(**{**res.__dict__, "seconds": time.perf_counter() - t0})
     if err > rtol:  # precise=False: the bound says how rough the root is
         return res
-    # a jump of a bond's stiffness where it crosses its cutoff (alpha <= 1), not a softening: just below
-    # the root, E is still a finite fraction of its value at rest instead of ~ |dE/dgamma| delta
+    # a jump of a bond's stiffness where it crosses its cutoff (alpha <= 1), not a softening: just below the
+    # root E stays a finite fraction of its value at rest however close one gets, while a softening, however
+    # abrupt (E ~ delta^(alpha-1) for alpha -> 1), falls as the distance delta shrinks
     E0 = float(ellipticity(model, [0.0])[0])
-    below, _, _ = _E(ba, g_c - model.sense * 1e-9 * abs(g_c), sd.u)
-    if below > 1e-3 * E0:
+    near = [_E(ba, g_c - model.sense * f * abs(g_c), sd.u)[0] for f in (1e-6, 1e-12)]
+    if near[0] > 1e-3 * E0 and near[1] > 0.9 * near[0]:
         w = 1e-6 * abs(g_c)
         x_lo, x_hi = geometry(ba, g_c - model.sense * w)[2], geometry(ba, g_c + model.sense * w)[2]
         cross = np.nonzero(np.sign(x_lo) != np.sign(x_hi))[0]
@@ -304,6 +319,15 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
                                         f"lambda_min(Lambda_2) jumps below 0 at gamma = {g_c:.6g}, where {which} "
                                         f"(the contact does not soften)")
     return res
+
+
+def _contact_digits(model):
+    """Digits needed to resolve the overlap of the bond that nearly opens at yield, ~ h^(1 + 1/(alpha - 1)) (contacts)."""
+    pot = model.potential
+    if not (pot.is_contact and pot.exponent is not None and pot.exponent > 1 and 0 < model.h < 1):
+        return 0
+    beta = 1 / float(pot.exponent - 1)
+    return int(math.ceil((1 + beta) * -math.log10(model.h))) + 20
 
 
 def _adjugate(M):

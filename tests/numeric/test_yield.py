@@ -1,0 +1,170 @@
+"""Yield strains of any model against brute-force references, invariants, and the whole parameter range."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from reference import crystal as ref
+from yieldphonon.errors import NoYieldError, ParameterError
+from yieldphonon.model import Model
+from yieldphonon.numeric.lattice import lattice_yield
+from yieldphonon.numeric.stability import stability
+from yieldphonon.numeric.yielding import UnstableAtRest, continuum_yield, ellipticity
+
+ORI = {"x=[1-10],y=[111]": ((1, -1, 0), (1, 1, 1)), "x=[11-2],y=[111]": ((1, 1, -2), (1, 1, 1)), None: None}
+
+
+def _ref(lattice, pot, m, ori, sense):
+    return ref.continuum_gamma_c(lattice, ref.POTS[pot], m.spacing, ref.rotation(ORI[ori]), sense=sense,
+                                 n_dir=4000 if m.dim == 2 else 20000)
+
+
+@pytest.mark.parametrize("lattice,pot,h,ori,sense", [
+    ("triangular", "hertz", 0.05, None, 1), ("triangular", "hertz", 0.05, None, -1),
+    ("triangular", "hertz", 0.27, None, 1), ("triangular", "lj:2.5", None, None, 1), ("triangular", "wca", None, None, 1),
+    pytest.param("fcc", "hertz", 0.05, "x=[1-10],y=[111]", 1, marks=pytest.mark.slow),
+    pytest.param("fcc", "hertz", 0.05, "x=[11-2],y=[111]", 1, marks=pytest.mark.slow),
+    pytest.param("fcc", "hertz", 0.05, "x=[11-2],y=[111]", -1, marks=pytest.mark.slow),
+    pytest.param("fcc", "hertz", 0.05, None, 1, marks=pytest.mark.slow),
+])
+def test_continuum_yield_equals_brute_force(lattice, pot, h, ori, sense):
+    m = Model(lattice, pot, h=h, orientation=ori, sense="positive" if sense > 0 else "negative") if h else \
+        Model(lattice, pot, orientation=ori)
+    c = continuum_yield(m)
+    g_ref, u_ref = _ref(lattice, pot, m, ori, sense)
+    assert math.copysign(1, c.gamma_c) == sense
+    assert abs(c.gamma_c / g_ref - 1) < 1e-8
+    # u_c is a soft direction of the reference at gamma_c (several may be equivalent by symmetry, e.g. fcc cube axes)
+    S = ref.primitive_lab(lattice, m.spacing, c.gamma_c, ref.rotation(ORI[ori]))
+    w = np.linalg.eigvalsh(ref.lam2(S, ref.POTS[pot], c.u_c))
+    assert abs(w[0]) < 1e-10 * w[-1]
+    w_ref = np.linalg.eigvalsh(ref.lam2(S, ref.POTS[pot], u_ref))
+    assert abs(w_ref[0]) < 1e-6 * w_ref[-1]
+
+
+def test_lj_extra_shells_change_gamma_c_against_wca():
+    lj, wca = (continuum_yield(Model("triangular", p)).gamma_c for p in ("lj:2.5", "wca"))
+    assert abs(lj / wca - 1) > 0.01  # the 2nd and 3rd shells (1.77 d, 2.04 d) are in: not the WCA value
+
+
+def test_shear_senses_of_fcc_11_2_are_not_equivalent():
+    a = continuum_yield(Model("fcc", "hertz", h=0.05, orientation="x=[11-2],y=[111]"))
+    b = continuum_yield(Model("fcc", "hertz", h=0.05, orientation="x=[11-2],y=[111]", sense="negative"))
+    assert a.gamma_c > 0 > b.gamma_c and abs(abs(b.gamma_c) / a.gamma_c - 1) > 0.1
+
+
+@pytest.mark.parametrize("h", [0.05, 0.2])
+def test_rotating_the_triangular_crystal_by_60_degrees_changes_nothing(h):
+    a = continuum_yield(Model("triangular", "hertz", h=h))
+    b = continuum_yield(Model("triangular", "hertz", h=h, orientation=60))
+    assert abs(a.gamma_c - b.gamma_c) < 1e-14 and abs(a.theta_c - b.theta_c) < 1e-12
+
+
+@pytest.mark.parametrize("angle", [17, 30, 45])
+def test_shearing_a_rotated_crystal_equals_shearing_along_the_rotated_direction(angle):
+    """Crystal turned by phi under G equals the original crystal under R^T G R (same gamma_c, u_c turned)."""
+    phi = np.radians(angle)
+    R = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
+    G = np.array([[0.0, 1.0], [0.0, 0.0]])
+    a = continuum_yield(Model("triangular", "hertz", h=0.05, orientation=angle))
+    b = continuum_yield(Model("triangular", "hertz", h=0.05, loading=(R.T @ G @ R).tolist()))
+    assert abs(a.gamma_c / b.gamma_c - 1) < 1e-12
+    assert abs(abs(float(a.u_c @ (R @ b.u_c))) - 1) < 1e-12
+
+
+@pytest.mark.parametrize("lattice", ["square", "sc", "bcc"])
+def test_unstable_at_rest_with_its_mode(lattice):
+    m = Model(lattice, "hertz", h=0.05)
+    with pytest.raises(UnstableAtRest) as exc:
+        continuum_yield(m)
+    mode = exc.value.mode
+    assert mode["lambda_min"] < 0
+    r = stability(m)
+    assert not r.stable_at_rest and r.gamma_c is None and r.instability is None
+    # the reference agrees: some direction has a negative long-wave eigenvalue at rest
+    w, _ = ref.min_lam2(ref.primitive_lab(lattice, m.spacing, 0.0), ref.POTS["hertz"], 4000)
+    assert w < 0 and abs(w / mode["lambda_min"] - 1) < 1e-6
+
+
+def test_square_hertz_mode_is_transverse_along_an_axis():
+    m = Model("square", "hertz", h=0.05)
+    mode = stability(m).at_rest
+    u, p = np.array(mode["k_direction"]), np.array(mode["polarisation"])
+    assert abs(abs(u @ [1, 0]) - 1) < 1e-9 or abs(abs(u @ [0, 1]) - 1) < 1e-9
+    assert abs(u @ p) < 1e-9  # shear wave: its stiffness is the (negative) pre-stress alone
+
+
+@pytest.mark.parametrize("pot", ["hooke", "powerlaw:1"])
+def test_hooke_does_not_soften(pot):
+    with pytest.raises(NoYieldError, match="does not soften"):
+        continuum_yield(Model("triangular", pot, h=0.05))
+
+
+def test_lattice_yield_paper_value_and_convergence():
+    m = Model("triangular", "hertz", h=0.05)
+    y6 = lattice_yield(m, 6)
+    assert abs(y6.gamma_c - 0.111837508581) < 1e-11
+    assert np.allclose(np.abs(y6.k_soft[:, 0]), 0, atol=1e-12)  # all along b_2: theta = pi/2
+    c = continuum_yield(m).gamma_c
+    gs = [lattice_yield(m, n).gamma_c for n in (6, 12, 24, 48)]
+    assert all(g >= c for g in gs) and gs[-1] - c < gs[0] - c
+
+
+def test_lattice_yield_equals_realspace_hessian_root():
+    m = Model("triangular", "hertz", h=0.05)
+
+    def lowest(g):
+        H = ref.realspace_hessian(ref.primitive_lab("triangular", m.spacing, g), (6, 6), ref.POTS["hertz"])
+        w = np.linalg.eigvalsh(H)
+        return np.sort(np.delete(w, np.argsort(np.abs(w))[:2]))[0]
+
+    lo, hi = 0.10, 0.12
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if lowest(mid) > 0 else (lo, mid)
+    assert abs(lattice_yield(m, 6).gamma_c - 0.5 * (lo + hi)) < 1e-10
+
+
+@settings(max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(logh=st.floats(-12, math.log10(0.3)), alpha=st.sampled_from(["hertz", "powerlaw:2", "powerlaw:3",
+                                                                       "powerlaw:5/4", "powerlaw:6"]),
+       sense=st.sampled_from(["positive", "negative"]))
+def test_property_right_root_over_the_whole_range(logh, alpha, sense):
+    """gamma_c has the sense's sign, E crosses zero there, E > 0 on the direction grid just below."""
+    h = 10**logh
+    m = Model("triangular", alpha, h=h, sense=sense)
+    try:
+        c = continuum_yield(m)
+    except UnstableAtRest:
+        return  # large h: some potentials are unstable unsheared; reported, not a root
+    s = m.sense
+    assert s * c.gamma_c > 0
+    below = ellipticity(m, [c.gamma_c * (1 - 1e-6)], polish=True)[0]
+    assert below > 0
+    if c.method == "float64":
+        above = ellipticity(m, [c.gamma_c * (1 + 1e-6)], polish=True)[0]
+        assert above < 0 or h < 1e-4
+    if h < 1e-3 and alpha == "hertz":  # the series is accurate there: 4/sqrt3 h (1 - h/2 - ...)
+        assert abs(c.gamma_c / (s * 4 / math.sqrt(3) * h * (1 - h / 2)) - 1) < 10 * h**2
+
+
+@pytest.mark.parametrize("h", [1e-12, 1e-9, 1e-6])
+def test_small_h_uses_mpmath_where_float64_cannot(h):
+    c = continuum_yield(Model("triangular", "hertz", h=h))
+    s3, s6 = math.sqrt(3), math.sqrt(6)
+    series = 4 / s3 * h - 2 / s3 * h**2 - 752 * s3 / 243 * h**3 - (11128 * s3 + 65536 * s6) / 2187 * h**4
+    assert abs(c.gamma_c / series - 1) < 1e-14 and c.error < 1e-12
+
+
+def test_precise_root_to_30_digits_matches_float():
+    m = Model("triangular", "hertz", h=0.05)
+    a, b = continuum_yield(m), continuum_yield(m, precise=True)
+    assert abs(float(b.precise[0]) - a.gamma_c) <= a.error * a.gamma_c
+
+
+@pytest.mark.parametrize("bad", [0, 1.5, -1, np.nan, "x"])
+def test_bad_rtol(bad):
+    with pytest.raises(ParameterError):
+        continuum_yield(Model("triangular", "hertz", h=0.05), rtol=bad)
