@@ -120,12 +120,16 @@ class Generator:
     """Prints :class:`KernelSpec` objects into a module."""
 
     backend: str = "numpy"
-    cse: bool = True
+    cse: bool | None = None
+    """Joint CSE (default: on for NumPy; off for mpmath, where a subexpression hoisted out of an untaken
+    Piecewise branch would raise ZeroDivisionError instead of giving an unused inf)."""
     _printer: object = field(init=False, repr=False)
 
     def __post_init__(self):
         if self.backend not in ("numpy", "mpmath"):
             raise ValueError(f"backend must be 'numpy' or 'mpmath', got {self.backend!r}")
+        if self.cse is None:
+            self.cse = self.backend == "numpy"
         self._printer = KernelNumPyPrinter() if self.backend == "numpy" else KernelMpmathPrinter()
 
     @staticmethod

@@ -84,7 +84,7 @@ def _load_cached(potential):
         if not trusted_file(path):
             return None
         text = path.read_text()
-        if not verify(text, expected_key=key):
+        if not verify(text, expected_key=key + suffix):
             return None
         name = f"yieldphonon_user_kernels.{key}{suffix}"
         if name in sys.modules:

@@ -39,7 +39,7 @@ from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_blocks
 from yieldphonon.numeric.longwave import min_over_sphere
 
 __all__ = ["Criterion", "StabilityReport", "stability", "first_instability", "finite_k_yield", "born_yield",
-           "KEEP_OUT"]
+           "criteria_curves", "KEEP_OUT"]
 
 KEEP_OUT = 0.15
 """The finite-k scan leaves out |k| < KEEP_OUT |b|_min (the long-wave criterion's domain)."""
@@ -301,3 +301,31 @@ def first_instability(model) -> float:
     if r.gamma_c is None:
         raise NoYieldError("gamma", f"{model.label} has no instability for |gamma| <= {model.gamma_max:g}")
     return r.gamma_c
+
+
+def criteria_curves(model, gammas, M=None) -> dict:
+    """The three criteria as functions of the strain (for plotting them against gamma).
+
+    Returns
+    -------
+    dict of ndarray, shape (n_gamma,)
+        ``gamma``; ``long_wave``: min_u lambda_min(Lambda_2(u)) (polished);
+        ``finite_k``: the lowest grid local minimum of lambda_min(Lambda(k))/|k|^2
+        away from the long-wave region (inf where there is none); ``born``: the
+        smallest eigenvalue of Born's matrix. Each is > 0 where its criterion holds.
+    """
+    from yieldphonon.numeric.yielding import ellipticity
+
+    g = np.asarray(gammas, dtype=float)
+    for x in g:
+        model.check_gamma(x)
+    M = M or (32 if model.dim == 2 else 16)
+    X, out = _zone_grid(model, M)
+    S = _normalised(model, g, X)
+    fk = []
+    for row in S:
+        row = np.where(out, np.inf, row)
+        mins = _local_minima(row, out, M, model.dim)
+        fk.append(float(row[mins].min()) if np.any(mins) else np.inf)
+    return {"gamma": g, "long_wave": ellipticity(model, g, polish=True), "finite_k": np.array(fk),
+            "born": np.array([born_min_eigenvalue(model, x)[0] for x in g])}

@@ -355,12 +355,15 @@ def refine_precise(cy: ContinuumYield, digits: int = 30, bracket=None) -> Contin
     """Refine a float64 yield point with mpmath to ``digits`` digits.
 
     How it works: with v = u_c + E s (E the tangent basis at the float64 u_c),
-    the inner solve finds s with d det Lambda_2(v) / d s = 0 (the direction that
-    minimises det at this strain; at a zero of det the critical points of
+    the inner solve finds s with d det Lambda_2(v) / d s = 0 by Newton steps with
+    the analytic gradient (adjugate formula) and a Hessian taken once by finite
+    differences (it minimises det at this strain; at a zero of det the critical points of
     det(v) and of det on the sphere coincide, so no normalisation is needed),
     and the outer one the strain where that minimum of det crosses 0, inside
     ``bracket`` (default: the float64 root widened by 100 times its error
-    bound, else the scan's bracket), with the Illinois method. Geometry and
+    bound, else the scan's bracket), by the Anderson-Bjoerck method or, where
+    that stalls (a square-root kink when a contact is about to open), bisection.
+    Geometry and
     pair kernels are the model's exact definition at ``digits + 15`` digits.
     """
     import mpmath as mp
@@ -395,17 +398,32 @@ def refine_precise(cy: ContinuumYield, digits: int = 30, bracket=None) -> Contin
             return _det(L) / scale[0], grad, v, st
 
         s_last = [[mp.mpf(0)] * (dim - 1)]
+        hess = [None]
+
+        def hessian(g, s):
+            """d^2 det / ds_a ds_b by central differences of the analytic gradient (once: it barely changes)."""
+            eps = mp.mpf(10) ** (-(work // 3))
+            H = mp.matrix(dim - 1, dim - 1)
+            for b in range(dim - 1):
+                sp_, sm = list(s), list(s)
+                sp_[b] += eps
+                sm[b] -= eps
+                gp, gm = det_and_grad(g, sp_)[1], det_and_grad(g, sm)[1]
+                for a in range(dim - 1):
+                    H[a, b] = (gp[a] - gm[a]) / (2 * eps)
+            return H
 
         def inner(g):
-            def gr(*s):
-                return det_and_grad(g, s)[1] if dim > 2 else det_and_grad(g, s)[1][0]
-
-            x0 = s_last[0] if dim > 2 else s_last[0][0]
-            try:
-                sol = mp.findroot(gr, x0, tol=mp.mpf(10) ** (-digits - 8), maxsteps=50, verify=False)
-            except (ZeroDivisionError, ValueError):
-                sol = x0
-            s = list(sol) if dim > 2 else [sol]
+            """The direction minimising det at strain g: Newton steps with a fixed Hessian (contracts fast)."""
+            s = list(s_last[0])
+            if hess[0] is None:
+                hess[0] = mp.inverse(hessian(g, s))
+            for _ in range(8):
+                grad = det_and_grad(g, s)[1]
+                step = hess[0] * mp.matrix(grad)
+                s = [s[a] - step[a] for a in range(dim - 1)]
+                if max(abs(x) for x in step) <= mp.mpf(10) ** (-work + 5) * (1 + max(abs(x) for x in s)):
+                    break
             s_last[0] = s
             return s
 

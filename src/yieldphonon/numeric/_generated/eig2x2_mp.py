@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-eig2x2_mp
-# body-sha256 7e54f3367c91f14f969e4c1f5553ff849a7b17b422be382070738f19c0c48ec0
+# body-sha256 9c9c2eb60425483904da15c52d21a00bd99e29951e2d75f91eba41c905df59f4
 """Stable eigen-pairs of a symmetric 2x2 matrix. (mpmath)
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -37,15 +37,8 @@ def omega2_pm(Lxx, Lxy, Lyy):
     -------
     omega2_minus, omega2_plus : float or ndarray
     """
-    x0 = Lxy**2
-    x1 = 2*Lxx*Lyy - 2*x0
-    x2 = mpmath.sqrt(4*x0 + (Lxx - Lyy)**2)
-    x3 = Lxx + Lyy
-    x4 = (x3 >= 0)
-    x5 = (mpmath.mpf(1)/mpmath.mpf(2))*x2
-    x6 = (mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy
-    omega2_minus = ((_safe_div(x1, x2 + x3)) if x4 else (-x5 + x6))
-    omega2_plus = ((x5 + x6) if x4 else (_safe_div(x1, -x2 + x3)))
+    omega2_minus = ((_safe_div(2*Lxx*Lyy - 2*Lxy**2, Lxx + Lyy + mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2))) if (Lxx + Lyy >= 0) else ((mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy - mpmath.mpf(1)/mpmath.mpf(2)*mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)))
+    omega2_plus = (((mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy + (mpmath.mpf(1)/mpmath.mpf(2))*mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) if (Lxx + Lyy >= 0) else (_safe_div(2*Lxx*Lyy - 2*Lxy**2, Lxx + Lyy - mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2))))
     return (omega2_minus, omega2_plus,)
 
 
@@ -61,25 +54,9 @@ def eigvec_pm(Lxx, Lxy, Lyy):
     -------
     Umx, Umy, Upx, Upy : float or ndarray
     """
-    x0 = Lxy**2
-    x1 = mpmath.sqrt(4*x0 + (Lxx - Lyy)**2)
-    x2 = Lxx + Lyy
-    wm = ((_safe_div(2*Lxx*Lyy - 2*x0, x1 + x2)) if (x2 >= 0) else ((mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy - mpmath.mpf(1)/mpmath.mpf(2)*x1))
-    x3 = Lxy**2
-    x4 = (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Lxx + Lyy) >= mpmath.sqrt(4*x3 + (Lxx - Lyy)**2))
-    x5 = -wm
-    x6 = Lxx + x5
-    x7 = x3 + x6**2
-    x8 = 1/mpmath.sqrt(x7)
-    x9 = Lyy + x5
-    x10 = x3 + x9**2
-    x11 = (x7 >= x10) and (x7 > 0)
-    x12 = ((-1) if (Lxy*x6 + Lxy*x9 > 0) else (1))/mpmath.sqrt(x10)
-    x13 = (x10 > 0)
-    x14 = ((1) if x4 else (-Lxy*x8) if x11 else (x12*x9) if x13 else (1))
-    x15 = ((0) if x4 else (x6*x8) if x11 else (-Lxy*x12) if x13 else (0))
-    Umx = x14
-    Umy = x15
-    Upx = -x15
-    Upy = x14
+    wm = ((_safe_div(2*Lxx*Lyy - 2*Lxy**2, Lxx + Lyy + mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2))) if (Lxx + Lyy >= 0) else ((mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy - mpmath.mpf(1)/mpmath.mpf(2)*mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)))
+    Umx = ((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Lxx + Lyy) >= mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) else (-Lxy/mpmath.sqrt(Lxy**2 + (Lxx - wm)**2)) if (Lxy**2 + (Lxx - wm)**2 >= Lxy**2 + (Lyy - wm)**2) and (Lxy**2 + (Lxx - wm)**2 > 0) else ((Lyy - wm)*((-1) if (Lxy*(Lxx - wm) + Lxy*(Lyy - wm) > 0) else (1))/mpmath.sqrt(Lxy**2 + (Lyy - wm)**2)) if (Lxy**2 + (Lyy - wm)**2 > 0) else (1))
+    Umy = ((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Lxx + Lyy) >= mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) else ((Lxx - wm)/mpmath.sqrt(Lxy**2 + (Lxx - wm)**2)) if (Lxy**2 + (Lxx - wm)**2 >= Lxy**2 + (Lyy - wm)**2) and (Lxy**2 + (Lxx - wm)**2 > 0) else (-Lxy*((-1) if (Lxy*(Lxx - wm) + Lxy*(Lyy - wm) > 0) else (1))/mpmath.sqrt(Lxy**2 + (Lyy - wm)**2)) if (Lxy**2 + (Lyy - wm)**2 > 0) else (0))
+    Upx = -((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Lxx + Lyy) >= mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) else ((Lxx - wm)/mpmath.sqrt(Lxy**2 + (Lxx - wm)**2)) if (Lxy**2 + (Lxx - wm)**2 >= Lxy**2 + (Lyy - wm)**2) and (Lxy**2 + (Lxx - wm)**2 > 0) else (-Lxy*((-1) if (Lxy*(Lxx - wm) + Lxy*(Lyy - wm) > 0) else (1))/mpmath.sqrt(Lxy**2 + (Lyy - wm)**2)) if (Lxy**2 + (Lyy - wm)**2 > 0) else (0))
+    Upy = ((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Lxx + Lyy) >= mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) else (-Lxy/mpmath.sqrt(Lxy**2 + (Lxx - wm)**2)) if (Lxy**2 + (Lxx - wm)**2 >= Lxy**2 + (Lyy - wm)**2) and (Lxy**2 + (Lxx - wm)**2 > 0) else ((Lyy - wm)*((-1) if (Lxy*(Lxx - wm) + Lxy*(Lyy - wm) > 0) else (1))/mpmath.sqrt(Lxy**2 + (Lyy - wm)**2)) if (Lxy**2 + (Lyy - wm)**2 > 0) else (1))
     return (Umx, Umy, Upx, Upy,)

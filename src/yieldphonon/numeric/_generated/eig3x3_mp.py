@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-eig3x3_mp
-# body-sha256 7baef5d649262b7c87005db2c8b27415394fb604391c2f3615811d6c01c837cd
+# body-sha256 21de96c3af277bc03da50127e2e49e256d78de16f6a5c8c31d7f4e7dcfd721e6
 """Eigen-pairs of a symmetric 3x3 matrix (closed form). (mpmath)
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -45,85 +45,27 @@ def eigvals3(Axx, Ayy, Azz, Axy, Ayz, Axz):
     -------
     l1, l2, l3 : float or ndarray
     """
-    x0 = (mpmath.mpf(1)/mpmath.mpf(3))*Axx
-    x1 = (mpmath.mpf(1)/mpmath.mpf(3))*Azz
-    x2 = (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - x0 - x1
-    x3 = (mpmath.mpf(1)/mpmath.mpf(3))*Ayy
-    x4 = x0 + x3
-    x5 = (mpmath.mpf(2)/mpmath.mpf(3))*Azz - x4
-    x6 = (mpmath.mpf(2)/mpmath.mpf(3))*Axx - x1 - x3
-    x7 = Ayz**2
-    x8 = (mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*x2**2 + (mpmath.mpf(1)/mpmath.mpf(6))*x5**2 + (mpmath.mpf(1)/mpmath.mpf(6))*x6**2 + (mpmath.mpf(1)/mpmath.mpf(3))*x7
-    x9 = (mpmath.mpf(1)/mpmath.mpf(3))*mpmath.acos(max(mpmath.mpf(-1), min(mpmath.mpf(1), _safe_div(-Axy*(Axy*x5 - Axz*Ayz) + Axz*(Axy*Ayz - Axz*x2) + x6*(x2*x5 - x7), 2*x8**(mpmath.mpf(3)/mpmath.mpf(2))))))
-    x10 = 2*mpmath.sqrt(x8)
-    x11 = x10*mpmath.sin(x9 + (mpmath.mpf(1)/mpmath.mpf(6))*mpmath.pi)
-    x12 = x1 + x4
-    x13 = x10*mpmath.cos(x9)
-    t1 = -x11 + x12
-    t2 = x11 + x12 - x13
-    t3 = x12 + x13
+    t1 = (mpmath.mpf(1)/mpmath.mpf(3))*Axx + (mpmath.mpf(1)/mpmath.mpf(3))*Ayy + (mpmath.mpf(1)/mpmath.mpf(3))*Azz - 2*mpmath.sqrt((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)*mpmath.sin((mpmath.mpf(1)/mpmath.mpf(3))*mpmath.acos(max(mpmath.mpf(-1), min(mpmath.mpf(1), _safe_div(-Axy*(Axy*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz) - Axz*Ayz) + Axz*(Axy*Ayz - Axz*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)) + (-Ayz**2 + (-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz), 2*((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)**(mpmath.mpf(3)/mpmath.mpf(2)))))) + (mpmath.mpf(1)/mpmath.mpf(6))*mpmath.pi)
+    t2 = (mpmath.mpf(1)/mpmath.mpf(3))*Axx + (mpmath.mpf(1)/mpmath.mpf(3))*Ayy + (mpmath.mpf(1)/mpmath.mpf(3))*Azz + 2*mpmath.sqrt((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)*mpmath.sin((mpmath.mpf(1)/mpmath.mpf(3))*mpmath.acos(max(mpmath.mpf(-1), min(mpmath.mpf(1), _safe_div(-Axy*(Axy*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz) - Axz*Ayz) + Axz*(Axy*Ayz - Axz*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)) + (-Ayz**2 + (-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz), 2*((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)**(mpmath.mpf(3)/mpmath.mpf(2)))))) + (mpmath.mpf(1)/mpmath.mpf(6))*mpmath.pi) - 2*mpmath.sqrt((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)*mpmath.cos((mpmath.mpf(1)/mpmath.mpf(3))*mpmath.acos(max(mpmath.mpf(-1), min(mpmath.mpf(1), _safe_div(-Axy*(Axy*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz) - Axz*Ayz) + Axz*(Axy*Ayz - Axz*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)) + (-Ayz**2 + (-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz), 2*((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)**(mpmath.mpf(3)/mpmath.mpf(2)))))))
+    t3 = (mpmath.mpf(1)/mpmath.mpf(3))*Axx + (mpmath.mpf(1)/mpmath.mpf(3))*Ayy + (mpmath.mpf(1)/mpmath.mpf(3))*Azz + 2*mpmath.sqrt((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)*mpmath.cos((mpmath.mpf(1)/mpmath.mpf(3))*mpmath.acos(max(mpmath.mpf(-1), min(mpmath.mpf(1), _safe_div(-Axy*(Axy*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz) - Axz*Ayz) + Axz*(Axy*Ayz - Axz*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)) + (-Ayz**2 + (-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz), 2*((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)**(mpmath.mpf(3)/mpmath.mpf(2)))))))
     iso = ((t3) if (t1 - t2 >= t2 - t3) else (t1))
-    x14 = -iso
-    x15 = Ayy + x14
-    x16 = Axy*Ayz - Axz*x15
-    x17 = Axx + x14
-    x18 = Axy*Axz - Ayz*x17
-    x19 = x16**2
-    x20 = -Axy**2 + x15*x17
-    x21 = x18**2 + x19 + x20**2
-    x22 = 1/mpmath.sqrt(x21)
-    x23 = -x18
-    x24 = Azz + x14
-    x25 = Axy*x24 - Axz*Ayz
-    x26 = Axz**2 - x17*x24
-    x27 = x23**2 + x25**2 + x26**2
-    x28 = -x25
-    x29 = -Ayz**2 + x15*x24
-    x30 = x19 + x28**2 + x29**2
-    x31 = (x21 >= x30) and (x27 <= x21) and (x21 > 0)
-    x32 = 1/mpmath.sqrt(x27)
-    x33 = (x27 >= x30) and (x27 > 0)
-    x34 = 1/mpmath.sqrt(x30)
-    x35 = (x30 > 0)
-    vx = ((x16*x22) if x31 else (x25*x32) if x33 else (x29*x34) if x35 else (1))
-    vy = ((x18*x22) if x31 else (x26*x32) if x33 else (x28*x34) if x35 else (0))
-    vz = ((x20*x22) if x31 else (x23*x32) if x33 else (x16*x34) if x35 else (0))
-    x36 = abs(vx)
-    x37 = abs(vy)
-    x38 = abs(vz)
-    x39 = (x36 <= x37) and (x36 <= x38)
-    x40 = (x37 <= x38)
-    rx = ((0) if x39 else (-vz) if x40 else (vy))
-    ry = ((vz) if x39 else (0) if x40 else (-vx))
-    rz = ((-vy) if x39 else (vx) if x40 else (0))
-    x41 = mpmath.sqrt(rx**2 + ry**2 + rz**2)
-    x42 = 1/x41
-    x43 = (x41 > 0)
-    px = ((rx*x42) if x43 else (0))
-    py = ((ry*x42) if x43 else (1))
-    pz = ((rz*x42) if x43 else (0))
-    x44 = Axx*px + Axy*py + Axz*pz
-    x45 = Axy*px + Ayy*py + Ayz*pz
-    x46 = Axz*px + Ayz*py + Azz*pz
-    x47 = -px*vy + py*vx
-    x48 = px*vz - pz*vx
-    x49 = -py*vz + pz*vy
-    Mpp = px*x44 + py*x45 + pz*x46
-    Mpq = x44*x49 + x45*x48 + x46*x47
-    Mqq = x47*(Axz*x49 + Ayz*x48 + Azz*x47) + x48*(Axy*x49 + Ayy*x48 + Ayz*x47) + x49*(Axx*x49 + Axy*x48 + Axz*x47)
-    x50 = Mpq**2
-    x51 = 2*Mpp*Mqq - 2*x50
-    x52 = mpmath.sqrt(4*x50 + (Mpp - Mqq)**2)
-    x53 = Mpp + Mqq
-    x54 = (x53 >= 0)
-    x55 = (mpmath.mpf(1)/mpmath.mpf(2))*x52
-    x56 = (mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq
-    lo = ((_safe_div(x51, x52 + x53)) if x54 else (-x55 + x56))
-    hi = ((x55 + x56) if x54 else (_safe_div(x51, -x52 + x53)))
-    x57 = (t1 - t2 >= t2 - t3)
-    l1 = ((lo) if x57 else (iso))
-    l2 = ((hi) if x57 else (lo))
-    l3 = ((iso) if x57 else (hi))
+    vx = (((Axy*Ayz - Axz*(Ayy - iso))/mpmath.sqrt((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2)) if ((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 >= (-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2) and ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 <= (-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2) and ((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 > 0) else ((Axy*(Azz - iso) - Axz*Ayz)/mpmath.sqrt((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2)) if ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 >= (-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2) and ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 > 0) else ((-Ayz**2 + (Ayy - iso)*(Azz - iso))/mpmath.sqrt((-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2)) if ((-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2 > 0) else (1))
+    vy = (((Axy*Axz - Ayz*(Axx - iso))/mpmath.sqrt((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2)) if ((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 >= (-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2) and ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 <= (-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2) and ((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 > 0) else ((Axz**2 - (Axx - iso)*(Azz - iso))/mpmath.sqrt((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2)) if ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 >= (-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2) and ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 > 0) else ((-Axy*(Azz - iso) + Axz*Ayz)/mpmath.sqrt((-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2)) if ((-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2 > 0) else (0))
+    vz = (((-Axy**2 + (Axx - iso)*(Ayy - iso))/mpmath.sqrt((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2)) if ((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 >= (-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2) and ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 <= (-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2) and ((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 > 0) else ((-Axy*Axz + Ayz*(Axx - iso))/mpmath.sqrt((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2)) if ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 >= (-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2) and ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 > 0) else ((Axy*Ayz - Axz*(Ayy - iso))/mpmath.sqrt((-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2)) if ((-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2 > 0) else (0))
+    rx = ((0) if (abs(vx) <= abs(vy)) and (abs(vx) <= abs(vz)) else (-vz) if (abs(vy) <= abs(vz)) else (vy))
+    ry = ((vz) if (abs(vx) <= abs(vy)) and (abs(vx) <= abs(vz)) else (0) if (abs(vy) <= abs(vz)) else (-vx))
+    rz = ((-vy) if (abs(vx) <= abs(vy)) and (abs(vx) <= abs(vz)) else (vx) if (abs(vy) <= abs(vz)) else (0))
+    px = ((rx/mpmath.sqrt(rx**2 + ry**2 + rz**2)) if (mpmath.sqrt(rx**2 + ry**2 + rz**2) > 0) else (0))
+    py = ((ry/mpmath.sqrt(rx**2 + ry**2 + rz**2)) if (mpmath.sqrt(rx**2 + ry**2 + rz**2) > 0) else (1))
+    pz = ((rz/mpmath.sqrt(rx**2 + ry**2 + rz**2)) if (mpmath.sqrt(rx**2 + ry**2 + rz**2) > 0) else (0))
+    Mpp = px*(Axx*px + Axy*py + Axz*pz) + py*(Axy*px + Ayy*py + Ayz*pz) + pz*(Axz*px + Ayz*py + Azz*pz)
+    Mpq = (-px*vy + py*vx)*(Axz*px + Ayz*py + Azz*pz) + (px*vz - pz*vx)*(Axy*px + Ayy*py + Ayz*pz) + (-py*vz + pz*vy)*(Axx*px + Axy*py + Axz*pz)
+    Mqq = (-px*vy + py*vx)*(Axz*(-py*vz + pz*vy) + Ayz*(px*vz - pz*vx) + Azz*(-px*vy + py*vx)) + (px*vz - pz*vx)*(Axy*(-py*vz + pz*vy) + Ayy*(px*vz - pz*vx) + Ayz*(-px*vy + py*vx)) + (-py*vz + pz*vy)*(Axx*(-py*vz + pz*vy) + Axy*(px*vz - pz*vx) + Axz*(-px*vy + py*vx))
+    lo = ((_safe_div(2*Mpp*Mqq - 2*Mpq**2, Mpp + Mqq + mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2))) if (Mpp + Mqq >= 0) else ((mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq - mpmath.mpf(1)/mpmath.mpf(2)*mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)))
+    hi = (((mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq + (mpmath.mpf(1)/mpmath.mpf(2))*mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) if (Mpp + Mqq >= 0) else (_safe_div(2*Mpp*Mqq - 2*Mpq**2, Mpp + Mqq - mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2))))
+    l1 = ((lo) if (t1 - t2 >= t2 - t3) else (iso))
+    l2 = ((hi) if (t1 - t2 >= t2 - t3) else (lo))
+    l3 = ((iso) if (t1 - t2 >= t2 - t3) else (hi))
     return (l1, l2, l3,)
 
 
@@ -139,114 +81,34 @@ def eigh3(Axx, Ayy, Azz, Axy, Ayz, Axz):
     -------
     l1, l2, l3, v1x, v1y, v1z, v2x, ..., v3z : float or ndarray
     """
-    x0 = (mpmath.mpf(1)/mpmath.mpf(3))*Axx
-    x1 = (mpmath.mpf(1)/mpmath.mpf(3))*Azz
-    x2 = (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - x0 - x1
-    x3 = (mpmath.mpf(1)/mpmath.mpf(3))*Ayy
-    x4 = x0 + x3
-    x5 = (mpmath.mpf(2)/mpmath.mpf(3))*Azz - x4
-    x6 = (mpmath.mpf(2)/mpmath.mpf(3))*Axx - x1 - x3
-    x7 = Ayz**2
-    x8 = (mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*x2**2 + (mpmath.mpf(1)/mpmath.mpf(6))*x5**2 + (mpmath.mpf(1)/mpmath.mpf(6))*x6**2 + (mpmath.mpf(1)/mpmath.mpf(3))*x7
-    x9 = (mpmath.mpf(1)/mpmath.mpf(3))*mpmath.acos(max(mpmath.mpf(-1), min(mpmath.mpf(1), _safe_div(-Axy*(Axy*x5 - Axz*Ayz) + Axz*(Axy*Ayz - Axz*x2) + x6*(x2*x5 - x7), 2*x8**(mpmath.mpf(3)/mpmath.mpf(2))))))
-    x10 = 2*mpmath.sqrt(x8)
-    x11 = x10*mpmath.sin(x9 + (mpmath.mpf(1)/mpmath.mpf(6))*mpmath.pi)
-    x12 = x1 + x4
-    x13 = x10*mpmath.cos(x9)
-    t1 = -x11 + x12
-    t2 = x11 + x12 - x13
-    t3 = x12 + x13
+    t1 = (mpmath.mpf(1)/mpmath.mpf(3))*Axx + (mpmath.mpf(1)/mpmath.mpf(3))*Ayy + (mpmath.mpf(1)/mpmath.mpf(3))*Azz - 2*mpmath.sqrt((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)*mpmath.sin((mpmath.mpf(1)/mpmath.mpf(3))*mpmath.acos(max(mpmath.mpf(-1), min(mpmath.mpf(1), _safe_div(-Axy*(Axy*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz) - Axz*Ayz) + Axz*(Axy*Ayz - Axz*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)) + (-Ayz**2 + (-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz), 2*((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)**(mpmath.mpf(3)/mpmath.mpf(2)))))) + (mpmath.mpf(1)/mpmath.mpf(6))*mpmath.pi)
+    t2 = (mpmath.mpf(1)/mpmath.mpf(3))*Axx + (mpmath.mpf(1)/mpmath.mpf(3))*Ayy + (mpmath.mpf(1)/mpmath.mpf(3))*Azz + 2*mpmath.sqrt((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)*mpmath.sin((mpmath.mpf(1)/mpmath.mpf(3))*mpmath.acos(max(mpmath.mpf(-1), min(mpmath.mpf(1), _safe_div(-Axy*(Axy*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz) - Axz*Ayz) + Axz*(Axy*Ayz - Axz*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)) + (-Ayz**2 + (-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz), 2*((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)**(mpmath.mpf(3)/mpmath.mpf(2)))))) + (mpmath.mpf(1)/mpmath.mpf(6))*mpmath.pi) - 2*mpmath.sqrt((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)*mpmath.cos((mpmath.mpf(1)/mpmath.mpf(3))*mpmath.acos(max(mpmath.mpf(-1), min(mpmath.mpf(1), _safe_div(-Axy*(Axy*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz) - Axz*Ayz) + Axz*(Axy*Ayz - Axz*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)) + (-Ayz**2 + (-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz), 2*((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)**(mpmath.mpf(3)/mpmath.mpf(2)))))))
+    t3 = (mpmath.mpf(1)/mpmath.mpf(3))*Axx + (mpmath.mpf(1)/mpmath.mpf(3))*Ayy + (mpmath.mpf(1)/mpmath.mpf(3))*Azz + 2*mpmath.sqrt((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)*mpmath.cos((mpmath.mpf(1)/mpmath.mpf(3))*mpmath.acos(max(mpmath.mpf(-1), min(mpmath.mpf(1), _safe_div(-Axy*(Axy*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz) - Axz*Ayz) + Axz*(Axy*Ayz - Axz*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)) + (-Ayz**2 + (-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz), 2*((mpmath.mpf(1)/mpmath.mpf(3))*Axy**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Axz**2 + (mpmath.mpf(1)/mpmath.mpf(3))*Ayz**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy + (mpmath.mpf(2)/mpmath.mpf(3))*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*(-mpmath.mpf(1)/mpmath.mpf(3)*Axx + (mpmath.mpf(2)/mpmath.mpf(3))*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2 + (mpmath.mpf(1)/mpmath.mpf(6))*((mpmath.mpf(2)/mpmath.mpf(3))*Axx - mpmath.mpf(1)/mpmath.mpf(3)*Ayy - mpmath.mpf(1)/mpmath.mpf(3)*Azz)**2)**(mpmath.mpf(3)/mpmath.mpf(2)))))))
     iso = ((t3) if (t1 - t2 >= t2 - t3) else (t1))
-    x14 = -iso
-    x15 = Ayy + x14
-    x16 = Axy*Ayz - Axz*x15
-    x17 = Axx + x14
-    x18 = Axy*Axz - Ayz*x17
-    x19 = x16**2
-    x20 = -Axy**2 + x15*x17
-    x21 = x18**2 + x19 + x20**2
-    x22 = 1/mpmath.sqrt(x21)
-    x23 = -x18
-    x24 = Azz + x14
-    x25 = Axy*x24 - Axz*Ayz
-    x26 = Axz**2 - x17*x24
-    x27 = x23**2 + x25**2 + x26**2
-    x28 = -x25
-    x29 = -Ayz**2 + x15*x24
-    x30 = x19 + x28**2 + x29**2
-    x31 = (x21 >= x30) and (x27 <= x21) and (x21 > 0)
-    x32 = 1/mpmath.sqrt(x27)
-    x33 = (x27 >= x30) and (x27 > 0)
-    x34 = 1/mpmath.sqrt(x30)
-    x35 = (x30 > 0)
-    vx = ((x16*x22) if x31 else (x25*x32) if x33 else (x29*x34) if x35 else (1))
-    vy = ((x18*x22) if x31 else (x26*x32) if x33 else (x28*x34) if x35 else (0))
-    vz = ((x20*x22) if x31 else (x23*x32) if x33 else (x16*x34) if x35 else (0))
-    x36 = abs(vx)
-    x37 = abs(vy)
-    x38 = abs(vz)
-    x39 = (x36 <= x37) and (x36 <= x38)
-    x40 = (x37 <= x38)
-    rx = ((0) if x39 else (-vz) if x40 else (vy))
-    ry = ((vz) if x39 else (0) if x40 else (-vx))
-    rz = ((-vy) if x39 else (vx) if x40 else (0))
-    x41 = mpmath.sqrt(rx**2 + ry**2 + rz**2)
-    x42 = 1/x41
-    x43 = (x41 > 0)
-    px = ((rx*x42) if x43 else (0))
-    py = ((ry*x42) if x43 else (1))
-    pz = ((rz*x42) if x43 else (0))
-    x44 = Axx*px + Axy*py + Axz*pz
-    x45 = Axy*px + Ayy*py + Ayz*pz
-    x46 = Axz*px + Ayz*py + Azz*pz
-    x47 = -px*vy + py*vx
-    x48 = px*vz - pz*vx
-    x49 = -py*vz + pz*vy
-    Mpp = px*x44 + py*x45 + pz*x46
-    Mpq = x44*x49 + x45*x48 + x46*x47
-    Mqq = x47*(Axz*x49 + Ayz*x48 + Azz*x47) + x48*(Axy*x49 + Ayy*x48 + Ayz*x47) + x49*(Axx*x49 + Axy*x48 + Axz*x47)
-    x50 = Mpq**2
-    x51 = 2*Mpp*Mqq - 2*x50
-    x52 = mpmath.sqrt(4*x50 + (Mpp - Mqq)**2)
-    x53 = Mpp + Mqq
-    x54 = (x53 >= 0)
-    x55 = (mpmath.mpf(1)/mpmath.mpf(2))*x52
-    x56 = (mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq
-    lo = ((_safe_div(x51, x52 + x53)) if x54 else (-x55 + x56))
-    hi = ((x55 + x56) if x54 else (_safe_div(x51, -x52 + x53)))
-    x57 = (t1 - t2 >= t2 - t3)
-    x58 = Mpq**2
-    x59 = (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*x58 + (Mpp - Mqq)**2))
-    x60 = -lo
-    x61 = Mpp + x60
-    x62 = x58 + x61**2
-    x63 = 1/mpmath.sqrt(x62)
-    x64 = Mqq + x60
-    x65 = x58 + x64**2
-    x66 = (x62 >= x65) and (x62 > 0)
-    x67 = ((-1) if (Mpq*x61 + Mpq*x64 > 0) else (1))/mpmath.sqrt(x65)
-    x68 = (x65 > 0)
-    x69 = ((1) if x59 else (-Mpq*x63) if x66 else (x64*x67) if x68 else (1))
-    x70 = -py*vz + pz*vy
-    x71 = ((0) if x59 else (x61*x63) if x66 else (-Mpq*x67) if x68 else (0))
-    x72 = px*x69 + x70*x71
-    x73 = px*vz - pz*vx
-    x74 = py*x69 + x71*x73
-    x75 = -px*vy + py*vx
-    x76 = pz*x69 + x71*x75
-    x77 = -px*x71 + x69*x70
-    x78 = -py*x71 + x69*x73
-    x79 = -pz*x71 + x69*x75
-    l1 = ((lo) if x57 else (iso))
-    l2 = ((hi) if x57 else (lo))
-    l3 = ((iso) if x57 else (hi))
-    v1x = ((x72) if x57 else (vx))
-    v1y = ((x74) if x57 else (vy))
-    v1z = ((x76) if x57 else (vz))
-    v2x = ((x77) if x57 else (x72))
-    v2y = ((x78) if x57 else (x74))
-    v2z = ((x79) if x57 else (x76))
-    v3x = ((vx) if x57 else (x77))
-    v3y = ((vy) if x57 else (x78))
-    v3z = ((vz) if x57 else (x79))
+    vx = (((Axy*Ayz - Axz*(Ayy - iso))/mpmath.sqrt((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2)) if ((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 >= (-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2) and ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 <= (-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2) and ((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 > 0) else ((Axy*(Azz - iso) - Axz*Ayz)/mpmath.sqrt((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2)) if ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 >= (-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2) and ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 > 0) else ((-Ayz**2 + (Ayy - iso)*(Azz - iso))/mpmath.sqrt((-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2)) if ((-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2 > 0) else (1))
+    vy = (((Axy*Axz - Ayz*(Axx - iso))/mpmath.sqrt((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2)) if ((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 >= (-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2) and ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 <= (-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2) and ((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 > 0) else ((Axz**2 - (Axx - iso)*(Azz - iso))/mpmath.sqrt((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2)) if ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 >= (-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2) and ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 > 0) else ((-Axy*(Azz - iso) + Axz*Ayz)/mpmath.sqrt((-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2)) if ((-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2 > 0) else (0))
+    vz = (((-Axy**2 + (Axx - iso)*(Ayy - iso))/mpmath.sqrt((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2)) if ((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 >= (-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2) and ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 <= (-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2) and ((-Axy**2 + (Axx - iso)*(Ayy - iso))**2 + (Axy*Axz - Ayz*(Axx - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 > 0) else ((-Axy*Axz + Ayz*(Axx - iso))/mpmath.sqrt((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2)) if ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 >= (-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2) and ((Axz**2 - (Axx - iso)*(Azz - iso))**2 + (-Axy*Axz + Ayz*(Axx - iso))**2 + (Axy*(Azz - iso) - Axz*Ayz)**2 > 0) else ((Axy*Ayz - Axz*(Ayy - iso))/mpmath.sqrt((-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2)) if ((-Ayz**2 + (Ayy - iso)*(Azz - iso))**2 + (Axy*Ayz - Axz*(Ayy - iso))**2 + (-Axy*(Azz - iso) + Axz*Ayz)**2 > 0) else (0))
+    rx = ((0) if (abs(vx) <= abs(vy)) and (abs(vx) <= abs(vz)) else (-vz) if (abs(vy) <= abs(vz)) else (vy))
+    ry = ((vz) if (abs(vx) <= abs(vy)) and (abs(vx) <= abs(vz)) else (0) if (abs(vy) <= abs(vz)) else (-vx))
+    rz = ((-vy) if (abs(vx) <= abs(vy)) and (abs(vx) <= abs(vz)) else (vx) if (abs(vy) <= abs(vz)) else (0))
+    px = ((rx/mpmath.sqrt(rx**2 + ry**2 + rz**2)) if (mpmath.sqrt(rx**2 + ry**2 + rz**2) > 0) else (0))
+    py = ((ry/mpmath.sqrt(rx**2 + ry**2 + rz**2)) if (mpmath.sqrt(rx**2 + ry**2 + rz**2) > 0) else (1))
+    pz = ((rz/mpmath.sqrt(rx**2 + ry**2 + rz**2)) if (mpmath.sqrt(rx**2 + ry**2 + rz**2) > 0) else (0))
+    Mpp = px*(Axx*px + Axy*py + Axz*pz) + py*(Axy*px + Ayy*py + Ayz*pz) + pz*(Axz*px + Ayz*py + Azz*pz)
+    Mpq = (-px*vy + py*vx)*(Axz*px + Ayz*py + Azz*pz) + (px*vz - pz*vx)*(Axy*px + Ayy*py + Ayz*pz) + (-py*vz + pz*vy)*(Axx*px + Axy*py + Axz*pz)
+    Mqq = (-px*vy + py*vx)*(Axz*(-py*vz + pz*vy) + Ayz*(px*vz - pz*vx) + Azz*(-px*vy + py*vx)) + (px*vz - pz*vx)*(Axy*(-py*vz + pz*vy) + Ayy*(px*vz - pz*vx) + Ayz*(-px*vy + py*vx)) + (-py*vz + pz*vy)*(Axx*(-py*vz + pz*vy) + Axy*(px*vz - pz*vx) + Axz*(-px*vy + py*vx))
+    lo = ((_safe_div(2*Mpp*Mqq - 2*Mpq**2, Mpp + Mqq + mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2))) if (Mpp + Mqq >= 0) else ((mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq - mpmath.mpf(1)/mpmath.mpf(2)*mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)))
+    hi = (((mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq + (mpmath.mpf(1)/mpmath.mpf(2))*mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) if (Mpp + Mqq >= 0) else (_safe_div(2*Mpp*Mqq - 2*Mpq**2, Mpp + Mqq - mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2))))
+    l1 = ((lo) if (t1 - t2 >= t2 - t3) else (iso))
+    l2 = ((hi) if (t1 - t2 >= t2 - t3) else (lo))
+    l3 = ((iso) if (t1 - t2 >= t2 - t3) else (hi))
+    v1x = ((px*((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else (-Mpq/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else ((Mqq - lo)*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (1)) + (-py*vz + pz*vy)*((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else ((Mpp - lo)/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else (-Mpq*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (0))) if (t1 - t2 >= t2 - t3) else (vx))
+    v1y = ((py*((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else (-Mpq/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else ((Mqq - lo)*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (1)) + (px*vz - pz*vx)*((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else ((Mpp - lo)/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else (-Mpq*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (0))) if (t1 - t2 >= t2 - t3) else (vy))
+    v1z = ((pz*((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else (-Mpq/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else ((Mqq - lo)*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (1)) + (-px*vy + py*vx)*((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else ((Mpp - lo)/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else (-Mpq*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (0))) if (t1 - t2 >= t2 - t3) else (vz))
+    v2x = ((-px*((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else ((Mpp - lo)/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else (-Mpq*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (0)) + (-py*vz + pz*vy)*((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else (-Mpq/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else ((Mqq - lo)*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (1))) if (t1 - t2 >= t2 - t3) else (px*((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else (-Mpq/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else ((Mqq - lo)*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (1)) + (-py*vz + pz*vy)*((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else ((Mpp - lo)/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else (-Mpq*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (0))))
+    v2y = ((-py*((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else ((Mpp - lo)/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else (-Mpq*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (0)) + (px*vz - pz*vx)*((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else (-Mpq/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else ((Mqq - lo)*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (1))) if (t1 - t2 >= t2 - t3) else (py*((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else (-Mpq/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else ((Mqq - lo)*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (1)) + (px*vz - pz*vx)*((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else ((Mpp - lo)/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else (-Mpq*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (0))))
+    v2z = ((-pz*((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else ((Mpp - lo)/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else (-Mpq*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (0)) + (-px*vy + py*vx)*((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else (-Mpq/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else ((Mqq - lo)*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (1))) if (t1 - t2 >= t2 - t3) else (pz*((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else (-Mpq/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else ((Mqq - lo)*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (1)) + (-px*vy + py*vx)*((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else ((Mpp - lo)/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else (-Mpq*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (0))))
+    v3x = ((vx) if (t1 - t2 >= t2 - t3) else (-px*((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else ((Mpp - lo)/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else (-Mpq*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (0)) + (-py*vz + pz*vy)*((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else (-Mpq/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else ((Mqq - lo)*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (1))))
+    v3y = ((vy) if (t1 - t2 >= t2 - t3) else (-py*((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else ((Mpp - lo)/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else (-Mpq*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (0)) + (px*vz - pz*vx)*((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else (-Mpq/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else ((Mqq - lo)*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (1))))
+    v3z = ((vz) if (t1 - t2 >= t2 - t3) else (-pz*((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else ((Mpp - lo)/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else (-Mpq*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (0)) + (-px*vy + py*vx)*((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Mpp + Mqq) >= mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) else (-Mpq/mpmath.sqrt(Mpq**2 + (Mpp - lo)**2)) if (Mpq**2 + (Mpp - lo)**2 >= Mpq**2 + (Mqq - lo)**2) and (Mpq**2 + (Mpp - lo)**2 > 0) else ((Mqq - lo)*((-1) if (Mpq*(Mpp - lo) + Mpq*(Mqq - lo) > 0) else (1))/mpmath.sqrt(Mpq**2 + (Mqq - lo)**2)) if (Mpq**2 + (Mqq - lo)**2 > 0) else (1))))
     return (l1, l2, l3, v1x, v1y, v1z, v2x, v2y, v2z, v3x, v3y, v3z,)

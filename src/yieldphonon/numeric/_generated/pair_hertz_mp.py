@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-hertz_mp
-# body-sha256 3e5d55e7de0d40fe2d430415de78c0a79930a0f20b9b37ec138c7738d0c60d55
+# body-sha256 c21b03470f20feb8f6b612138fdd26728a4b60092c0a0b25337b44b2721a1965
 """Pair kernel of the 'hertz' potential (mpmath); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -41,11 +41,8 @@ def pair(xi):
         Units kappa d^(alpha+1), kappa d^alpha, kappa d^(alpha-1), kappa d^(alpha-2) for a
         power-law contact (dddphi diverges at contact loss for alpha < 2).
     """
-    x0 = _pos(xi)
-    x1 = (xi > 0)
-    x2 = mpmath.sqrt(x0)
-    phi = (((mpmath.mpf(2)/mpmath.mpf(5))*x0**(mpmath.mpf(5)/mpmath.mpf(2))) if x1 else (0))
-    dphi = ((-x0**(mpmath.mpf(3)/mpmath.mpf(2))) if x1 else (0))
-    ddphi = (((mpmath.mpf(3)/mpmath.mpf(2))*x2) if x1 else (0))
-    dddphi = ((-(mpmath.mpf(3)/mpmath.mpf(4))/x2) if x1 else (0))
+    phi = (((mpmath.mpf(2)/mpmath.mpf(5))*_pos(xi)**(mpmath.mpf(5)/mpmath.mpf(2))) if (xi > 0) else (0))
+    dphi = ((-_pos(xi)**(mpmath.mpf(3)/mpmath.mpf(2))) if (xi > 0) else (0))
+    ddphi = (((mpmath.mpf(3)/mpmath.mpf(2))*mpmath.sqrt(_pos(xi))) if (xi > 0) else (0))
+    dddphi = ((-(mpmath.mpf(3)/mpmath.mpf(4))/mpmath.sqrt(_pos(xi))) if (xi > 0) else (0))
     return (phi, dphi, ddphi, dddphi,)

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-hooke_mp
-# body-sha256 538887d0483b1bf500808256baf296a6ff69f03d6e6d4313406def3dd47541fa
+# body-sha256 896e9f6dde2a0b95b41d6f2a49dfa43b6c83cfa74485ef7235b9ee5cbe47e3bc
 """Pair kernel of the 'hooke' potential (mpmath); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -41,10 +41,8 @@ def pair(xi):
         Units kappa d^(alpha+1), kappa d^alpha, kappa d^(alpha-1), kappa d^(alpha-2) for a
         power-law contact (dddphi diverges at contact loss for alpha < 2).
     """
-    x0 = _pos(xi)
-    x1 = (xi > 0)
-    phi = (((mpmath.mpf(1)/mpmath.mpf(2))*x0**2) if x1 else (0))
-    dphi = ((-x0) if x1 else (0))
-    ddphi = ((1) if x1 else (0))
+    phi = (((mpmath.mpf(1)/mpmath.mpf(2))*_pos(xi)**2) if (xi > 0) else (0))
+    dphi = ((-_pos(xi)) if (xi > 0) else (0))
+    ddphi = ((1) if (xi > 0) else (0))
     dddphi = 0
     return (phi, dphi, ddphi, dddphi,)

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-lj_mp
-# body-sha256 df1b65c7d7e3a08416d5290553c947f49be96d864e5e2302125ba3c7a65117f3
+# body-sha256 08b48f9281b6a0e734bee0fbacf911f3b5b65c35f708056f73ea298da470d565
 """Pair kernel of the 'lj' potential (mpmath); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -43,11 +43,8 @@ def pair(xi, rc):
         Units kappa d^(alpha+1), kappa d^alpha, kappa d^(alpha-1), kappa d^(alpha-2) for a
         power-law contact (dddphi diverges at contact loss for alpha < 2).
     """
-    x0 = rc - _pos(xi)
-    x1 = x0**(-6)
-    x2 = (xi > 0)
-    phi = ((-4*x1 + 4/x0**12 + 4/rc**6 - 4/rc**12) if x2 else (0))
-    dphi = ((24/x0**7 - 48/x0**13) if x2 else (0))
-    ddphi = (((624*x1 - 168)/x0**8) if x2 else (0))
-    dddphi = (((1344 - 8736*x1)/x0**9) if x2 else (0))
+    phi = ((-4/(rc - _pos(xi))**6 + 4/(rc - _pos(xi))**12 + 4/rc**6 - 4/rc**12) if (xi > 0) else (0))
+    dphi = ((24/(rc - _pos(xi))**7 - 48/(rc - _pos(xi))**13) if (xi > 0) else (0))
+    ddphi = (((-168 + 624/(rc - _pos(xi))**6)/(rc - _pos(xi))**8) if (xi > 0) else (0))
+    dddphi = (((1344 - 8736/(rc - _pos(xi))**6)/(rc - _pos(xi))**9) if (xi > 0) else (0))
     return (phi, dphi, ddphi, dddphi,)

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-powerlaw_mp
-# body-sha256 cd35a96b140e7507489654dd7f349a3b685e266c0642543219bdc4fe63a43fc0
+# body-sha256 cb31dafc0c3b444b639d17c8bc3f58370cec044ddfa36b8d06762d8f5a1592af
 """Pair kernel of the 'powerlaw' potential (mpmath); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -43,11 +43,8 @@ def pair(xi, alpha):
         Units kappa d^(alpha+1), kappa d^alpha, kappa d^(alpha-1), kappa d^(alpha-2) for a
         power-law contact (dddphi diverges at contact loss for alpha < 2).
     """
-    x0 = alpha + 1
-    x1 = _pos(xi)
-    x2 = (xi > 0)
-    phi = ((x1**x0/x0) if x2 else (0))
-    dphi = ((-x1**alpha) if x2 else (0))
-    ddphi = ((alpha*x1**(alpha - 1)) if x2 else (0))
-    dddphi = ((x1**(alpha - 2)*(3*alpha - x0**2 + 1)) if x2 else (0))
+    phi = ((_pos(xi)**(alpha + 1)/(alpha + 1)) if (xi > 0) else (0))
+    dphi = ((-_pos(xi)**alpha) if (xi > 0) else (0))
+    ddphi = ((alpha*_pos(xi)**(alpha - 1)) if (xi > 0) else (0))
+    dddphi = (((3*alpha - (alpha + 1)**2 + 1)*_pos(xi)**(alpha - 2)) if (xi > 0) else (0))
     return (phi, dphi, ddphi, dddphi,)

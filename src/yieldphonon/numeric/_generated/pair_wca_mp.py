@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-wca_mp
-# body-sha256 a6c455c3bb76ef2f703fe3100ed3da78b5cda83e78eac0e2d6509f6f2e88bcdc
+# body-sha256 d352aef28da6c0077568fb4c948510a1f84f35f79002124da425cae2627d81d6
 """Pair kernel of the 'wca' potential (mpmath); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -41,11 +41,8 @@ def pair(xi):
         Units kappa d^(alpha+1), kappa d^alpha, kappa d^(alpha-1), kappa d^(alpha-2) for a
         power-law contact (dddphi diverges at contact loss for alpha < 2).
     """
-    x0 = -_pos(xi) + 2**(mpmath.mpf(1)/mpmath.mpf(6))
-    x1 = x0**(-6)
-    x2 = (xi > 0)
-    phi = ((-4*x1 + 1 + 4/x0**12) if x2 else (0))
-    dphi = ((24/x0**7 - 48/x0**13) if x2 else (0))
-    ddphi = (((624*x1 - 168)/x0**8) if x2 else (0))
-    dddphi = (((1344 - 8736*x1)/x0**9) if x2 else (0))
+    phi = ((1 - 4/(-_pos(xi) + 2**(mpmath.mpf(1)/mpmath.mpf(6)))**6 + 4/(-_pos(xi) + 2**(mpmath.mpf(1)/mpmath.mpf(6)))**12) if (xi > 0) else (0))
+    dphi = ((24/(-_pos(xi) + 2**(mpmath.mpf(1)/mpmath.mpf(6)))**7 - 48/(-_pos(xi) + 2**(mpmath.mpf(1)/mpmath.mpf(6)))**13) if (xi > 0) else (0))
+    ddphi = (((-168 + 624/(-_pos(xi) + 2**(mpmath.mpf(1)/mpmath.mpf(6)))**6)/(-_pos(xi) + 2**(mpmath.mpf(1)/mpmath.mpf(6)))**8) if (xi > 0) else (0))
+    dddphi = (((1344 - 8736/(-_pos(xi) + 2**(mpmath.mpf(1)/mpmath.mpf(6)))**6)/(-_pos(xi) + 2**(mpmath.mpf(1)/mpmath.mpf(6)))**9) if (xi > 0) else (0))
     return (phi, dphi, ddphi, dddphi,)

@@ -1,0 +1,116 @@
+"""Command line: ``yieldphonon SUBCOMMAND ...`` (also ``python -m yieldphonon``).
+
+Human-readable output by default, ``--json`` for machines. Bad input gives a
+one-line message naming the flag as typed and exit code 2; a numerical method
+that fails on valid input gives exit code 3; Ctrl-C stops within a second with
+exit code 130 and leaves no partial output file. Progress and notes go to
+stderr through :mod:`logging` (``--verbose``, ``--quiet``). Each subcommand
+lives in its own module and imports only what it needs (the numeric ones
+never import SymPy).
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+import re
+import sys
+
+from yieldphonon.cli.args import Parser
+from yieldphonon.errors import ConvergenceError, ParameterError, YieldphononError
+
+SUBCOMMANDS = ("series", "yield", "crystal", "dispersion", "vdos", "dem", "reproduce", "report", "codegen")
+_MODULE = {"yield": "yielding"}
+
+DESCRIPTION = """Phonons of sheared athermal crystals near yielding.
+
+subcommands:
+  series      exact h-series at the continuum yield point (SymPy; the paper's crystal family)
+  yield       yield strain of the continuum (with the soft direction) or of a periodic crystal
+  crystal     stability report: stable at rest, long-wave / finite-k / Born criteria, near-yield laws
+  dispersion  omega_-(k): map, angle, line (along the soft direction), collapse
+  vdos        vibrational density of states of a periodic crystal
+  dem         stress-strain run of a DEM engine (quasistatic, or LAMMPS on MPI ranks)
+  reproduce   the paper's figures (and the 3D fcc scenes) with report.md
+  report      reports: `report precision` (error against run time)
+  codegen     regenerate the generated kernels (--check: test they are current)
+
+examples:
+  yieldphonon yield --h 0.05 --json
+  yieldphonon crystal --lattice fcc --h 0.05 --orientation 'x=[1-10],y=[111]'
+  yieldphonon vdos --h 0.05 --dgamma 1e-8 --N 4000
+  yieldphonon reproduce --quick
+"""
+
+
+def build_parser():
+    """The argument parser (exposed for the docs and tests)."""
+    from yieldphonon import __version__
+
+    p = Parser(prog="yieldphonon", description=DESCRIPTION)
+    p.add_argument("--version", action="version", version=f"yieldphonon {__version__}")
+    p.add_argument("-v", "--verbose", action="store_true", help="more detail on stderr")
+    p.add_argument("-q", "--quiet", action="store_true", help="only warnings and errors on stderr, no progress bars")
+    sub = p.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=Parser)
+    sub.required = True
+    for name in SUBCOMMANDS:
+        importlib.import_module(f"yieldphonon.cli.{_MODULE.get(name, name)}").register(sub)
+    return p
+
+
+_NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+
+
+def _guard_short_h(argv):
+    """``-h 0.05`` would silently print help: refuse it (the overlap is ``--h`` or ``--overlap``)."""
+    for i, a in enumerate(argv[:-1]):
+        if a == "-h" and _NUMBER.match(argv[i + 1]):
+            return f"-h is --help; the overlap is --h {argv[i + 1]} (or --overlap {argv[i + 1]})"
+    return None
+
+
+def _setup_logging(args):
+    level = logging.DEBUG if args.verbose else logging.WARNING if args.quiet else logging.INFO
+    log = logging.getLogger("yieldphonon")
+    log.handlers[:] = []
+    h = logging.StreamHandler(sys.stderr)
+    h.setFormatter(logging.Formatter("yieldphonon: %(message)s"))
+    log.addHandler(h)
+    log.setLevel(level)
+    log.propagate = False
+
+
+def main(argv=None) -> int:
+    """Entry point; returns the exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    bad = _guard_short_h(argv)
+    if bad:
+        print(f"yieldphonon: error: {bad}", file=sys.stderr)
+        return 2
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    _setup_logging(args)
+    cmd = args.command
+    try:
+        return int(args.func(args) or 0)
+    except ParameterError as exc:
+        print(f"yieldphonon {cmd}: error: {exc}", file=sys.stderr)
+        return 2
+    except ConvergenceError as exc:
+        print(f"yieldphonon {cmd}: error: {exc} (please report this with the command line)", file=sys.stderr)
+        return 3
+    except YieldphononError as exc:
+        print(f"yieldphonon {cmd}: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # e.g. piped into head
+        return 0
+    except KeyboardInterrupt:
+        print(f"yieldphonon {cmd}: interrupted (no partial output written)", file=sys.stderr)
+        return 130
+    except MemoryError:
+        print(f"yieldphonon {cmd}: error: out of memory (use a smaller size)", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

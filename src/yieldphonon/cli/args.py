@@ -1,0 +1,202 @@
+"""Shared argument types and groups of the command line, and the model resolver.
+
+Every flag that takes a number checks it when parsed (one-line error, exit 2,
+the flag named as typed). The model is resolved once, here, from the model
+flags (:func:`model_from_args`); errors raised deeper down with a Python
+argument name are renamed to the flag the user typed (:func:`flags`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import math
+import sys
+
+from yieldphonon.errors import ParameterError
+
+__all__ = ["Parser", "Formatter", "finite_float", "integer", "float_list", "add_model_args", "model_from_args",
+           "add_strain_args", "add_output_args", "flags", "emit", "say"]
+
+
+class Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Defaults shown in every help line; descriptions and examples kept as written."""
+
+
+class Parser(argparse.ArgumentParser):
+    """One-line errors with exit code 2; no abbreviated long options (``--h`` is not ``--help``)."""
+
+    def __init__(self, *a, **kw):
+        kw.setdefault("allow_abbrev", False)
+        kw.setdefault("formatter_class", Formatter)
+        super().__init__(*a, **kw)
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def finite_float(flag, lo=None, hi=None, open_lo=False):
+    """An argparse type: a finite float, optionally in [lo, hi] (or (lo, hi])."""
+    def conv(text):
+        try:
+            x = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{flag} must be a number, got {text!r}") from None
+        if not math.isfinite(x):
+            raise argparse.ArgumentTypeError(f"{flag} must be finite, got {text!r}")
+        if lo is not None and (x < lo or (open_lo and x == lo)):
+            raise argparse.ArgumentTypeError(f"{flag} must be {'>' if open_lo else '>='} {lo:g}, got {text!r}")
+        if hi is not None and x > hi:
+            raise argparse.ArgumentTypeError(f"{flag} must be <= {hi:g}, got {text!r}")
+        return x
+
+    conv.__name__ = flag
+    return conv
+
+
+def integer(flag, lo=None, hi=None):
+    """An argparse type: an integer (digits only; ``1e9`` and ``10**21`` are refused), optionally in [lo, hi]."""
+    def conv(text):
+        t = text.strip()
+        if not (t.isdigit() or (t[:1] in "+-" and t[1:].isdigit())) or len(t) > 12:
+            raise argparse.ArgumentTypeError(f"{flag} must be an integer, got {text!r}")
+        x = int(t)
+        if (lo is not None and x < lo) or (hi is not None and x > hi):
+            rng = f"in [{lo}, {hi}]" if hi is not None else f">= {lo}"
+            raise argparse.ArgumentTypeError(f"{flag} must be an integer {rng}, got {text!r}")
+        return x
+
+    conv.__name__ = flag
+    return conv
+
+
+def float_list(flag, lo=None, hi=None, max_len=100):
+    """An argparse type: comma-separated finite floats (at most ``max_len``)."""
+    one = finite_float(flag, lo, hi)
+
+    def conv(text):
+        parts = [t for t in text.split(",") if t.strip()]
+        if not parts or len(parts) > max_len:
+            raise argparse.ArgumentTypeError(f"{flag} takes 1 to {max_len} comma-separated numbers, got {text!r}")
+        return [one(t) for t in parts]
+
+    conv.__name__ = flag
+    return conv
+
+
+def add_model_args(p, default_h=None):
+    """--lattice --potential --h/--overlap --spacing --orientation --loading --sense --gamma-max."""
+    g = p.add_argument_group("model")
+    g.add_argument("--lattice", default="triangular",
+                   help="triangular, square (2D), sc, bcc, fcc (3D)")
+    g.add_argument("--potential", default="hertz",
+                   help="hertz, hooke, wca, powerlaw:ALPHA (1 <= ALPHA <= 6, a number or p/q), lj:RC (1 < RC <= 5), "
+                        "or a TOML file with name, energy, cutoff[, spacing, exponent]")
+    g.add_argument("--h", "--overlap", dest="h", type=finite_float("--h"), default=default_h,
+                   help="overlap: nearest-neighbour spacing (1 - h) d; required for contacts (1e-12 <= h < 1); "
+                        "-h is help, so the short form is not accepted")
+    g.add_argument("--spacing", type=finite_float("--spacing", 0, open_lo=True), default=None,
+                   help="nearest-neighbour spacing in d, instead of --h (default: the potential's, e.g. "
+                        "2^(1/6) - 0.1 for wca and lj)")
+    g.add_argument("--orientation", default=None,
+                   help="crystal axes in the lab: 2D an angle in degrees, 3D Miller directions such as "
+                        "'x=[1-10],y=[111]' (right-handed; default: crystal axes = lab axes)")
+    g.add_argument("--loading", default="simple-shear", choices=("simple-shear", "pure-shear"),
+                   help="F = I + gamma G: simple shear x -> x + gamma y (the paper's) or pure shear")
+    g.add_argument("--sense", default="positive", choices=("positive", "negative"),
+                   help="loading sense; yield strains are signed")
+    g.add_argument("--gamma-max", dest="gamma_max", type=finite_float("--gamma-max", 0, 2, open_lo=True),
+                   default=0.6, help="|gamma| range of the path (bonds are enumerated over it)")
+    return g
+
+
+_FLAG_OF = {"N": "--N", "cells": "--N", "h": "--h", "spacing": "--spacing", "lattice": "--lattice",
+            "potential": "--potential", "orientation": "--orientation", "loading": "--loading", "sense": "--sense",
+            "gamma_max": "--gamma-max", "gamma": "--gamma", "dgamma": "--dgamma", "bins": "--bins",
+            "method": "--method", "backend": "--backend", "order": "--order", "k": "--k", "n": "--n",
+            "kmax": "--kmax", "reference": "--reference", "rate": "--rate", "gamma_start": "--gamma-start",
+            "gamma_end": "--gamma-end", "np": "--np", "engine": "--engine", "x": "--x", "hs": "--hs",
+            "dgammas": "--dgammas", "name": "--potential", "energy": "--potential", "cutoff": "--potential",
+            "exponent": "--potential", "digits": "--digits", "rtol": "--rtol", "spacing_": "--spacing",
+            "model": "--lattice", "lattice_": "--lattice", "out": "--out", "omega_range": "--omega-range"}
+
+
+@contextlib.contextmanager
+def flags(extra=None):
+    """Rename ParameterErrors raised with Python argument names to the flags the user typed."""
+    table = {**_FLAG_OF, **(extra or {})}
+    try:
+        yield
+    except ParameterError as exc:
+        if exc.name.startswith("-") or exc.name == "SCENE":
+            raise
+        raise exc.renamed(table.get(exc.name, "--" + exc.name.replace("_", "-"))) from None
+
+
+def model_from_args(args, **overrides):
+    """The :class:`~yieldphonon.model.Model` of the model flags (user potentials compiled here)."""
+    from yieldphonon.resolve import Model
+
+    kw = {"lattice": args.lattice, "potential": args.potential, "orientation": args.orientation,
+          "loading": args.loading, "sense": args.sense, "gamma_max": args.gamma_max}
+    if args.spacing is not None:
+        kw["spacing"] = args.spacing
+    if args.h is not None:
+        kw["h"] = args.h
+    kw.update(overrides)
+    with flags():
+        return Model(**kw)
+
+
+def add_strain_args(p, required=True, many=False):
+    """--gamma | --dgamma (one or comma-separated many) and --reference."""
+    g = p.add_mutually_exclusive_group(required=required)
+    typ = float_list if many else finite_float
+    g.add_argument("--gamma", type=typ("--gamma", -2, 2), default=None, help="the strain itself (signed)")
+    g.add_argument("--dgamma", type=typ("--dgamma", 0, 2, **({} if many else {"open_lo": True})), default=None,
+                   help="distance below yield, gamma = gamma_c - s dgamma (s the loading sense)")
+    p.add_argument("--reference", choices=("continuum", "lattice"), default="continuum",
+                   help="the gamma_c that --dgamma is measured from")
+
+
+def add_output_args(p, out_help="write the data to this file", suffixes=(".npz", ".nc")):
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout (documented keys; null for undefined)")
+    p.add_argument("--out", default=None, metavar="FILE",
+                   help=out_help + f" ({' or '.join(suffixes)}; with provenance)")
+
+
+def check_out(args, suffixes):
+    """Validate --out up front (before any work)."""
+    if args.out is None:
+        return
+    from yieldphonon._io import check_writable
+
+    if not args.out or not args.out.endswith(tuple(suffixes)):
+        raise ParameterError("--out", f"must be a file name ending in {' or '.join(suffixes)}, got {args.out!r}")
+    check_writable(args.out, "--out")
+
+
+def emit(args, summary: dict, text: str, model=None, parameters=None):
+    """Print the JSON summary (with provenance and warnings) or the text; warnings also go to the log."""
+    import logging
+
+    from yieldphonon.outputs import dumps, provenance
+
+    log = logging.getLogger("yieldphonon")
+    for w in summary.get("warnings", []) or []:
+        log.warning(w)
+    if getattr(args, "json", False):
+        out = dict(summary)
+        out.setdefault("warnings", [])
+        out["provenance"] = provenance(model, parameters)
+        print(dumps(out))
+    else:
+        print(text)
+
+
+def say(msg):
+    """A progress or status line on stderr (the CLI's logger)."""
+    import logging
+
+    logging.getLogger("yieldphonon").info(msg)
+    sys.stderr.flush()

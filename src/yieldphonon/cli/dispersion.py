@@ -1,0 +1,149 @@
+"""``yieldphonon dispersion map|angle|line|collapse``: omega_-(k) near yield (Figs. 3a-c, 4, 5)."""
+
+from __future__ import annotations
+
+HELP = """The continuum dispersion of the lowest branch (signed: negative = unstable).
+
+  map       omega_- on a square grid of the kx-ky plane (3D: the plane of u_c and the widest soft valley)
+  angle     omega_-/k against the angle (2D: theta; 3D: from u_c) at several k
+  line      omega_- along the soft direction u_c
+  collapse  omega_-/Delta_gamma against k/Delta_gamma^(1/2) along u_c, against x sqrt(A + B x^2) with
+            A, B exact at each h (and, for the paper's crystal, h-scaled as eqmain:scaled_omega with
+            the paper's coefficients and two series terms)
+
+Without --out the data are printed as a table (or, with --json, as arrays). Limits: --n <= 2001,
+at most 100 strains and 1e5 k values.
+
+examples:
+  yieldphonon dispersion line --h 0.05 --dgamma 1e-8,1e-4 --json
+  yieldphonon dispersion angle --h 0.05 --gamma 0 --k 0.01,0.1
+  yieldphonon dispersion collapse --hs 0.02,0.05,0.1
+  yieldphonon dispersion collapse --potential wca --dgammas 1e-8,1e-9,1e-10
+"""
+
+COLLAPSE_DGAMMAS = {0.02: (1e-11, 1e-12), 0.05: (1e-9, 1e-10, 1e-11), 0.1: (1e-8, 1e-9, 1e-10)}
+"""Fig. 4's Delta_gamma per h (~1e-4 h^4 and below keeps k = x Delta_gamma^(1/2) / h^2 in the small-k regime)."""
+
+
+def register(sub):
+    from yieldphonon.cli.args import add_model_args, add_output_args, add_strain_args, float_list, integer
+
+    p = sub.add_parser("dispersion", help="omega_-(k): map, angle, line, collapse", description=HELP)
+    p.add_argument("what", choices=("map", "angle", "line", "collapse"))
+    add_model_args(p)
+    add_strain_args(p, required=False, many=True)
+    p.add_argument("--k", type=float_list("--k", 1e-12, 1e6, 100_000), default=None,
+                   help="wave numbers, 1/d (angle: default 0.01,0.1,1; line: 200 log-spaced in [1e-4, pi])")
+    p.add_argument("--n", type=integer("--n", 2, 2001), default=201, help="points per axis (map)")
+    p.add_argument("--hs", type=float_list("--hs", 1e-12, 0.999), default=None,
+                   help="h values (collapse; default 0.02,0.05,0.1 for the paper's crystal, else the model's h)")
+    p.add_argument("--dgammas", type=float_list("--dgammas", 1e-16, 1), default=None,
+                   help="Delta_gamma values (collapse; default Fig. 4's per h: ~1e-4 h^4 and below)")
+    add_output_args(p)
+    p.set_defaults(func=run)
+    return p
+
+
+def _table(cols, names, fmt="{: .10e}"):
+    lines = ["  ".join(f"{n:>17}" for n in names)]
+    for row in zip(*cols):
+        lines.append("  ".join(fmt.format(x) if isinstance(x, float) else f"{x:>17}" for x in row))
+    return "\n".join(lines)
+
+
+def run(args):
+    import numpy as np
+
+    from yieldphonon.cli.args import check_out, emit, flags, model_from_args
+    from yieldphonon.errors import ParameterError
+    from yieldphonon.numeric import dispersion as D
+    from yieldphonon.outputs import Variable, provenance, write_arrays
+
+    check_out(args, (".npz", ".nc"))
+    what = args.what
+    if what == "collapse":
+        if args.h is None and args.hs is None and "h" in _spacing_names(args.potential):
+            args.hs = [0.02, 0.05, 0.1]
+        model = model_from_args(args, **({"h": args.hs[0]} if args.hs else {}))
+    else:
+        if (args.gamma is None) == (args.dgamma is None):
+            raise ParameterError("--gamma", "give exactly one of --gamma and --dgamma")
+        model = model_from_args(args)
+    kw = {"gamma": args.gamma} if args.gamma is not None else {"dgamma": args.dgamma}
+    with flags({"x": "--k"}):
+        if what == "map":
+            m = D.dispersion_map(model, n=args.n, reference=args.reference, **kw)
+            strain = np.array([s.gamma for s in m.strains])
+            var = {"s1": Variable(m.s1, ("s1",), "1/d", "k along the plane's e_1"),
+                   "s2": Variable(m.s2, ("s2",), "1/d", "k along the plane's e_2"),
+                   "plane": Variable(m.plane, ("dim", "two"), "", "orthonormal e_1, e_2 (columns)"),
+                   "omega_minus": Variable(m.omega_minus, ("strain", "s2", "s1"), "sqrt(kappa/m)", "signed omega_-"),
+                   "gamma": Variable(strain, ("strain",), "", "strain")}
+            summary = {"what": what, "gamma": strain.tolist(), "s1": m.s1.tolist(), "s2": m.s2.tolist(),
+                       "omega_minus": m.omega_minus.tolist(), "zone": [z.tolist() for z in m.zone]}
+            text = (f"map of omega_- ({model.label}), {args.n} x {args.n} points per strain, strains "
+                    f"{np.round(strain, 12).tolist()}; min omega_- per strain: "
+                    f"{[float(np.nanmin(w)) for w in m.omega_minus]} (use --out or --json for the grid)")
+            warnings = sum((s.warnings for s in m.strains), [])
+        elif what == "angle":
+            a = D.angular(model, k=args.k or (0.01, 0.1, 1.0), reference=args.reference, **kw)
+            strain = np.array([s.gamma for s in a["strains"]])
+            var = {"angle": Variable(a["angle"], ("angle",), "rad", "polar angle (2D) or angle from u_c (3D)"),
+                   "k": Variable(a["k"], ("k",), "1/d", "wave number"),
+                   "omega_over_k": Variable(a["omega_over_k"], ("strain", "k", "angle"), "sqrt(kappa/m) d", "omega_-/k"),
+                   "gamma": Variable(strain, ("strain",), "", "strain")}
+            summary = {"what": what, "angle": a["angle"].tolist(), "k": a["k"].tolist(), "gamma": strain.tolist(),
+                       "omega_over_k": a["omega_over_k"].tolist(), "theta_c": a["theta_c"]}
+            i = np.argmin(a["omega_over_k"], axis=-1)
+            text = "\n".join(f"gamma = {g:.12g}, k = {k:g}: min omega_-/k = {a['omega_over_k'][s, j, i[s, j]]:.6g} "
+                             f"at angle {a['angle'][i[s, j]]:.6f} rad" for s, g in enumerate(strain)
+                             for j, k in enumerate(a["k"]))
+            warnings = sum((s.warnings for s in a["strains"]), [])
+        elif what == "line":
+            kk = None if not args.k else np.asarray(args.k)
+            r = D.along_soft_direction(model, k=kk, reference=args.reference, **kw)
+            strain = np.array([s.gamma for s in r["strains"]])
+            var = {"k": Variable(r["k"], ("k",), "1/d", "wave number along u_c"),
+                   "omega_minus": Variable(r["omega_minus"], ("strain", "k"), "sqrt(kappa/m)", "signed omega_-"),
+                   "direction": Variable(r["direction"], ("dim",), "", "u_c"),
+                   "gamma": Variable(strain, ("strain",), "", "strain")}
+            summary = {"what": what, "k": r["k"].tolist(), "gamma": strain.tolist(),
+                       "omega_minus": r["omega_minus"].tolist(), "direction": r["direction"].tolist()}
+            text = (f"omega_- along u_c = {np.round(r['direction'], 9).tolist()} ({model.label})\n"
+                    + _table([r["k"].tolist()] + [w.tolist() for w in r["omega_minus"]],
+                             ["k"] + [f"gamma={g:.6g}" for g in strain]))
+            warnings = sum((s.warnings for s in r["strains"]), [])
+        else:
+            hs = args.hs
+            dgs = args.dgammas or (COLLAPSE_DGAMMAS if hs and all(h in COLLAPSE_DGAMMAS for h in hs)
+                                   else (1e-8, 1e-9, 1e-10))
+            c = D.collapse(model, hs=hs, dgammas=dgs)
+            var = {"h": Variable(c.h, ("curve",), "", "h"), "dgamma": Variable(c.dgamma, ("curve",), "", "Delta_gamma"),
+                   "x": Variable(c.x, ("curve", "x"), "", f"k Delta_gamma^-1/2 h^{c.powers[0]:g}"),
+                   "y": Variable(c.y, ("curve", "x"), "", f"omega_- Delta_gamma^-1 h^{c.powers[1]:g}"),
+                   "l_c": Variable(c.l_c, ("curve",), "d", "crossover length sqrt(B/(A Delta_gamma))")}
+            for k_, v in c.curves.items():
+                var[f"y_{k_}"] = Variable(v, ("curve", "x"), "", f"predicted y ({k_} coefficients)")
+            summary = {"what": what, "h": c.h.tolist(), "dgamma": c.dgamma.tolist(), "l_c": c.l_c.tolist(),
+                       "powers": list(c.powers), "deviation": {k_: v.tolist() for k_, v in c.deviation.items()},
+                       "k_max": c.k_max}
+            keys = list(c.deviation)
+            text = _table([c.h.tolist(), c.dgamma.tolist(), c.l_c.tolist()] + [c.deviation[k_].tolist() for k_ in keys],
+                          ["h", "dgamma", "l_c"] + [f"dev_{k_}" for k_ in keys], "{: .6e}")
+            warnings = []
+    summary["warnings"] = warnings
+    params = {k: getattr(args, k) for k in ("gamma", "dgamma", "reference", "k", "n", "hs", "dgammas")}
+    if args.out:
+        for path in write_arrays(args.out, var, provenance(model, {**params, "what": what})):
+            text += f"\nwrote {path}"
+    emit(args, summary, text, model=model, parameters={**params, "what": what})
+    return 0
+
+
+def _spacing_names(potential):
+    from yieldphonon.model.potentials import get_potential
+
+    try:
+        return get_potential(potential).spacing.names
+    except Exception:  # noqa: BLE001 - reported properly when the model is built
+        return ()

@@ -1,0 +1,52 @@
+"""``yieldphonon series``: the exact h-series at the continuum yield point (SymPy)."""
+
+from __future__ import annotations
+
+HELP = """The exact h-series of gamma_c, theta_c, d_gamma Omega_2, d_theta^2 Omega_2, Omega_4 and the
+VDOS prefactor at the continuum yield point (End Matter), derived with SymPy from the model.
+They exist for the paper's family: a triangular crystal with a bond along the lab x axis
+(--orientation a multiple of 60 degrees), a power-law contact (hertz, powerlaw:ALPHA with
+ALPHA > 1), simple shear in either --sense. Results are cached per user (JSON, checked on load).
+
+Time: order 1 (the paper's print) ~10 s for Hertz, order 2 ~15 s, order 4 a few minutes;
+fractional 1/(ALPHA - 1) take longer (ALPHA = 5/2: ~2 minutes at order 1).
+
+examples:
+  yieldphonon series --order 1
+  yieldphonon series --potential powerlaw:2 --json
+"""
+
+
+def register(sub):
+    from yieldphonon.cli.args import integer
+
+    p = sub.add_parser("series", help="exact h-series at the continuum yield point", description=HELP)
+    p.add_argument("--potential", default="hertz", help="hertz or powerlaw:ALPHA (1 < ALPHA <= 6)")
+    p.add_argument("--order", type=integer("--order", 1, 4), default=2,
+                   help="perturbation orders beyond the leading one (1 = the paper's print, at most 4)")
+    p.add_argument("--orientation", default=None, help="2D angle in degrees (a multiple of 60)")
+    p.add_argument("--sense", default="positive", choices=("positive", "negative"), help="loading sense")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(func=run)
+    return p
+
+
+def run(args):
+    from yieldphonon.cli.args import emit, flags, say
+    from yieldphonon.model import Model
+    from yieldphonon.model.potentials import get_potential
+
+    with flags():
+        pot = get_potential(args.potential)
+        if pot.exponent is None or not pot.exponent > 1:
+            from yieldphonon.errors import ParameterError
+
+            raise ParameterError("--potential", f"h-series need a power-law contact with alpha > 1, got {pot.name}")
+        model = Model("triangular", pot, h=0.05, orientation=args.orientation, sense=args.sense)
+        say(f"deriving the order-{args.order} h-series of {model.label} (cached after the first run)")
+        from yieldphonon.symbolic.cache import cached_yield_series
+        from yieldphonon.symbolic.report import series_json, series_table
+
+        ys = cached_yield_series(pot, args.order, model=model)
+    emit(args, series_json(ys), series_table(ys), model=model, parameters={"order": args.order})
+    return 0

@@ -1,0 +1,102 @@
+"""``yieldphonon yield``: the continuum yield point (with the instability and soft direction) or a crystal's."""
+
+from __future__ import annotations
+
+HELP = """Without --N: the infinite crystal. It is first checked at rest (long-wave and finite-k);
+gamma_c is the first strain of the dynamical instabilities, "long-wave" (the continuum
+limit, eqmain:lambda_0, with the soft direction u_c and theta_c in 2D) or "finite-k" (a
+wave vector k != 0 of the zone goes soft first, given in k_soft). A crystal unstable at rest
+gets gamma_c null (exit 0, a note on stderr).
+
+With --N or --cells: the periodic crystal of N x N (x N) primitive cells (or the supercell
+given), k = x.b with x = S^-1 m mod 1 (b reciprocal to the deformed primitive vectors),
+and its soft wave vectors. At most 1e9 k-points (~an hour); a 4000 x 4000 crystal takes ~10 s.
+
+JSON keys: gamma_c, theta_c (2D, radians), soft_direction, polarisation, stable_at_rest,
+instability, k_soft, relative_error, method, cells/k_set (finite crystal), warnings, provenance.
+
+examples:
+  yieldphonon yield --h 0.05 --json
+  yieldphonon yield --h 0.05 --N 6
+  yieldphonon yield --potential lj:2.5 --json
+  yieldphonon yield --lattice fcc --h 0.05 --orientation 'x=[11-2],y=[111]' --sense negative
+"""
+
+
+def register(sub):
+    from yieldphonon.cli.args import add_model_args, integer
+
+    p = sub.add_parser("yield", help="yield strain of the continuum or of a periodic crystal", description=HELP)
+    add_model_args(p)
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--N", type=integer("--N", 1, 10**9), default=None, help="N cells per primitive direction")
+    g.add_argument("--cells", default=None, help="cells per direction, e.g. 6,4 or 4,4,8")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(func=run)
+    return p
+
+
+def parse_cells_flag(text, dim):
+    from yieldphonon.errors import ParameterError
+
+    parts = [t.strip() for t in text.split(",")]
+    if len(parts) != dim or not all(t.isdigit() and len(t) < 10 for t in parts):
+        raise ParameterError("--cells", f"needs {dim} comma-separated positive integers, got {text!r}")
+    return tuple(int(t) for t in parts)
+
+
+def run(args):
+    import numpy as np
+
+    from yieldphonon.cli.args import emit, flags, model_from_args, say
+
+    model = model_from_args(args)
+    cells = args.N if args.N is not None else (parse_cells_flag(args.cells, model.dim) if args.cells else None)
+    with flags({"N": "--N" if args.N is not None else "--cells"}):
+        if cells is not None:
+            from yieldphonon.numeric.lattice import lattice_yield, parse_cells
+
+            S = parse_cells(cells, model.dim)
+            if abs(round(np.linalg.det(S))) > 4 * 10**6:
+                say(f"scanning {abs(round(np.linalg.det(S))):.3g} wave vectors ...")
+            y = lattice_yield(model, S)
+            out = {"gamma_c": y.gamma_c, **y.summary(), "stable_at_rest": True, "warnings": []}
+            size = " x ".join(str(int(x)) for x in np.diag(S))
+            text = f"{size} crystal ({model.label}): gamma_c = {y.gamma_c:.15g}; {len(y.k_soft)} soft wave vectors"
+            if out.get("theta_c") is not None:
+                text += f" along theta = {out['theta_c'] / np.pi:.12g} pi"
+            for kv in y.k_soft:
+                text += "\n  k = (" + ", ".join(f"{x: .12g}" for x in kv) + ")"
+            emit(args, out, text, model=model, parameters={"cells": S.tolist()})
+            return 0
+        from yieldphonon.numeric.stability import stability
+
+        r = stability(model)
+    lw = r.long_wave.detail
+    out = {"gamma_c": r.gamma_c, "stable_at_rest": r.stable_at_rest, "instability": r.instability,
+           "theta_c": lw.get("theta_c") if r.instability == "long-wave" else None,
+           "soft_direction": lw.get("soft_direction") if r.instability == "long-wave" else None,
+           "polarisation": lw.get("polarisation") if r.instability == "long-wave" else None,
+           "relative_error": lw.get("relative_error") if r.instability == "long-wave" else None,
+           "k_soft": [r.finite_k.detail["k"]] if r.instability == "finite-k" else [], "warnings": []}
+    if not r.stable_at_rest:
+        mode = r.at_rest
+        note = (f"{model.label} is unstable at rest: lambda_min(Lambda_2) = {mode['lambda_min']:.4g} along "
+                f"u = {np.round(mode['k_direction'], 6).tolist()}; no yield strain")
+        out["unstable_mode"] = mode
+        out["warnings"].append(note)
+        text = note
+    elif r.gamma_c is None:
+        note = f"{model.label}: no instability for |gamma| <= {model.gamma_max:g}"
+        out["warnings"].append(note)
+        text = note
+    elif r.instability == "long-wave":
+        th = out["theta_c"]
+        text = (f"continuum ({model.label}): gamma_c = {r.gamma_c:.15g} (long-wave; relative error <= "
+                f"{out['relative_error']:.1g})" + (f", theta_c = {th:.15g} rad = {th / np.pi:.12g} pi" if th is not None
+                                                    else f", soft direction u_c = {np.round(out['soft_direction'], 9).tolist()}"))
+    else:
+        text = (f"continuum ({model.label}): gamma_c = {r.gamma_c:.15g} (finite-k: k = "
+                f"{np.round(out['k_soft'][0], 9).tolist()} goes soft before the long waves)")
+    emit(args, out, text, model=model)
+    return 0

@@ -1,0 +1,197 @@
+"""Output files that carry their own provenance, and loaders that give them back with it.
+
+Every file the package writes records the package version, the date, the
+command line or call, the model and every parameter, and the units:
+
+``.json``
+    One object with a ``"provenance"`` key (:func:`provenance`), NaN and
+    infinities written as ``null`` (always valid JSON).
+``.npz`` + ``.npz.json``
+    The arrays, and a sidecar with the provenance and, per array, its
+    dimensions, units and meaning (a CF-like schema). :func:`open_dataset`
+    turns the pair into an :class:`xarray.Dataset` with the provenance in
+    ``attrs`` (needs the ``xarray`` extra). npz keeps the core free of netCDF
+    libraries; the sidecar keeps the file self-describing.
+``.nc``
+    netCDF written through xarray (the ``xarray`` extra; SciPy's netCDF3
+    backend, no netCDF4 library needed), provenance in the global attributes.
+``.csv`` + ``.csv.json``
+    A table (integer columns as integers) and the same sidecar;
+    :func:`open_table` returns a :class:`pandas.DataFrame` with the
+    provenance in ``attrs``.
+
+All writes are atomic (:mod:`yieldphonon._io`).
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import math
+import os
+import platform
+import sys
+
+import numpy as np
+
+from yieldphonon._io import atomic_output, atomic_write, check_writable
+from yieldphonon.errors import ParameterError
+
+__all__ = ["provenance", "json_safe", "dumps", "write_json", "write_arrays", "write_csv", "open_dataset", "open_table",
+           "Variable"]
+
+UNITS = "d = m = kappa = 1 (lengths in d, frequencies in sqrt(kappa d^(alpha-1) / m)); k includes 2 pi"
+
+
+def _command():
+    prog = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else "python"
+    if prog in ("-c", ""):
+        prog = "python"
+    return " ".join([prog, *sys.argv[1:]])
+
+
+def provenance(model=None, parameters=None, command=None) -> dict:
+    """What made an output: package, version, date (UTC), command line or call, model, parameters, units."""
+    import yieldphonon
+
+    out = {
+        "package": "yieldphonon", "version": yieldphonon.__version__,
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "command": command or _command(), "python": platform.python_version(), "numpy": np.__version__,
+        "units": UNITS,
+    }
+    if model is not None:
+        out["model"] = model.describe()
+    if parameters:
+        out["parameters"] = json_safe(parameters)
+    return out
+
+
+def json_safe(obj):
+    """``obj`` with NaN/inf -> None, numpy scalars/arrays -> Python, tuples -> lists (recursively)."""
+    if isinstance(obj, dict):
+        return {str(k): json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return json_safe(obj.tolist())
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    if isinstance(obj, (np.bool_,)):
+        return bool(obj)
+    return obj
+
+
+def dumps(obj, **kw) -> str:
+    """Valid JSON of ``obj`` (:func:`json_safe`; refuses anything that would still be NaN)."""
+    return json.dumps(json_safe(obj), allow_nan=False, **kw)
+
+
+def write_json(path, obj, provenance_=None):
+    """``obj`` (a dict) with its provenance, atomically."""
+    data = dict(obj)
+    if provenance_ is not None:
+        data["provenance"] = provenance_
+    atomic_write(path, dumps(data, indent=1) + "\n")
+    return path
+
+
+class Variable:
+    """An array with its dimension names, units and meaning (for the sidecar and xarray)."""
+
+    def __init__(self, data, dims, units="", long_name=""):
+        self.data = np.asarray(data)
+        self.dims = tuple(dims)
+        if len(self.dims) != self.data.ndim:
+            raise ValueError(f"{long_name or 'variable'}: dims {self.dims} for an array of shape {self.data.shape}")
+        self.units = units
+        self.long_name = long_name
+
+
+def _sidecar(variables, prov):
+    return {"format": "yieldphonon-arrays-1", "provenance": prov,
+            "variables": {k: {"dims": list(v.dims), "shape": list(v.data.shape), "units": v.units,
+                              "long_name": v.long_name, "dtype": str(v.data.dtype)} for k, v in variables.items()}}
+
+
+def write_arrays(path, variables: dict, prov: dict):
+    """Write ``{name: Variable}`` to ``path`` (.npz + sidecar, or .nc via xarray), atomically; returns the paths."""
+    path = os.fspath(path)
+    check_writable(path, "--out")
+    if path.endswith(".nc"):
+        ds = _to_xarray(variables, prov)
+        with atomic_output(path, suffix=".nc") as tmp:
+            ds.to_netcdf(tmp, engine="scipy")
+        return [path]
+    if not path.endswith(".npz"):
+        raise ParameterError("--out", f"array outputs end in .npz or .nc, got {path!r}")
+    with atomic_output(path, suffix=".npz") as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **{k: v.data for k, v in variables.items()})
+    atomic_write(path + ".json", dumps(_sidecar(variables, prov), indent=1) + "\n")
+    return [path, path + ".json"]
+
+
+def write_csv(path, columns: dict, prov: dict, units: dict | None = None):
+    """A CSV of 1-D ``columns`` (ints stay ints, floats to 17 digits) and its sidecar, atomically."""
+    path = os.fspath(path)
+    check_writable(path, "--out")
+    names = list(columns)
+    cols = [np.asarray(columns[n]) for n in names]
+    n = len(cols[0]) if cols else 0
+
+    def fmt(x, kind):
+        if kind in "iub":
+            return str(int(x))
+        v = float(x)
+        return f"{v:.17g}" if math.isfinite(v) else ""
+
+    with atomic_output(path, suffix=".csv") as tmp, open(tmp, "w", newline="") as fh:
+        fh.write(",".join(names) + "\n")
+        for i in range(n):
+            fh.write(",".join(fmt(c[i], c.dtype.kind) for c in cols) + "\n")
+    side = {"format": "yieldphonon-table-1", "provenance": prov,
+            "columns": {k: {"units": (units or {}).get(k, ""), "dtype": str(np.asarray(columns[k]).dtype)} for k in names}}
+    atomic_write(path + ".json", dumps(side, indent=1) + "\n")
+    return [path, path + ".json"]
+
+
+def _to_xarray(variables, prov):
+    try:
+        import xarray as xr
+    except ImportError:
+        raise ParameterError("--out", "netCDF output needs xarray: pip install 'yieldphonon[xarray]'") from None
+    flat = {k: json.dumps(v) if isinstance(v, (dict, list)) else ("" if v is None else v)
+            for k, v in json_safe(prov).items()}
+    data = {k: xr.Variable(v.dims, v.data, attrs={"units": v.units, "long_name": v.long_name})
+            for k, v in variables.items()}
+    return xr.Dataset(data, attrs=flat)
+
+
+def open_dataset(path):
+    """An :class:`xarray.Dataset` of an array output (.npz with its sidecar, or .nc), provenance in ``attrs``."""
+    import xarray as xr
+
+    path = os.fspath(path)
+    if path.endswith(".nc"):
+        return xr.open_dataset(path, engine="scipy")
+    with open(path + ".json") as fh:
+        side = json.load(fh)
+    arrays = np.load(path)
+    variables = {k: Variable(arrays[k], v["dims"], v["units"], v["long_name"]) for k, v in side["variables"].items()}
+    ds = _to_xarray(variables, side["provenance"])
+    ds.attrs = side["provenance"]
+    return ds
+
+
+def open_table(path):
+    """A :class:`pandas.DataFrame` of a CSV output with its sidecar's provenance and units in ``attrs``."""
+    import pandas as pd
+
+    df = pd.read_csv(path)
+    with open(os.fspath(path) + ".json") as fh:
+        side = json.load(fh)
+    df.attrs = {"provenance": side["provenance"], "columns": side["columns"]}
+    return df
