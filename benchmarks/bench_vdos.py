@@ -1,147 +1,168 @@
-"""VDOS at paper scale (issue 4): eigvalsh baseline vs the NumPy path vs numba; CLI; histogram vs triangle.
+"""VDOS at paper scale: the eigvalsh baseline vs the NumPy path vs the compiled path, memory, command-line calls.
 
 Usage::
 
-    python benchmarks/bench_vdos.py [--N 4000] [--repeat 3] [--h 0.05]
+    python benchmarks/bench_vdos.py [--N 4000] [--M 256] [--repeat 5] [--quick]
 
-Prints medians and ratios against the eigvalsh baseline measured in the same run,
-peak memory (tracemalloc, NumPy allocations), the CLI wall time and a
-work-precision table (error of the low-omega prefactor against run time).
+Every figure is a median of ``--repeat`` runs, wall time and CPU time (the
+latter is robust to other processes on a shared machine), printed with its
+ratio to a baseline measured in the same run: NumPy's
+``linalg.eigvalsh`` on the stacked d x d matrices Lambda(k) of the same grid
+(built from the exact phase factors of ``PhaseTable.factors``, every k of the
+full zone) followed by ``np.histogram`` on the same edges. The baseline is
+measured on a block of k-points and scaled linearly to the whole grid (said so
+in the output). Peak memory is tracemalloc's (NumPy allocations included).
+The command-line-equivalent call (import + model + vdos, default sizes) is
+timed in fresh subprocesses for each backend.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
+import json
 import statistics
 import subprocess
 import sys
 import time
+import timeit
 import tracemalloc
 
 import numpy as np
 
-from yieldphonon.numeric.kernels import load
-from yieldphonon.numeric.vdos import LogBins, histogram_counts, triangle_weights, vdos
+from yieldphonon.model import Model
+from yieldphonon.numeric.vdos import LogBins, KGrid, vdos
+from yieldphonon.numeric.vdos.bins import default_range
+from yieldphonon.numeric.vdos.grid import _INDEX, bond_matrix
+from yieldphonon.numeric.vdos.histogram import histogram_counts
 
 
-def baseline(K, N, lb, chunk_rows=250):
-    """Stacked 2x2 matrices + numpy.linalg.eigvalsh, chunked, np.histogram on the edges."""
-    K = np.asarray(K).reshape(3, 3)
-    counts = np.zeros(lb.bins, dtype=np.int64)
-    edges = lb.edges
-    m2 = np.arange(N)
-    for r0 in range(0, N, chunk_rows):
-        m1 = np.arange(r0, min(N, r0 + chunk_rows))
-        p1 = 2 * np.pi * m1[:, None] / N + 0 * m2
-        p2 = 2 * np.pi * m2[None, :] / N + 0 * p1
-        P = 2 * (1 - np.cos(np.stack([p1, p2, p2 - p1])))  # 2 (1 - cos) as in eqmain:eigenvalue_equation
-        L = np.einsum("qe,qij->ije", K, P).reshape(-1, 3)
-        M = np.empty((L.shape[0], 2, 2))
-        M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1] = L[:, 0], L[:, 1], L[:, 1], L[:, 2]
-        w = np.linalg.eigvalsh(M).ravel()
-        if r0 == 0:
-            w = w[2:]
-        counts += np.histogram(np.sqrt(np.abs(w)), bins=edges)[0]
-    return counts
-
-
-def timed(f, repeat):
-    ts, out = [], None
+def median_time(fn, repeat):
+    """(median wall seconds, median CPU seconds of this process, all threads) over ``repeat`` calls."""
+    wall, cpu = [], []
     for _ in range(repeat):
-        t = time.perf_counter()
-        out = f()
-        ts.append(time.perf_counter() - t)
-    return statistics.median(ts), out
+        c0, w0 = time.process_time(), timeit.default_timer()
+        fn()
+        wall.append(timeit.default_timer() - w0)
+        cpu.append(time.process_time() - c0)
+    return statistics.median(wall), statistics.median(cpu)
 
 
-def peak(f):
+def peak_mib(fn):
     tracemalloc.start()
-    f()
-    p = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
-    return p / 2**20
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1] / 2**20
+    finally:
+        tracemalloc.stop()
+
+
+def baseline_block(grid, Kf, bins, start, stop):
+    """eigvalsh on the stacked matrices of k-points start..stop-1 (full zone), then np.histogram."""
+    d = grid.dim
+    m = grid.table.indices(start, stop)
+    ent = grid.table.factors(m) @ Kf
+    Lam = np.empty((m.shape[0], d, d))
+    for e, (i, j) in enumerate(_INDEX[d]):
+        Lam[:, i, j] = Lam[:, j, i] = ent[:, e]
+    w = np.linalg.eigvalsh(Lam).ravel()
+    return np.histogram(np.sqrt(w[w > 0]), bins=bins.edges)[0]
+
+
+def case(label, model, gamma, cells, repeat, block, rows):
+    grid = KGrid(model, cells)
+    Kf = bond_matrix(model, gamma)
+    lo, hi, _ = default_range(grid, Kf)
+    bins = LogBins(np.log(lo), np.log(hi), 200)
+    modes = model.dim * grid.n_k
+    n = min(block, grid.total)
+    s0 = min(grid.total // 3, grid.total - n)  # a block away from k = 0
+    tb_block, cb_block = median_time(lambda: baseline_block(grid, Kf, bins, s0, s0 + n), max(1, repeat // 2))
+    tb, cb = tb_block * grid.total / n, cb_block * grid.total / n
+    mb = peak_mib(lambda: baseline_block(grid, Kf, bins, s0, s0 + n)) * grid.total / n
+    print(f"\n## {label}: cells {cells} ({grid.total:.3g} k-points, {modes / 1e6:.1f} M modes), gamma = {gamma:.10g}")
+    print(f"   baseline (eigvalsh + histogram) measured on {n} k-points, scaled x{grid.total / n:.1f} to the whole "
+          f"grid: "
+          f"{tb:.2f} s wall, {cb:.2f} s CPU, ~{mb:.0f} MiB if unblocked")
+    out = {"label": label, "baseline": (tb, cb)}
+
+    def row(what, fn, mem=True):
+        w, c = median_time(fn, repeat)
+        rows.append((label, what, w, tb / w, c, cb / c, peak_mib(fn) if mem else float("nan")))
+        return w, c
+
+    out["numpy"] = row("NumPy path (histogram_counts)", lambda: histogram_counts(grid, Kf, bins))
+    out["vdos_numpy"] = row("vdos(backend='numpy') (range, fit incl.)",
+                            lambda: vdos(model, gamma, cells=cells, backend="numpy"))
+    try:
+        from yieldphonon.numeric.vdos import numba_backend
+
+        numba_backend.histogram_counts(KGrid(model, 4), Kf, bins)  # load (or compile) the kernels
+        out["numba"] = row("compiled path (numba_backend)", lambda: numba_backend.histogram_counts(grid, Kf, bins))
+        out["vdos_numba"] = row("vdos(backend='numba')", lambda: vdos(model, gamma, cells=cells, backend="numba"),
+                                False)
+        a, b = histogram_counts(grid, Kf, bins), numba_backend.histogram_counts(grid, Kf, bins)
+        assert np.array_equal(a.slots, b.slots) and a.negative == b.negative, "backends disagree"
+        print(f"   NumPy and compiled counts identical ({a.recomputed} / {b.recomputed} k-points decided by the "
+              "accurate kernel)")
+    except ImportError:
+        print("   numba not installed: compiled path skipped")
+    return out
+
+
+CLI = ("import json, sys; from yieldphonon.model import Model; from yieldphonon.numeric.vdos import vdos; "
+       "m = Model(*sys.argv[1:3], h=0.05); r = vdos(m, float(sys.argv[3]), backend=sys.argv[4]); "
+       "print(json.dumps(r.summary()))")
+
+
+def cli_times(repeat):
+    print("\n## command-line-equivalent call (fresh interpreter: import + model + vdos at the default size)")
+    print("   runs interleaved numpy / auto / numba, median of", repeat)
+    print(f"{'model':<14} {'backend':<8} {'wall s (median)':>16} {'used':>6}")
+    res = {}
+    for lat, gamma in (("triangular", "0.0"), ("fcc", "0.0")):
+        ts = {be: [] for be in ("numpy", "auto", "numba")}
+        used = {}
+        for _ in range(repeat):
+            for be in ts:
+                t = timeit.default_timer()
+                p = subprocess.run([sys.executable, "-c", CLI, lat, "hertz", gamma, be], capture_output=True,
+                                   text=True, check=True)
+                ts[be].append(timeit.default_timer() - t)
+                used[be] = json.loads(p.stdout)["backend"]
+        for be, v in ts.items():
+            res[(lat, be)] = statistics.median(v)
+            print(f"{lat:<14} {be:<8} {res[(lat, be)]:16.3f} {used[be]:>6}")
+    for lat in ("triangular", "fcc"):
+        print(f"   {lat}: auto / numpy = {res[(lat, 'auto')] / res[(lat, 'numpy')]:.2f}, "
+              f"numba / numpy = {res[(lat, 'numba')] / res[(lat, 'numpy')]:.2f}")
+    return res
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--N", type=int, default=4000)
-    ap.add_argument("--h", type=float, default=0.05)
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--skip-baseline", action="store_true")
+    ap.add_argument("--N", type=int, default=4000, help="2D cells per direction")
+    ap.add_argument("--M", type=int, default=256, help="3D cells per direction")
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--block", type=int, default=1 << 20, help="k-points of the measured baseline block")
+    ap.add_argument("--quick", action="store_true", help="N = 1000, M = 64, 3 repeats")
     a = ap.parse_args(argv)
-    N, h = a.N, a.h
-    mod = load("hertz")
-    from yieldphonon.numeric.yielding import gamma_c_continuum
-
-    g = gamma_c_continuum(h).gamma_c - 1e-8
-    K = mod.bond_blocks(g, h)
-    lb = LogBins(math.log(1e-6), math.log(2.0), 200)
-    print(f"# N = {N} ({2 * (N * N - 1)} modes), h = {h}, dgamma = 1e-8; medians of {a.repeat}")
+    if a.quick:
+        a.N, a.M, a.repeat = 1000, 64, 3
     rows = []
-    ref_counts = histogram_counts(K, N, N, lb)[0]
-    if not a.skip_baseline:
-        tb, cb = timed(lambda: baseline(K, N, lb), 1)
-        mb = peak(lambda: baseline(K, N, lb, chunk_rows=250))
-        rows.append(("eigvalsh baseline (chunked)", tb, mb))
-        diff = int(np.abs(cb - ref_counts[1:-1]).sum())
-        print(f"  baseline vs NumPy path: {diff} of {cb.sum()} modes in a different bin (1 - cos rounding at small k)")
-    else:
-        tb = float("nan")
-    tn, _ = timed(lambda: histogram_counts(K, N, N, lb), a.repeat)
-    rows.append(("NumPy path (histogram_counts)", tn, peak(lambda: histogram_counts(K, N, N, lb))))
-    tv, _ = timed(lambda: vdos(h, dgamma=1e-8, Nx=N), a.repeat)
-    rows.append(("vdos() incl. gamma_c, range, fit", tv, peak(lambda: vdos(h, dgamma=1e-8, Nx=N))))
-    try:
-        from yieldphonon.numeric import _vdos_numba
+    h = 0.05
+    from yieldphonon.numeric.stability import first_instability
 
-        _vdos_numba.histogram_counts(K, 8, 8, lb)  # compile / load cache
-        tj, cj = timed(lambda: _vdos_numba.histogram_counts(K, N, N, lb), a.repeat)
-        rows.append(("numba backend", tj, peak(lambda: _vdos_numba.histogram_counts(K, N, N, lb))))
-        assert np.array_equal(cj[0], ref_counts)
-    except ImportError:
-        print("  numba not installed: skipped")
-    cmd = [sys.executable, "-m", "yieldphonon", "vdos", "--h", str(h), "--dgamma", "1e-8", "--N", str(N), "--json"]
-    try:
-        tc, _ = timed(lambda: subprocess.run(cmd, check=True, capture_output=True), a.repeat)
-        rows.append(("CLI `yieldphonon vdos --json` (wall)", tc, float("nan")))
-    except subprocess.CalledProcessError:
-        import os
-        import tempfile
-
-        shim = os.path.join(tempfile.mkdtemp(), "shim.py")
-        with open(shim, "w") as fh:  # the CLI with add_parsers hooked in, as the lead will
-            fh.write("import sys\nfrom yieldphonon import cli, _cli_numeric\nr = _cli_numeric.register\n"
-                     "def reg(sub, f, i):\n    r(sub, f, i)\n    from yieldphonon.numeric.cli_spectra import add_parsers\n"
-                     "    add_parsers(sub, f, i)\n_cli_numeric.register = reg\nsys.exit(cli.main(sys.argv[1:]))\n")
-        cmd[1:3] = [shim]
-        tc, _ = timed(lambda: subprocess.run(cmd, check=True, capture_output=True), a.repeat)
-        rows.append(("CLI (not hooked yet: shim script, wall)", tc, float("nan")))
-    print(f"{'what':<40} {'seconds':>9} {'x faster':>9} {'peak MiB':>9}")
-    for name, t, m in rows:
-        print(f"{name:<40} {t:9.3f} {tb / t:9.1f} {m:9.1f}")
-
-    # work-precision at gamma = 0: the exact Debye D / omega at low omega from Lambda_2
-    K0 = mod.bond_blocks(0.0, h)
-    th = np.linspace(0, np.pi, 4001)[:-1]
-    L2 = np.array(mod.lam2_lam4(th, 0.0, h)[:3])
-    tr, det = L2[0] + L2[2], L2[0] * L2[2] - L2[1] ** 2
-    s = np.sqrt(np.maximum(tr**2 - 4 * det, 0))
-    inv = (2 / (tr - s) + 2 / (tr + s))  # 1/c_-^2 + 1/c_+^2
-    bz = (2 * np.pi) ** 2 / ((1 - h) ** 2 * np.sqrt(3) / 2)
-    slope_exact = np.mean(inv) * np.pi / (2 * bz) * 2  # D = omega / (2 |b1 x b2|) * int dtheta (1/c^2), theta over 2 pi
-    lbw = LogBins(math.log(0.02), math.log(0.08), 6)
-    print(f"\n# work-precision at gamma = 0, h = {h}: D/omega on omega in [0.02, 0.08] vs the exact Debye value {slope_exact:.5g}")
-    print(f"{'method':<10} {'N':>6} {'seconds':>9} {'max rel err':>12}")
-    for method, Ns in (("histogram", (250, 500, 1000, 2000, 4000)), ("triangle", (60, 120, 250, 500))):
-        for n in Ns:
-            if method == "histogram":
-                t, c = timed(lambda: histogram_counts(K0, n, n, lbw)[0][1:-1] / (2 * (n * n - 1)), 1)
-            else:
-                t, c = timed(lambda: triangle_weights(K0, n, n, lbw)[1:-1], 1)
-            Dv = c / np.diff(lbw.edges)
-            err = np.max(np.abs(Dv / lbw.centres / slope_exact - 1))
-            print(f"{method:<10} {n:>6} {t:9.3f} {err:12.3e}")
+    paper = Model("triangular", "hertz", h=h)
+    gc = first_instability(paper)
+    case("2D paper, dgamma = 1e-8", paper, gc - 1e-8, a.N, a.repeat, a.block, rows)
+    case("3D fcc cube axes", Model("fcc", "hertz", h=h), 0.0, a.M, a.repeat, a.block, rows)
+    case("3D fcc x=[1-10],y=[111]", Model("fcc", "hertz", h=h, orientation="x=[1-10],y=[111]"), 0.0, a.M, a.repeat,
+         a.block, rows)
+    print(f"\n{'case':<26} {'what':<42} {'wall s':>7} {'x base':>7} {'CPU s':>7} {'x base':>7} {'peak MiB':>9}")
+    for label, what, t, x, c, xc, m in rows:
+        print(f"{label:<26} {what:<42} {t:7.3f} {x:7.1f} {c:7.3f} {xc:7.1f} {m:9.1f}")
+    print("   (medians; 'x base': baseline time / time, wall and CPU; CPU = this process, all threads)")
+    cli_times(max(3, a.repeat))
 
 
 if __name__ == "__main__":

@@ -193,5 +193,6 @@ def open_table(path):
     df = pd.read_csv(path)
     with open(os.fspath(path) + ".json") as fh:
         side = json.load(fh)
-    df.attrs = {"provenance": side["provenance"], "columns": side["columns"]}
+    df.attrs = {"provenance": side["provenance"], "columns": side.get("columns", {}),
+                **({"summary": side["summary"]} if "summary" in side else {})}
     return df

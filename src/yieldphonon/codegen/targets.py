@@ -85,9 +85,12 @@ def series_module(name: str, order: int):
     from yieldphonon.symbolic.cache import cached_yield_series, derivation_key
     from yieldphonon.symbolic.report import tidy
 
+    from yieldphonon.symbolic.yielding import SERIES_NAMES
+
     ys = cached_yield_series(name, order)
     data = {}
-    for key, terms in ys.series.items():
+    for key in SERIES_NAMES:  # a fixed order, whether derived now or read from the cache
+        terms = ys.series[key]
         rows = []
         for t in terms:
             c = tidy(t.coefficient)

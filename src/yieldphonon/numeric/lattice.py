@@ -112,13 +112,17 @@ class PhaseTable:
         self.L = math.lcm(*[x.denominator for row in inv for x in row])
         self.P = np.array([[int(x * self.L) for x in row] for row in inv], dtype=np.int64)
         H = _hnf_lower(S.tolist())  # column Hermite form of S: m_i in [0, H_ii) represent Z^d / S Z^d
+        self.H = np.array(H, dtype=np.int64)
         self.box = tuple(int(H[i][i]) for i in range(dim))
         self.total = math.prod(self.box)
         self.diagonal = bool(np.array_equal(S, np.diag(np.diag(S))))
         self.cells = tuple(int(x) for x in np.diag(S)) if self.diagonal else None
         self.coef = (n @ self.P) % self.L  # (nb, dim): j_b = coef_b . m mod L
-        j = np.arange(self.L)
-        self.table = 4.0 * np.sin(np.pi * j / self.L) ** 2
+        # 4 sin^2(pi j / L), j = 0..L-1; for a huge L (coprime N_i) the factors are computed from j directly
+        self.table = 4.0 * np.sin(np.pi * np.arange(self.L) / self.L) ** 2 if self.L <= self.TABLE_MAX else None
+
+    TABLE_MAX = 1 << 25
+    """Largest L tabulated (256 MB)."""
 
     def indices(self, start, stop):
         """m (n, dim) of the flattened indices start..stop-1 (C order over the representative box)."""
@@ -127,6 +131,8 @@ class PhaseTable:
     def factors(self, m):
         """4 sin^2(k.R/2), shape (n, nb), for integer coordinates ``m`` (n, dim)."""
         q = (m.astype(np.int64) @ self.coef.T) % self.L
+        if self.table is None:
+            return 4.0 * np.sin(np.pi * (q / self.L)) ** 2  # q exact, one rounding in q / L
         return self.table[q]
 
     def reduced(self, m):

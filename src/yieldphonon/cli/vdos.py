@@ -1,0 +1,98 @@
+"""``yieldphonon vdos``: the vibrational density of states of a periodic crystal (Fig. 3d; 3D: non-Debye omega^{3/2})."""
+
+from __future__ import annotations
+
+HELP = """D(omega) of the periodic crystal of N x N (x N) primitive cells, every branch at every k != 0,
+on logarithmic bins, normalised to 1 when every mode is stable (modes with omega^2 < 0 past
+yield are counted in negative_modes, never dropped). Methods: histogram (exact counts),
+triangle (2D) or tetrahedron (3D) (linear simplices: smooth D from a coarser grid).
+
+With --dgamma (near yield) the low-omega law D ~ C omega^(d - 3/2) of the model at its own h is
+compared (prefactor_ratio; C from the near-yield coefficients, eqmain:analytical_vdos in 2D);
+with --gamma no law is compared unless --law is given.
+
+Limits: at most 1e9 cells (time), 1e6 bins; memory is bounded (blocks) whatever N.
+Time: 4000 x 4000 (32 M modes) ~0.2 s (2D, histogram); 3D 128^3 ~2 s, 256^3 ~15 s.
+
+JSON keys: model, gamma, dgamma, method, backend, supercell, k_points, modes, negative_modes,
+zero_modes, below, above, integral, omega_range, bins, fit_range, low_omega_exponent, law,
+prefactor_ratio, seconds, warnings, provenance. --out FILE.npz (+ FILE.npz.json) or FILE.nc:
+omega_edges, omega, D, counts (and ratio to the law).
+
+examples:
+  yieldphonon vdos --h 0.05 --dgamma 1e-8 --N 4000
+  yieldphonon vdos --lattice fcc --h 0.05 --orientation 'x=[1-10],y=[111]' --gamma 0 --N 64 --method tetrahedron
+"""
+
+
+def register(sub):
+    from yieldphonon.cli.args import add_model_args, add_output_args, add_strain_args, integer
+
+    p = sub.add_parser("vdos", help="vibrational density of states of a periodic crystal", description=HELP)
+    add_model_args(p)
+    add_strain_args(p)
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--N", type=integer("--N", 1, 10**9), default=None,
+                   help="cells per primitive direction (default 4000 in 2D, 128 in 3D)")
+    g.add_argument("--cells", default=None, help="cells per direction, e.g. 4000,2000 or 64,64,128")
+    p.add_argument("--method", choices=("histogram", "triangle", "tetrahedron"), default="histogram",
+                   help="histogram (any d), triangle (2D), tetrahedron (3D)")
+    p.add_argument("--bins", type=integer("--bins", 2, 10**6), default=200, help="logarithmic bins")
+    p.add_argument("--backend", choices=("auto", "numpy", "numba"), default="auto",
+                   help="histogram engine (numba: the optional compiled path)")
+    p.add_argument("--law", choices=("auto", "near-yield", "none"), default="auto",
+                   help="compare with D ~ C omega^(d-3/2) (auto: with --dgamma)")
+    add_output_args(p, "write omega_edges, omega, D, counts")
+    p.set_defaults(func=run)
+    return p
+
+
+def run(args):
+    from yieldphonon.cli.args import check_out, emit, flags, model_from_args
+    from yieldphonon.cli.progress import bar
+    from yieldphonon.cli.yielding import parse_cells_flag
+    from yieldphonon.numeric.strain import resolve_strain
+    from yieldphonon.numeric.vdos import vdos
+    from yieldphonon.outputs import Variable, provenance, write_arrays
+
+    check_out(args, (".npz", ".nc"))
+    model = model_from_args(args)
+    cells = args.N if args.N is not None else (parse_cells_flag(args.cells, model.dim) if args.cells else None)
+    with flags({"cells": "--N" if args.cells is None else "--cells", "N": "--N"}):
+        st = resolve_strain(model, args.gamma, args.dgamma, args.reference, cells if cells is not None else 6,
+                            names=("--gamma", "--dgamma"))
+        law = None
+        if args.law == "near-yield" or (args.law == "auto" and args.dgamma is not None):
+            from yieldphonon.numeric.asymptotics import near_yield
+
+            ny = near_yield(model)
+            law = (ny.vdos_C, ny.vdos_exponent)
+        with bar("vdos", quiet=args.quiet or args.json) as progress:
+            r = vdos(model, st.gamma, cells=cells, method=args.method, bins=args.bins, backend=args.backend,
+                     law=law, progress=progress)
+    s = r.summary()
+    s["dgamma"] = st.dgamma
+    s["warnings"] = list(st.warnings) + list(s.get("warnings", []))
+    ex = s["low_omega_exponent"]
+    text = (f"VDOS of {model.label}, supercell {r.supercell} at gamma = {r.gamma:.12g}"
+            + (f" (dgamma = {st.dgamma:.3g})" if args.dgamma is not None else "")
+            + f", {r.method} ({r.backend}): {r.modes} modes in {r.seconds:.3f} s\n"
+            f"  low-omega exponent: {'undetermined' if ex is None else f'{ex:.4f}'} over omega in "
+            f"[{r.fit_range[0]:.3g}, {r.fit_range[1]:.3g}] (Debye: {model.dim - 1})")
+    if r.prefactor_ratio is not None:
+        text += f"\n  D / (C omega^{r.law[1]:g}) = {r.prefactor_ratio:.4f} there (C = {r.law[0]:.6g}, the near-yield law)"
+    text += (f"\n  negative modes: {r.negative_modes}; zero: {r.zero_modes}; below the bins: {r.below:g}; "
+             f"above: {r.above:g}")
+    params = {"gamma": st.gamma, "dgamma": st.dgamma, "reference": args.reference, "cells": r.supercell,
+              "method": r.method, "backend": r.backend, "bins": args.bins, "law": law}
+    if args.out:
+        var = {"omega_edges": Variable(r.omega_edges, ("edge",), "sqrt(kappa/m)", "log bin edges"),
+               "omega": Variable(r.omega, ("omega",), "sqrt(kappa/m)", "bin centres"),
+               "D": Variable(r.D, ("omega",), "1/omega", "D(omega), integral 1 over stable in-range modes"),
+               "counts": Variable(r.counts, ("omega",), "modes", "modes per bin")}
+        if r.ratio is not None:
+            var["ratio"] = Variable(r.ratio, ("omega",), "", "D / (C omega^p)")
+        for path in write_arrays(args.out, var, provenance(model, params)):
+            text += f"\n  wrote {path}"
+    emit(args, s, text, model=model, parameters=params)
+    return 0

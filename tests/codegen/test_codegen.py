@@ -1,0 +1,144 @@
+"""Rung 2: generated kernels against their SymPy source at 30 digits; staleness; the user-kernel cache."""
+
+import os
+import shutil
+import stat
+import subprocess
+import sys
+
+import mpmath as mp
+import numpy as np
+import pytest
+import sympy as sp
+
+from yieldphonon.codegen import targets
+from yieldphonon.codegen.kernels import generic_energy
+from yieldphonon.model import Model, custom
+from yieldphonon.model.kernels import pair_kernel, user_module_name
+from yieldphonon.model.potentials import BUILTIN, get_potential
+from yieldphonon.symbolic.symbols import UNITS, r
+
+
+@pytest.mark.parametrize("name", ["hertz", "hooke", "wca", "powerlaw:5/2", "powerlaw:6", "lj:2.5", "lj:5"])
+def test_pair_kernels_equal_their_sympy_source_at_30_digits(name, rng):
+    pot = get_potential(name)
+    energy, cutoff, params = generic_energy(pot.kernel, BUILTIN.get(pot.kernel))
+    pv = dict(zip(params, [sp.Rational(v.numerator, v.denominator) for _, v in pot.params]))
+    rc = sp.nsimplify(cutoff.subs(UNITS).subs(pv))
+    k = pair_kernel(pot)
+    xis = np.concatenate([rng.uniform(1e-12, 0.3, 12), [1e-10, 1e-6, 0.0, -0.1]])
+    got = np.array([k.pair(x) for x in xis])
+    for i, x in enumerate(xis):
+        for j, e in enumerate([energy, sp.diff(energy, r), sp.diff(energy, r, 2), sp.diff(energy, r, 3)]):
+            want = 0.0 if x <= 0 else float(sp.N(e.subs(UNITS).subs(pv).subs(r, rc - sp.Float(x, 40)), 30))
+            assert abs(got[i, j] - want) <= 1e-13 * abs(want) + (1e-15 if j == 0 else 1e-300), (name, x, j)
+        with mp.workdps(30):
+            gm = k.pair_mp(mp.mpf(x))
+            assert all(abs(float(a) - b) <= 1e-14 * abs(b) + 1e-300 for a, b in zip(gm, got[i]))
+
+
+def test_committed_kernels_are_current():
+    res = subprocess.run([sys.executable, "-m", "yieldphonon", "codegen", "--check"], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+
+
+@pytest.fixture
+def gen_copy(tmp_path):
+    d = tmp_path / "gen"
+    shutil.copytree(targets.GENERATED, d, ignore=shutil.ignore_patterns("__pycache__"))
+    assert targets.check(d) == []
+    return d
+
+
+def test_check_detects_a_changed_constant(gen_copy, monkeypatch):
+    """Any change that alters a generated module fails the check (here the degeneracy threshold)."""
+    import yieldphonon.codegen.kernels as K
+
+    orig = K._vec2
+
+    def shifted(L, w):
+        return [e.subs(sp.Float(1e-13), sp.Float(2e-13)) for e in orig(L, w)]
+
+    monkeypatch.setattr(K, "_vec2", shifted)
+    assert any("eig2x2" in p and "stale" in p for p in targets.check(gen_copy))
+
+
+def test_check_detects_another_sympy_version(gen_copy, monkeypatch):
+    monkeypatch.setattr(sp, "__version__", "9.9.9")
+    assert any("stale" in p for p in targets.check(gen_copy))
+
+
+def test_check_detects_edited_missing_and_extra(gen_copy):
+    p = gen_copy / "pair_hertz.py"
+    p.write_text(p.read_text().replace("(3/2)", "(3/2.000001)", 1))
+    (gen_copy / "pair_wca.py").unlink()
+    (gen_copy / "hertz.py").write_text("x = 1\n")
+    probs = targets.check(gen_copy)
+    assert any("pair_hertz.py: edited by hand" in x for x in probs)
+    assert any("pair_wca.py: missing" in x for x in probs)
+    assert any("hertz.py: not a generated target" in x for x in probs)
+
+
+LJ = ("lj25", "4*kappa*((d/r)**12-(d/r)**6)", "5*d/2")
+
+
+def _fresh(monkeypatch, cache):
+    import yieldphonon.model.kernels as MK
+
+    monkeypatch.setenv("YIELDPHONON_CACHE", str(cache))
+    monkeypatch.setattr(MK, "_REGISTRY", {})
+    for n in [n for n in sys.modules if n.startswith("yieldphonon_user_kernels")]:
+        monkeypatch.delitem(sys.modules, n)
+
+
+def test_user_kernels_compiled_once_then_loaded_without_sympy(tmp_path, monkeypatch):
+    _fresh(monkeypatch, tmp_path)
+    import yieldphonon
+
+    pot = custom(*LJ, spacing="2**(1/6)*d - d/10")
+    m = yieldphonon.Model("triangular", pot)
+    files = sorted((tmp_path / "kernels").glob("yp_lj25_*.py"))
+    assert len(files) == 2 and all(stat.S_IMODE(os.stat(f).st_mode) == 0o600 for f in files)
+    code = ("import sys, yieldphonon as yp\n"
+            f"pot = yp.custom({LJ[0]!r}, {LJ[1]!r}, {LJ[2]!r}, spacing='2**(1/6)*d - d/10')\n"
+            "m = yp.Model('triangular', pot); print(yp.continuum_yield(m).gamma_c, 'sympy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={**os.environ, "YIELDPHONON_CACHE": str(tmp_path)}).stdout.split()
+    lj = yieldphonon.continuum_yield(Model("triangular", "lj:2.5")).gamma_c
+    assert abs(float(out[0]) - lj) < 1e-14 and out[1] == "False"  # the shift does not change gamma_c
+    assert abs(yieldphonon.continuum_yield(m).gamma_c - lj) < 1e-14
+
+
+@pytest.mark.parametrize("attack", ["tamper", "foreign_writable", "garbage"])
+def test_user_kernel_cache_is_not_trusted_blindly(tmp_path, monkeypatch, attack):
+    _fresh(monkeypatch, tmp_path)
+    import yieldphonon
+    import yieldphonon.model.kernels as MK
+
+    pot = custom(*LJ)
+    yieldphonon.Model("triangular", pot, spacing=1.0)
+    f = tmp_path / "kernels" / f"{user_module_name(pot)}.py"
+    marker = tmp_path / "PWNED"
+    if attack == "tamper":  # a valid-looking module that would run code on import
+        f.write_text(f.read_text() + f"\nopen({str(marker)!r}, 'w').write('x')\n")
+    elif attack == "foreign_writable":
+        os.chmod(f, 0o666)
+    else:
+        f.write_text("garbage (((")
+    _fresh(monkeypatch, tmp_path)
+    assert MK._load_cached(pot) is None
+    yieldphonon.Model("triangular", pot, spacing=1.0)  # recompiled, not imported
+    assert not marker.exists()
+
+
+def test_unwritable_cache_is_a_warning_and_memory(tmp_path, monkeypatch, caplog):
+    f = tmp_path / "file"
+    f.write_text("")
+    _fresh(monkeypatch, f)  # YIELDPHONON_CACHE is a file
+    import yieldphonon
+
+    pot = custom("memonly", "kappa*(d - r)**3/3", "d", exponent=2)
+    with caplog.at_level("WARNING", logger="yieldphonon"):
+        m = yieldphonon.Model("triangular", pot, h=0.05)
+    assert "not usable" in caplog.text
+    assert yieldphonon.continuum_yield(m).gamma_c > 0
