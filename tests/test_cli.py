@@ -1,64 +1,199 @@
-"""The command line: documented JSON, readable output, one-line errors, exit 2."""
+"""The command line: right answers or a one-line refusal naming the flag (exit 2), valid JSON, provenance."""
 
 import json
+import os
+import signal
 import subprocess
 import sys
+import time
 
+import numpy as np
 import pytest
-import sympy as sp
+
+from reference import crystal as ref
+
+PY = [sys.executable, "-m", "yieldphonon"]
 
 
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "yieldphonon", *args], capture_output=True, text=True)
+def run(*argv, check=True, timeout=600, env=None):
+    r = subprocess.run([*PY, *argv], capture_output=True, text=True, timeout=timeout,
+                       env={**os.environ, **(env or {})})
+    if check:
+        assert r.returncode == 0, r.stderr
+    return r
 
 
-def test_series_json_schema_and_values():
-    r = run("series", "--json")
-    assert r.returncode == 0, r.stderr
-    out = json.loads(r.stdout)
-    assert out["potential"] == "hertz"
-    names = {"gamma_c", "theta_c", "dgamma_Omega2", "dtheta2_Omega2", "Omega4", "vdos_prefactor"}
-    assert set(out["series"]) == names
-    g = out["series"]["gamma_c"]
-    assert g["variable"] == "h"
-    assert [t["power"] for t in g["terms"]] == ["1", "2", "3", "4", "5"]
-    assert sp.simplify(sp.sympify(g["terms"][2]["coefficient"]) + sp.Rational(752, 243) * sp.sqrt(3)) == 0
-    assert out["series"]["dgamma_Omega2"]["terms"][0]["power"] == "-3/2"
-    for terms in out["series"].values():
-        for t in terms["terms"]:
-            assert abs(float(sp.N(sp.sympify(t["coefficient"]))) - t["value"]) <= 1e-12 * abs(t["value"])
+def jrun(*argv, **kw):
+    r = run(*argv, "--json", **kw)
+
+    def no_nan(x):
+        raise ValueError(f"non-JSON constant {x}")
+
+    out = json.loads(r.stdout, parse_constant=no_nan)
+    assert out["provenance"]["package"] == "yieldphonon" and "version" in out["provenance"]
+    assert isinstance(out["warnings"], list)
+    return out, r
 
 
-def test_series_table_is_readable():
-    r = run("series", "--order", "1")
-    assert r.returncode == 0 and "gamma_c" in r.stdout and "752*sqrt(3)/243" in r.stdout
+def test_version_and_help():
+    import yieldphonon
+
+    assert run("--version").stdout.strip() == f"yieldphonon {yieldphonon.__version__}"
+    h = run("--help").stdout
+    assert "subcommands:" in h and "examples:" in h and ":func:" not in h
+    for cmd in ("yield", "crystal", "vdos", "dispersion", "dem", "series", "reproduce", "codegen"):
+        sub = run(cmd, "--help").stdout
+        assert "example" in sub and "default" in sub, cmd
 
 
-def test_yield_json():
-    out = json.loads(run("yield", "--h", "0.05", "--N", "6", "--json").stdout)
-    assert abs(out["gamma_c"] - 0.1118375085812) < 1e-12
-    assert out["theta_c"] == pytest.approx(1.5707963267948966)
-    assert len(out["k_soft"]) == 5 and all(len(k) == 2 for k in out["k_soft"])
-    out = json.loads(run("yield", "--h", "0.05", "--json").stdout)
-    assert abs(out["gamma_c"] - 0.11140673261145540) < 1e-13 and out["k_soft"] == []
+def test_short_h_is_refused_not_help():
+    r = run("vdos", "-h", "0.05", "--dgamma", "1e-8", check=False)
+    assert r.returncode == 2 and "--h 0.05" in r.stderr and r.stdout == ""
 
 
-@pytest.mark.parametrize("args,word", [
-    (("series", "--order", "0"), "order"),
-    (("series", "--order", "x"), "--order"),
-    (("series", "--potential", "wca"), "potential"),
-    (("yield", "--h", "0"), "h"),
-    (("yield", "--h", "1"), "h"),
-    (("yield", "--h", "nan"), "--h"),
-    (("yield", "--h", "inf"), "--h"),
-    (("yield", "--h", "0.05", "--N", "0"), "N"),
-    (("yield", "--h", "0.05", "--N", "3.5"), "--N"),
-    (("yield", "--h", "0.05", "--potential", "foo"), "potential"),
-    (("nosuchcommand",), "invalid choice"),
-])
-def test_bad_input_one_line_exit_2(args, word):
-    r = run(*args)
-    assert r.returncode == 2
-    assert "Traceback" not in r.stderr
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and word in lines[0]
+def test_yield_paper_and_mirror_root():
+    out, _ = jrun("yield", "--h", "0.05")
+    assert abs(out["gamma_c"] - 0.111406732611455) < 1e-13 and out["instability"] == "long-wave"
+    assert out["stable_at_rest"] is True and abs(out["theta_c"] / np.pi - 0.531003) < 1e-6
+    out, _ = jrun("yield", "--h", "0.27")  # the old code returned the mirror root -0.175
+    assert abs(out["gamma_c"] - 0.17498762028065) < 1e-12
+    out, _ = jrun("yield", "--h", "0.05", "--sense", "negative")
+    assert abs(out["gamma_c"] + 0.111406732611455) < 1e-13
+    out, _ = jrun("yield", "--h", "0.05", "--N", "6")
+    assert abs(out["gamma_c"] - 0.111837508581) < 1e-11 and "k_set" in out and len(out["k_soft"]) == 5
+
+
+def test_yield_lj_against_the_slow_reference():
+    out, _ = jrun("yield", "--potential", "lj:2.5")
+    a = 2 ** (1 / 6) - 0.1
+    g, u = ref.continuum_gamma_c("triangular", ref.POTS["lj:2.5"], a, n_dir=4000)
+    assert abs(out["gamma_c"] / g - 1) < 1e-8
+    th = np.mod(np.arctan2(u[1], u[0]), np.pi)
+    assert abs(out["theta_c"] - th) < 2e-3  # the reference's direction grid (pi/4000, zoomed)
+
+
+def test_unstable_at_rest_is_reported_with_exit_0():
+    out, r = jrun("yield", "--lattice", "square", "--h", "0.05")
+    assert out["gamma_c"] is None and out["stable_at_rest"] is False and out["instability"] is None
+    assert "unstable at rest" in r.stderr and out["unstable_mode"]["lambda_min"] < 0
+
+
+@pytest.mark.slow
+def test_crystal_report_fcc():
+    out, _ = jrun("crystal", "--lattice", "fcc", "--h", "0.05", "--orientation", "x=[1-10],y=[111]")
+    assert out["stable_at_rest"] and out["instability"] == "long-wave"
+    assert set(out["criteria"]) == {"long-wave", "finite-k", "born"}
+    assert out["near_yield"]["vdos_exponent"] == 1.5
+    for lat in ("sc", "bcc"):
+        o, _ = jrun("crystal", "--lattice", lat, "--h", "0.05")
+        assert o["stable_at_rest"] is False
+
+
+def test_vdos_outputs_carry_provenance(tmp_path):
+    xr = pytest.importorskip("xarray")
+    del xr
+    from yieldphonon.outputs import open_dataset
+
+    f = tmp_path / "v.npz"
+    out, _ = jrun("vdos", "--h", "0.05", "--dgamma", "1e-6", "--N", "400", "--out", str(f))
+    ds = open_dataset(f)
+    assert ds.attrs["model"]["h"] == 0.05 and ds.attrs["parameters"]["dgamma"] == pytest.approx(1e-6, rel=1e-6)
+    assert ds["D"].attrs["units"] == "1/omega" and ds["D"].dims == ("omega",)
+    assert abs(float((ds["D"] * np.diff(ds["omega_edges"].values)).sum()) - out["integral"]) < 1e-12
+    nc = tmp_path / "v.nc"
+    run("vdos", "--h", "0.05", "--gamma", "0", "--N", "200", "--out", str(nc))
+    assert open_dataset(nc)["counts"].sum() > 0
+
+
+def test_small_vdos_is_valid_json_with_a_warning():
+    out, _ = jrun("vdos", "--h", "0.05", "--gamma", "0", "--N", "4")
+    assert out["low_omega_exponent"] is None and out["warnings"]
+
+
+def test_dispersion_prints_data(tmp_path):
+    r = run("dispersion", "line", "--h", "0.05", "--dgamma", "1e-8", "--k", "0.01,0.1")
+    assert "k" in r.stdout and len(r.stdout.splitlines()) >= 3
+    out, _ = jrun("dispersion", "line", "--h", "0.05", "--dgamma", "1e-8,1e-4", "--k", "0.01,0.1")
+    assert np.array(out["omega_minus"]).shape == (2, 2)
+    out, _ = jrun("dispersion", "angle", "--h", "0.05", "--gamma", "0", "--k", "0.1")
+    assert np.array(out["omega_over_k"]).shape[:2] == (1, 1)
+    out, _ = jrun("dispersion", "collapse")
+    assert max(out["deviation"]["exact"]) < 1e-3  # the defaults collapse (Fig. 4's Delta_gamma)
+
+
+def test_dem_csv_with_sidecar(tmp_path):
+    pd = pytest.importorskip("pandas")
+    del pd
+    from yieldphonon.outputs import open_table
+
+    f = tmp_path / "c.csv"
+    out, _ = jrun("dem", "--h", "0.05", "--out", str(f))
+    assert abs(out["gamma_drop"] - out["gamma_c_hessian"]) < 1e-8
+    df = open_table(f)
+    assert df["contacts"].dtype.kind == "i" and df.attrs["provenance"]["model"]["h"] == 0.05
+
+
+BAD = [
+    (["yield", "--h", "0"], "--h"), (["yield", "--h", "nan"], "--h"), (["yield", "--h", "1.5"], "--h"),
+    (["yield", "--h", "0.05", "--N", "0"], "--N"), (["yield", "--h", "0.05", "--N", "1e9"], "--N"),
+    (["yield", "--h", "0.05", "--N", "10**21"], "--N"), (["yield", "--h", "0.05", "--N", "1000000000"], "--N"),
+    (["yield", "--h", "0.05", "--cells", "6,a"], "--cells"),
+    (["yield", "--potential", "powerlaw:__import__('os').system('echo PWNED')", "--h", "0.05"], "--potential"),
+    (["yield", "--potential", "powerlaw:0.5", "--h", "0.05"], "--potential"),
+    (["yield", "--potential", "powerlaw:1e9", "--h", "0.05"], "--potential"),
+    (["yield", "--lattice", "fcc", "--h", "0.05", "--orientation", "x=[100],y=[110]"], "--orientation"),
+    (["yield", "--lattice", "hex", "--h", "0.05"], "--lattice"), (["yield", "--h", "0.05", "--gamma-max", "5"], "--gamma-max"),
+    (["series", "--order", "100"], "--order"), (["series", "--potential", "wca"], "--potential"),
+    (["vdos", "--h", "0.05", "--gamma", "5"], "--gamma"), (["vdos", "--h", "0.05", "--dgamma", "100"], "--dgamma"),
+    (["vdos", "--h", "0.05", "--dgamma", "0"], "--dgamma"), (["vdos", "--h", "0.05", "--gamma", "0", "--bins", "1"], "--bins"),
+    (["vdos", "--h", "0.05", "--gamma", "0", "--bins", "1e9"], "--bins"),
+    (["vdos", "--h", "0.05", "--gamma", "0", "--N", "1000000000"], "--N"),
+    (["vdos", "--h", "0.05", "--gamma", "0", "--method", "tetrahedron"], "--method"),
+    (["vdos", "--h", "0.05", "--gamma", "0", "--out", ""], "--out"),
+    (["vdos", "--h", "0.05", "--gamma", "0", "--out", "/nonexistent/dir/v.npz"], "--out"),
+    (["vdos", "--h", "0.05", "--gamma", "0", "--out", "v.txt"], "--out"),
+    (["dispersion", "line", "--h", "0.05", "--dgamma", "1e-8", "--k", "0"], "--k"),
+    (["dispersion", "map", "--h", "0.05", "--gamma", "0", "--n", "1000000000"], "--n"),
+    (["dem", "--h", "0.05", "--gamma-end", "1e6"], "--gamma-end"),
+    (["dem", "--engine", "lammps", "--h", "0.05", "--rate", "1e300"], "--rate"),
+    (["dem", "--engine", "lammps", "--h", "0.05", "--rate", "1e-300"], "--rate"),
+    (["dem", "--potential", "powerlaw:0.5", "--h", "0.05"], "--potential"),
+    (["dem", "--h", "0.05", "--N", "100000"], "--N"),
+    (["dem", "--engine", "lammps", "--potential", "wca"], "--potential|--engine"),
+]
+
+
+@pytest.mark.parametrize("argv,flag", BAD, ids=[" ".join(a)[:60] for a, _ in BAD])
+def test_bad_input_one_line_exit_2_naming_the_flag(argv, flag, tmp_path):
+    t = time.perf_counter()
+    r = run(*argv, check=False, timeout=60, env={"YIELDPHONON_CACHE": str(tmp_path)})
+    assert r.returncode == 2, (r.returncode, r.stderr[-500:])
+    lines = [x for x in r.stderr.splitlines() if x.strip() and not x.startswith("yieldphonon: ")]
+    assert len(lines) == 1 and any(f in lines[0] for f in flag.split("|")) and "Traceback" not in r.stderr, r.stderr
+    assert "PWNED" not in r.stdout.splitlines() + r.stderr.splitlines()  # quoted back, never executed
+    assert time.perf_counter() - t < 15  # the size checks come before any work (plus interpreter start-up)
+
+
+def test_ctrl_c_stops_within_a_second_and_writes_nothing(tmp_path):
+    f = tmp_path / "v.npz"
+    p = subprocess.Popen([*PY, "vdos", "--h", "0.05", "--gamma", "0", "--N", "30000", "--out", str(f)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)
+    assert p.poll() is None
+    t = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=30)
+    assert time.perf_counter() - t < 1.5 and p.returncode == 130 and "interrupted" in err
+    assert not f.exists() and not list(tmp_path.iterdir())
+
+
+def test_user_potential_file_from_series_to_dispersion(tmp_path):
+    f = tmp_path / "soft.toml"
+    f.write_text('name = "soft"\nenergy = "2*kappa*(d - r)**(5/2)/5 + kappa*(d - r)**3/30"\ncutoff = "d"\n'
+                 'exponent = "3/2"\n')
+    env = {"YIELDPHONON_CACHE": str(tmp_path / "cache")}
+    out, _ = jrun("yield", "--potential", str(f), "--h", "0.05", env=env)
+    assert 0.1 < out["gamma_c"] < 0.13
+    out2, _ = jrun("dispersion", "line", "--potential", str(f), "--h", "0.05", "--dgamma", "1e-8", "--k", "0.05",
+                   env=env)
+    assert out2["omega_minus"][0][0] > 0

@@ -110,6 +110,21 @@ def main(argv=None) -> int:
     except MemoryError:
         print(f"yieldphonon {cmd}: error: out of memory (use a smaller size)", file=sys.stderr)
         return 2
+    except SystemError as exc:  # numba's dispatcher wraps a Ctrl-C that lands inside it
+        if _interrupted(exc):
+            print(f"yieldphonon {cmd}: interrupted (no partial output written)", file=sys.stderr)
+            return 130
+        raise
+
+
+def _interrupted(exc):
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 if __name__ == "__main__":  # pragma: no cover

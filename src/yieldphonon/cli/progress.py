@@ -17,7 +17,7 @@ def bar(desc, quiet=False, total=1.0):
     except ImportError:
         yield None
         return
-    b = tqdm(total=total, file=sys.stderr, delay=1.0, leave=False, desc=desc,
+    b = tqdm(total=total, file=sys.stderr, delay=1.0, leave=False, desc=desc, disable=None,  # None: only on a tty
              bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}")
 
     last = [0.0]
