@@ -40,8 +40,12 @@ def atomic_output(path, suffix="", mode=None):
 
     Examples
     --------
-    >>> with atomic_output("out.npz") as tmp:        # doctest: +SKIP
-    ...     numpy.savez(tmp, D=D)
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "out.txt")
+    >>> with atomic_output(path) as tmp, open(tmp, "w") as fh:
+    ...     _ = fh.write("data")
+    >>> open(path).read()
+    'data'
     """
     path = os.fspath(path)
     directory = os.path.dirname(os.path.abspath(path))

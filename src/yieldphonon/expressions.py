@@ -141,7 +141,11 @@ def parse(text, allowed=(), name="expression", functions=()) -> Expr:
     >>> parse("__import__('os')", name="--potential")
     Traceback (most recent call last):
     ...
-    yieldphonon.errors.ParameterError: --potential: unknown function '__import__' (allowed: sqrt, exp, log, sin, cos, tan, sinh, cosh, tanh, atan)
+    yieldphonon.errors.ParameterError: --potential: only numbers, names and arithmetic are allowed, got "__import__('os')"
+    >>> parse("open('f')", name="--potential")
+    Traceback (most recent call last):
+    ...
+    yieldphonon.errors.ParameterError: --potential: unknown function 'open' (allowed: sqrt, exp, log, sin, cos, tan, sinh, cosh, tanh, atan)
     """
     if isinstance(text, Expr):
         if not text.names <= set(allowed):

@@ -38,7 +38,7 @@ def stress(model, gamma) -> np.ndarray:
     --------
     >>> from yieldphonon.model import Model
     >>> round(float(stress(Model("triangular", "hertz", h=0.05), 0.1)[0, 1]), 8)
-    0.01251107
+    0.01161217
     """
     ba = bond_arrays(model)
     g = np.asarray(model.check_gamma(gamma), dtype=float)

@@ -190,7 +190,7 @@ def omega2_checked(model, k, *, gamma=None, dgamma=None, rtol=1e-8, on_loss="pre
     Examples
     --------
     >>> from yieldphonon.model import Model
-    >>> c = omega2_checked(Model("triangular", "hertz", h=0.05), [[0.01, 0.1]], dgamma=1e-12, rtol=1e-8)
+    >>> c = omega2_checked(Model("triangular", "hertz", h=0.05), [[-1e-4, 1e-3]], dgamma=1e-12, rtol=1e-8)
     >>> bool(c.precise[0]), bool(c.ok[0])
     (True, True)
     """

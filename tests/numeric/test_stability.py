@@ -1,0 +1,91 @@
+"""Three criteria side by side, each against a brute-force reference (zone search, direct elastic sums)."""
+
+import numpy as np
+import pytest
+
+from reference import crystal as ref
+from yieldphonon.model import Model
+from yieldphonon.numeric.elastic import born_min_eigenvalue, born_matrix
+from yieldphonon.numeric.stability import KEEP_OUT, criteria_curves, stability
+
+ORI = {"x=[1-10],y=[111]": ((1, -1, 0), (1, 1, 1)), "x=[11-2],y=[111]": ((1, 1, -2), (1, 1, 1)), None: None}
+FCC = [("x=[1-10],y=[111]", "positive"), ("x=[11-2],y=[111]", "positive"), ("x=[11-2],y=[111]", "negative"),
+       (None, "positive")]
+
+
+def _ref_born(S, pot):
+    """Born's stressed matrix B from the reference's direct sums (Mandel, symmetrised)."""
+    C = ref.elastic_C(S, pot)
+    s = ref.stress(S, pot)
+    d = S.shape[0]
+    I = np.eye(d)
+    B = C + 0.5 * (np.einsum("ik,jl->ijkl", I, s) + np.einsum("jk,il->ijkl", I, s) + np.einsum("il,jk->ijkl", I, s)
+                   + np.einsum("jl,ik->ijkl", I, s) - 2 * np.einsum("kl,ij->ijkl", I, s))
+    pairs = [(0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1)] if d == 3 else [(0, 0), (1, 1), (0, 1)]
+    w = [1.0] * d + [np.sqrt(2)] * (len(pairs) - d)
+    M = np.array([[w[a] * w[b] * B[i, j, k, l] for b, (k, l) in enumerate(pairs)] for a, (i, j) in enumerate(pairs)])
+    return np.linalg.eigvalsh(0.5 * (M + M.T))[0]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ori,sense", FCC)
+def test_fcc_criteria_against_references(ori, sense):
+    m = Model("fcc", "hertz", h=0.05, orientation=ori, sense=sense)
+    r = stability(m)
+    assert r.stable_at_rest and r.instability == "long-wave"
+    s = m.sense
+    Q = ref.rotation(ORI[ori])
+    pot = ref.POTS["hertz"]
+    # Born: the reference's smallest eigenvalue changes sign at the reported strain
+    gb = r.born.gamma
+    for g, sign in ((gb * (1 - 1e-6), 1), (gb * (1 + 1e-6), -1)):
+        assert sign * _ref_born(ref.primitive_lab("fcc", m.spacing, g, Q), pot) > 0
+    assert abs(born_min_eigenvalue(m, 0.03 * s)[0] - _ref_born(ref.primitive_lab("fcc", m.spacing, 0.03 * s, Q), pot)) < 1e-12
+    # finite k: just below the long-wave yield, a brute-force zone search away from k = 0 finds nothing soft
+    g = r.long_wave.gamma * (1 - 1e-4)
+    w, k = ref.zone_min(ref.primitive_lab("fcc", m.spacing, g, Q), pot, M=14, keep_out=KEEP_OUT)
+    assert w > 0
+    # which fails first is the smallest |strain|
+    cands = {c.name: abs(c.gamma) for c in (r.long_wave, r.finite_k, r.born) if c.gamma is not None}
+    assert r.first == min(cands, key=cands.get)
+
+
+def test_cube_axes_fcc_fails_born_first_but_yields_long_wave():
+    r = stability(Model("fcc", "hertz", h=0.05))
+    assert r.first == "born" and r.instability == "long-wave" and abs(r.born.gamma) < abs(r.long_wave.gamma)
+
+
+@pytest.mark.parametrize("lattice", ["sc", "bcc", "square"])
+def test_unstable_at_rest_by_every_criterion_that_sees_it(lattice):
+    m = Model(lattice, "hertz", h=0.05)
+    r = stability(m)
+    assert not r.stable_at_rest and r.gamma_c is None
+    assert r.born.gamma == 0.0 and np.linalg.eigvalsh(born_matrix(m, 0.0))[0] < 0
+    S = ref.primitive_lab(lattice, m.spacing, 0.0)
+    assert abs(born_min_eigenvalue(m, 0.0)[0] - _ref_born(S, ref.POTS["hertz"])) < 1e-12
+
+
+def test_criteria_curves_change_sign_where_the_criteria_fail():
+    m = Model("triangular", "hertz", h=0.05)
+    r = stability(m)
+    g = np.array([0.0, 0.5, 0.99, 1.01]) * r.long_wave.gamma
+    c = criteria_curves(m, g)
+    assert np.all(c["long_wave"][:3] > 0) and c["long_wave"][3] < 0
+    assert np.all(c["born"][:3] > 0)
+
+
+def test_finite_k_instability_is_found_where_it_exists():
+    """Triangular Hertz at h = 0.65 (second shell in contact): a zone phonon goes soft before the long waves."""
+    m = Model("triangular", "hertz", h=0.65)
+    r = stability(m)
+    assert r.instability == "finite-k" and abs(r.finite_k.gamma) < abs(r.long_wave.gamma)
+    g = r.finite_k.gamma
+    k = np.array(r.finite_k.detail["k"])
+    pot = ref.POTS["hertz"]
+    S = ref.primitive_lab("triangular", m.spacing, g)
+    w = np.linalg.eigvalsh(ref.dynmat(S, pot, k))
+    assert abs(w[0]) < 1e-9 * w[-1]  # soft at the reported k, by the direct sum
+    w_below, _ = ref.zone_min(ref.primitive_lab("triangular", m.spacing, g * (1 - 1e-3)), pot, M=96, keep_out=KEEP_OUT)
+    assert w_below > 0  # nothing away from k = 0 is soft before it
+    above = np.linalg.eigvalsh(ref.dynmat(ref.primitive_lab("triangular", m.spacing, g * (1 + 1e-3)), pot, k))[0]
+    assert above < 0
