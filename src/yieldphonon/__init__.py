@@ -41,6 +41,7 @@ input, named), :class:`ConvergenceError`, :class:`NoYieldError`, all
 matplotlib; each name is loaded on first use.
 """
 
+from yieldphonon._lazy import lazy
 from yieldphonon._version import __version__
 from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, YieldphononError
 
@@ -63,17 +64,4 @@ _LAZY = {
 __all__ = ["__version__", "ConvergenceError", "NoYieldError", "ParameterError", "YieldphononError", *sorted(_LAZY)]
 
 
-def __getattr__(name):
-    target = _LAZY.get(name)
-    if target is None:
-        raise AttributeError(f"module 'yieldphonon' has no attribute {name!r}")
-    import importlib
-
-    mod, _, attr = target.partition(":")
-    value = getattr(importlib.import_module(mod), attr or name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(list(globals()) + __all__)
+__getattr__, __dir__ = lazy("yieldphonon", _LAZY, globals())

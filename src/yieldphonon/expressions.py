@@ -177,33 +177,46 @@ def parse(text, allowed=(), name="expression", functions=()) -> Expr:
     return Expr(text=text.strip(), node=node, names=frozenset(used))
 
 
-_MATH = {"sqrt": math.sqrt, "exp": math.exp, "log": math.log, "sin": math.sin, "cos": math.cos, "tan": math.tan,
-         "sinh": math.sinh, "cosh": math.cosh, "tanh": math.tanh, "atan": math.atan, "Gamma": math.gamma}
+class _Undefined(Exception):
+    """A fold that cannot represent a node (e.g. an irrational value in exact rational arithmetic)."""
 
 
-def _eval(node, env):
+def fold(node, num, const, name, func, op):
+    """Evaluate a checked tree bottom-up with one backend: the single walker of every evaluator.
+
+    ``num(Fraction)``, ``const("pi" | "E")``, ``name(str)``, ``func(fname, value)``
+    and ``op(symbol, a, b)`` (symbol in ``+ - * / **``) give the backend's values;
+    negation is ``op("-", 0, a)`` with ``num(0)``.
+    """
     kind = node[0]
     if kind == "num":
-        return float(node[1])
+        return num(node[1])
     if kind == "const":
-        return math.pi if node[1] == "pi" else math.e
+        return const(node[1])
     if kind == "name":
-        return float(env[node[1]])
+        return name(node[1])
     if kind == "neg":
-        return -_eval(node[1], env)
+        return op("-", num(Fraction(0)), fold(node[1], num, const, name, func, op))
     if kind == "call":
-        return _MATH[node[1]](_eval(node[2], env))
-    a, b = _eval(node[2], env), _eval(node[3], env)
-    op = node[1]
-    if op == "+":
+        return func(node[1], fold(node[2], num, const, name, func, op))
+    return op(node[1], fold(node[2], num, const, name, func, op), fold(node[3], num, const, name, func, op))
+
+
+def arith(sym, a, b, power=None):
+    """a sym b for the five operators (``power(a, b)`` if given, else a ** b)."""
+    if sym == "+":
         return a + b
-    if op == "-":
+    if sym == "-":
         return a - b
-    if op == "*":
+    if sym == "*":
         return a * b
-    if op == "/":
+    if sym == "/":
         return a / b
-    return math.pow(a, b)
+    return power(a, b) if power is not None else a**b
+
+
+_MATH = {"sqrt": math.sqrt, "exp": math.exp, "log": math.log, "sin": math.sin, "cos": math.cos, "tan": math.tan,
+         "sinh": math.sinh, "cosh": math.cosh, "tanh": math.tanh, "atan": math.atan, "Gamma": math.gamma}
 
 
 def evaluate_mp(expr: Expr, env=None):
@@ -213,24 +226,8 @@ def evaluate_mp(expr: Expr, env=None):
     fns = {"sqrt": mp.sqrt, "exp": mp.exp, "log": mp.log, "sin": mp.sin, "cos": mp.cos, "tan": mp.tan,
            "sinh": mp.sinh, "cosh": mp.cosh, "tanh": mp.tanh, "atan": mp.atan, "Gamma": mp.gamma}
     env = env or {}
-
-    def go(node):
-        kind = node[0]
-        if kind == "num":
-            return mp.mpf(node[1].numerator) / node[1].denominator
-        if kind == "const":
-            return +mp.pi if node[1] == "pi" else +mp.e
-        if kind == "name":
-            return mp.mpf(env[node[1]])
-        if kind == "neg":
-            return -go(node[1])
-        if kind == "call":
-            return fns[node[1]](go(node[2]))
-        a, b = go(node[2]), go(node[3])
-        return {"+": lambda: a + b, "-": lambda: a - b, "*": lambda: a * b, "/": lambda: a / b,
-                "**": lambda: a**b}[node[1]]()
-
-    return go(expr.node)
+    return fold(expr.node, lambda q: mp.mpf(q.numerator) / q.denominator, lambda c: +mp.pi if c == "pi" else +mp.e,
+                lambda n: mp.mpf(env[n]), lambda f, x: fns[f](x), arith)
 
 
 def evaluate(expr: Expr, env=None, name="expression") -> float:
@@ -243,7 +240,8 @@ def evaluate(expr: Expr, env=None, name="expression") -> float:
     if missing:
         raise ParameterError(name, f"needs values for {sorted(missing)}")
     try:
-        v = _eval(expr.node, env)
+        v = fold(expr.node, float, lambda c: math.pi if c == "pi" else math.e, lambda n: float(env[n]),
+                 lambda f, x: _MATH[f](x), lambda o, a, b: arith(o, a, b, math.pow))
     except (ValueError, ZeroDivisionError, OverflowError) as exc:
         raise ParameterError(name, f"cannot evaluate {expr.text!r}: {exc}") from None
     if not math.isfinite(v):
@@ -252,33 +250,22 @@ def evaluate(expr: Expr, env=None, name="expression") -> float:
 
 
 def exact_fraction(expr: Expr):
-    """The exact rational value of ``expr`` if it is built from numbers and + - * / only, else None."""
+    """The exact rational value of ``expr`` if it is built from numbers and + - * / and small integer powers, else None."""
 
-    def go(node):
-        kind = node[0]
-        if kind == "num":
-            return node[1]
-        if kind == "neg":
-            v = go(node[1])
-            return None if v is None else -v
-        if kind == "op":
-            a, b = go(node[2]), go(node[3])
-            if a is None or b is None:
-                return None
-            op = node[1]
-            if op == "+":
-                return a + b
-            if op == "-":
-                return a - b
-            if op == "*":
-                return a * b
-            if op == "/":
-                return None if b == 0 else a / b
-            if b.denominator == 1 and abs(b) <= MAX_INT_EXPONENT and not (a == 0 and b < 0):
-                return a ** int(b)
+    def undefined(*_):
+        raise _Undefined
+
+    def op(o, a, b):
+        if o == "/" and b == 0:
+            raise _Undefined
+        if o == "**" and not (b.denominator == 1 and abs(b) <= MAX_INT_EXPONENT and not (a == 0 and b < 0)):
+            raise _Undefined
+        return arith(o, a, b, lambda x, y: x ** int(y))
+
+    try:
+        return fold(expr.node, lambda q: q, undefined, undefined, undefined, op)
+    except _Undefined:
         return None
-
-    return go(expr.node)
 
 
 _NUMBER = re.compile(r"^\s*([+-]?)\s*([0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE]([+-]?[0-9]{1,3}))?\s*(?:/\s*([0-9]+)\s*)?$")

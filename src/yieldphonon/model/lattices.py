@@ -67,6 +67,11 @@ class Lattice:
             return np.array([[float(x) for x in row] for row in self.gram])
         return self.primitive @ self.primitive.T
 
+    def _exact_norm2(self, n):
+        """|n_i a_i|^2 as Fractions, one per row of ``n`` (shape (m, dim)), from the exact Gram matrix."""
+        return [sum(int(row[i]) * int(row[j]) * self.gram[i][j] for i in range(self.dim) for j in range(self.dim))
+                for row in n]
+
     def norm2(self, n) -> np.ndarray:
         """|n_i a_i|^2 of integer coordinates ``n`` (shape (..., dim)), exactly for rational Gram matrices.
 
@@ -76,15 +81,8 @@ class Lattice:
         n = np.asarray(n)
         if self.gram is None:
             return np.einsum("...i,ij,...j->...", n, self.gram_float, n)
-        flat = n.reshape(-1, self.dim)
-        out = np.empty(flat.shape[0])
-        for idx, row in enumerate(flat):
-            s = Fraction(0)
-            for i in range(self.dim):
-                for j in range(self.dim):
-                    s += int(row[i]) * int(row[j]) * self.gram[i][j]
-            out[idx] = float(s)
-        return out.reshape(n.shape[:-1])
+        vals = self._exact_norm2(n.reshape(-1, self.dim))
+        return np.array([float(v) for v in vals]).reshape(n.shape[:-1])
 
     def norm_minus_one(self, n) -> np.ndarray:
         """|n_i a_i| - 1 without cancellation ((|e|^2 - 1) / (|e| + 1), exact |e|^2 where possible)."""
@@ -92,15 +90,8 @@ class Lattice:
         if self.gram is None:
             e2 = self.norm2(n)
             return (e2 - 1.0) / (np.sqrt(e2) + 1.0)
-        flat = n.reshape(-1, self.dim)
-        out = np.empty(flat.shape[0])
-        for idx, row in enumerate(flat):
-            s = Fraction(0)
-            for i in range(self.dim):
-                for j in range(self.dim):
-                    s += int(row[i]) * int(row[j]) * self.gram[i][j]
-            out[idx] = float(s - 1) / (math.sqrt(float(s)) + 1.0)
-        return out.reshape(n.shape[:-1])
+        vals = self._exact_norm2(n.reshape(-1, self.dim))
+        return np.array([float(v - 1) / (math.sqrt(float(v)) + 1.0) for v in vals]).reshape(n.shape[:-1])
 
     def reciprocal(self) -> np.ndarray:
         """Reciprocal vectors b_i (rows) with b_i . a_j = 2 pi delta_ij."""

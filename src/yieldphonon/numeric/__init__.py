@@ -6,7 +6,7 @@ strains are signed (the loading sense). Every function takes a resolved
 use (PEP 562), so that the command line starts fast.
 """
 
-import importlib
+from yieldphonon._lazy import lazy
 
 _EXPORTS = {
     # spectra
@@ -34,14 +34,4 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name):
-    mod = _EXPORTS.get(name)
-    if mod is None:
-        raise AttributeError(f"module 'yieldphonon.numeric' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"yieldphonon.numeric.{mod}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(list(globals()) + __all__)
+__getattr__, __dir__ = lazy("yieldphonon.numeric", _EXPORTS, globals())

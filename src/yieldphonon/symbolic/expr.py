@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from yieldphonon.expressions import Expr, parse
+from yieldphonon.expressions import Expr, arith, fold, parse
 from yieldphonon.symbolic import symbols as S
 
 SYMBOLS = {"r": S.r, "d": S.d, "kappa": S.kappa, "h": S.h, "m": S.m, "gamma": S.gamma}
@@ -19,28 +19,8 @@ FUNCTIONS = {"sqrt": sp.sqrt, "exp": sp.exp, "log": sp.log, "sin": sp.sin, "cos"
 
 
 def _build(node, symbols):
-    kind = node[0]
-    if kind == "num":
-        return sp.Rational(node[1].numerator, node[1].denominator)
-    if kind == "const":
-        return sp.pi if node[1] == "pi" else sp.E
-    if kind == "name":
-        return symbols[node[1]]
-    if kind == "neg":
-        return -_build(node[1], symbols)
-    if kind == "call":
-        return FUNCTIONS[node[1]](_build(node[2], symbols))
-    a, b = _build(node[2], symbols), _build(node[3], symbols)
-    op = node[1]
-    if op == "+":
-        return a + b
-    if op == "-":
-        return a - b
-    if op == "*":
-        return a * b
-    if op == "/":
-        return a / b
-    return a**b
+    return fold(node, lambda q: sp.Rational(q.numerator, q.denominator), lambda c: sp.pi if c == "pi" else sp.E,
+                lambda n: symbols[n], lambda f, x: FUNCTIONS[f](x), arith)
 
 
 def to_sympy(expr, symbols=None) -> sp.Expr:
