@@ -60,3 +60,21 @@ class Clip(sp.Function):
 
     def fdiff(self, argindex=1):
         return sp.Integer(1)
+
+
+class CopySign(sp.Function):
+    """|x| with the sign of y (y = 0 counts as positive)."""
+
+    nargs = 2
+
+
+class Minimum(sp.Function):
+    """Elementwise min(x, y)."""
+
+    nargs = 2
+
+
+class Maximum(sp.Function):
+    """Elementwise max(x, y)."""
+
+    nargs = 2

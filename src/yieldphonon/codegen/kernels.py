@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from yieldphonon.codegen.functions import Clip, Pos, SafeDiv
+from yieldphonon.codegen.functions import Clip, CopySign, Maximum, Minimum, Pos, SafeDiv
 from yieldphonon.codegen.generator import KernelSpec
 from yieldphonon.symbolic import dynmat
 from yieldphonon.symbolic.expr import to_sympy
@@ -90,13 +90,14 @@ phi, dphi, ddphi, dddphi : float or ndarray
 def _stable_pair(tr, det, disc_root):
     """(lo, hi) roots of x^2 - tr x + det = 0 without cancellation, disc_root = sqrt(tr^2 - 4 det) >= 0.
 
-    For tr >= 0, hi = (tr + root)/2 and lo = 2 det/(tr + root); for tr < 0
-    (an indefinite or negative matrix) lo = (tr - root)/2 and hi = 2 det/(tr - root).
+    q = (tr + sign(tr) root) / 2 is the root of the larger magnitude (no
+    cancellation), det / q the other: for tr >= 0 these are (tr + root)/2 and
+    2 det / (tr + root), the stable forms of eqmain:eigenvalue; an indefinite or
+    negative matrix (tr < 0) is handled by the same two lines.
     """
-    pos = tr >= 0
-    lo = sp.Piecewise((SafeDiv(2 * det, tr + disc_root), pos), ((tr - disc_root) / 2, True))
-    hi = sp.Piecewise(((tr + disc_root) / 2, pos), (SafeDiv(2 * det, tr - disc_root), True))
-    return lo, hi
+    q = (tr + CopySign(disc_root, tr)) / 2
+    other = SafeDiv(det, q)
+    return Minimum(q, other), Maximum(q, other)
 
 
 def _vec2(L, w):

@@ -24,6 +24,15 @@ class KernelNumPyPrinter(NumPyPrinter):
     def _print_Clip(self, expr):
         return f"numpy.clip({self._print(expr.args[0])}, -1.0, 1.0)"
 
+    def _print_CopySign(self, expr):
+        return f"numpy.copysign({self._print(expr.args[0])}, {self._print(expr.args[1])})"
+
+    def _print_Minimum(self, expr):
+        return f"numpy.minimum({self._print(expr.args[0])}, {self._print(expr.args[1])})"
+
+    def _print_Maximum(self, expr):
+        return f"numpy.maximum({self._print(expr.args[0])}, {self._print(expr.args[1])})"
+
 
 class KernelMpmathPrinter(MpmathPrinter):
     """mpmath printer that knows the functions of :mod:`.functions` (scalar arguments)."""
@@ -44,3 +53,13 @@ class KernelMpmathPrinter(MpmathPrinter):
 
     def _print_Clip(self, expr):
         return f"max(mpmath.mpf(-1), min(mpmath.mpf(1), {self._print(expr.args[0])}))"
+
+    def _print_CopySign(self, expr):
+        x, y = self._print(expr.args[0]), self._print(expr.args[1])
+        return f"(abs({x}) if ({y}) >= 0 else -abs({x}))"
+
+    def _print_Minimum(self, expr):
+        return f"min({self._print(expr.args[0])}, {self._print(expr.args[1])})"
+
+    def _print_Maximum(self, expr):
+        return f"max({self._print(expr.args[0])}, {self._print(expr.args[1])})"

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-eig2x2
-# body-sha256 4fbc82553bfcb2eab8d67b159a02f0b461116b408205872e6e27e56727bf3a0f
+# body-sha256 576df98d2df6be78d97744d691f81c52152a2037da940069d915324e9d42ae00
 """Stable eigen-pairs of a symmetric 2x2 matrix. (numpy)
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -50,14 +50,10 @@ def omega2_pm(Lxx, Lxy, Lyy):
     """
     with numpy.errstate(invalid="ignore", divide="ignore", over="ignore"):
         x0 = Lxy**2
-        x1 = 2*Lxx*Lyy - 2*x0
-        x2 = numpy.sqrt(4*x0 + (Lxx - Lyy)**2)
-        x3 = Lxx + Lyy
-        x4 = numpy.greater_equal(x3, 0)
-        x5 = (1/2)*x2
-        x6 = (1/2)*Lxx + (1/2)*Lyy
-        omega2_minus = numpy.select([x4,True], [_safe_div(x1, x2 + x3),-x5 + x6], default=numpy.nan)
-        omega2_plus = numpy.select([x4,True], [x5 + x6,_safe_div(x1, -x2 + x3)], default=numpy.nan)
+        x1 = (1/2)*Lxx + (1/2)*Lyy + (1/2)*numpy.copysign(numpy.sqrt(4*x0 + (Lxx - Lyy)**2), Lxx + Lyy)
+        x2 = _safe_div(Lxx*Lyy - x0, x1)
+        omega2_minus = numpy.minimum(x1, x2)
+        omega2_plus = numpy.maximum(x1, x2)
     return _shaped((omega2_minus, omega2_plus,), Lxx, Lxy, Lyy)
 
 
@@ -75,24 +71,23 @@ def eigvec_pm(Lxx, Lxy, Lyy):
     """
     with numpy.errstate(invalid="ignore", divide="ignore", over="ignore"):
         x0 = Lxy**2
-        x1 = numpy.sqrt(4*x0 + (Lxx - Lyy)**2)
-        x2 = Lxx + Lyy
-        wm = numpy.select([numpy.greater_equal(x2, 0),True], [_safe_div(2*Lxx*Lyy - 2*x0, x1 + x2),(1/2)*Lxx + (1/2)*Lyy - 1/2*x1], default=numpy.nan)
-        x3 = Lxy**2
-        x4 = numpy.greater_equal(1.0e-13*abs(Lxx + Lyy), numpy.sqrt(4*x3 + (Lxx - Lyy)**2))
-        x5 = -wm
-        x6 = Lxx + x5
-        x7 = x3 + x6**2
-        x8 = 1/numpy.sqrt(x7)
-        x9 = Lyy + x5
-        x10 = x3 + x9**2
-        x11 = numpy.logical_and.reduce((numpy.greater_equal(x7, x10),numpy.greater(x7, 0)))
-        x12 = numpy.select([numpy.greater(Lxy*x6 + Lxy*x9, 0),True], [-1,1], default=numpy.nan)/numpy.sqrt(x10)
-        x13 = numpy.greater(x10, 0)
-        x14 = numpy.select([x4,x11,x13,True], [1,-Lxy*x8,x12*x9,1], default=numpy.nan)
-        x15 = numpy.select([x4,x11,x13,True], [0,x6*x8,-Lxy*x12,0], default=numpy.nan)
-        Umx = x14
-        Umy = x15
-        Upx = -x15
-        Upy = x14
+        x1 = (1/2)*Lxx + (1/2)*Lyy + (1/2)*numpy.copysign(numpy.sqrt(4*x0 + (Lxx - Lyy)**2), Lxx + Lyy)
+        wm = numpy.minimum(x1, _safe_div(Lxx*Lyy - x0, x1))
+        x2 = Lxy**2
+        x3 = numpy.greater_equal(1.0e-13*abs(Lxx + Lyy), numpy.sqrt(4*x2 + (Lxx - Lyy)**2))
+        x4 = -wm
+        x5 = Lxx + x4
+        x6 = x2 + x5**2
+        x7 = 1/numpy.sqrt(x6)
+        x8 = Lyy + x4
+        x9 = x2 + x8**2
+        x10 = numpy.logical_and.reduce((numpy.greater_equal(x6, x9),numpy.greater(x6, 0)))
+        x11 = numpy.select([numpy.greater(Lxy*x5 + Lxy*x8, 0),True], [-1,1], default=numpy.nan)/numpy.sqrt(x9)
+        x12 = numpy.greater(x9, 0)
+        x13 = numpy.select([x3,x10,x12,True], [1,-Lxy*x7,x11*x8,1], default=numpy.nan)
+        x14 = numpy.select([x3,x10,x12,True], [0,x5*x7,-Lxy*x11,0], default=numpy.nan)
+        Umx = x13
+        Umy = x14
+        Upx = -x14
+        Upy = x13
     return _shaped((Umx, Umy, Upx, Upy,), Lxx, Lxy, Lyy)

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-eig2x2_mp
-# body-sha256 9c9c2eb60425483904da15c52d21a00bd99e29951e2d75f91eba41c905df59f4
+# body-sha256 8ea77c9e58d20937f84979cb328204d93adaa913f4fa7beab756240dc763e61e
 """Stable eigen-pairs of a symmetric 2x2 matrix. (mpmath)
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -37,8 +37,8 @@ def omega2_pm(Lxx, Lxy, Lyy):
     -------
     omega2_minus, omega2_plus : float or ndarray
     """
-    omega2_minus = ((_safe_div(2*Lxx*Lyy - 2*Lxy**2, Lxx + Lyy + mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2))) if (Lxx + Lyy >= 0) else ((mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy - mpmath.mpf(1)/mpmath.mpf(2)*mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)))
-    omega2_plus = (((mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy + (mpmath.mpf(1)/mpmath.mpf(2))*mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) if (Lxx + Lyy >= 0) else (_safe_div(2*Lxx*Lyy - 2*Lxy**2, Lxx + Lyy - mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2))))
+    omega2_minus = min((mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) if (Lxx + Lyy) >= 0 else -abs(mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2))), _safe_div(Lxx*Lyy - Lxy**2, (mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) if (Lxx + Lyy) >= 0 else -abs(mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)))))
+    omega2_plus = max((mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) if (Lxx + Lyy) >= 0 else -abs(mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2))), _safe_div(Lxx*Lyy - Lxy**2, (mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) if (Lxx + Lyy) >= 0 else -abs(mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)))))
     return (omega2_minus, omega2_plus,)
 
 
@@ -54,7 +54,7 @@ def eigvec_pm(Lxx, Lxy, Lyy):
     -------
     Umx, Umy, Upx, Upy : float or ndarray
     """
-    wm = ((_safe_div(2*Lxx*Lyy - 2*Lxy**2, Lxx + Lyy + mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2))) if (Lxx + Lyy >= 0) else ((mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy - mpmath.mpf(1)/mpmath.mpf(2)*mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)))
+    wm = min((mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) if (Lxx + Lyy) >= 0 else -abs(mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2))), _safe_div(Lxx*Lyy - Lxy**2, (mpmath.mpf(1)/mpmath.mpf(2))*Lxx + (mpmath.mpf(1)/mpmath.mpf(2))*Lyy + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) if (Lxx + Lyy) >= 0 else -abs(mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)))))
     Umx = ((1) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Lxx + Lyy) >= mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) else (-Lxy/mpmath.sqrt(Lxy**2 + (Lxx - wm)**2)) if (Lxy**2 + (Lxx - wm)**2 >= Lxy**2 + (Lyy - wm)**2) and (Lxy**2 + (Lxx - wm)**2 > 0) else ((Lyy - wm)*((-1) if (Lxy*(Lxx - wm) + Lxy*(Lyy - wm) > 0) else (1))/mpmath.sqrt(Lxy**2 + (Lyy - wm)**2)) if (Lxy**2 + (Lyy - wm)**2 > 0) else (1))
     Umy = ((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Lxx + Lyy) >= mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) else ((Lxx - wm)/mpmath.sqrt(Lxy**2 + (Lxx - wm)**2)) if (Lxy**2 + (Lxx - wm)**2 >= Lxy**2 + (Lyy - wm)**2) and (Lxy**2 + (Lxx - wm)**2 > 0) else (-Lxy*((-1) if (Lxy*(Lxx - wm) + Lxy*(Lyy - wm) > 0) else (1))/mpmath.sqrt(Lxy**2 + (Lyy - wm)**2)) if (Lxy**2 + (Lyy - wm)**2 > 0) else (0))
     Upx = -((0) if (mpmath.mpf((0, 3961408125713217, -95, 52))*abs(Lxx + Lyy) >= mpmath.sqrt(4*Lxy**2 + (Lxx - Lyy)**2)) else ((Lxx - wm)/mpmath.sqrt(Lxy**2 + (Lxx - wm)**2)) if (Lxy**2 + (Lxx - wm)**2 >= Lxy**2 + (Lyy - wm)**2) and (Lxy**2 + (Lxx - wm)**2 > 0) else (-Lxy*((-1) if (Lxy*(Lxx - wm) + Lxy*(Lyy - wm) > 0) else (1))/mpmath.sqrt(Lxy**2 + (Lyy - wm)**2)) if (Lxy**2 + (Lyy - wm)**2 > 0) else (0))

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-eig3x3
-# body-sha256 f9246ccc000531441422656e07fab1ae1b760439f63f22672e50f4e49b53dc34
+# body-sha256 e03e77dfa2ab75b82ec21940f80a1adeba48c62e503d68b18156d808fb9fbc38
 """Eigen-pairs of a symmetric 3x3 matrix (closed form). (numpy)
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -124,18 +124,14 @@ def eigvals3(Axx, Ayy, Azz, Axy, Ayz, Axz):
         Mpq = x44*x49 + x45*x48 + x46*x47
         Mqq = x47*(Axz*x49 + Ayz*x48 + Azz*x47) + x48*(Axy*x49 + Ayy*x48 + Ayz*x47) + x49*(Axx*x49 + Axy*x48 + Axz*x47)
         x50 = Mpq**2
-        x51 = 2*Mpp*Mqq - 2*x50
-        x52 = numpy.sqrt(4*x50 + (Mpp - Mqq)**2)
-        x53 = Mpp + Mqq
-        x54 = numpy.greater_equal(x53, 0)
-        x55 = (1/2)*x52
-        x56 = (1/2)*Mpp + (1/2)*Mqq
-        lo = numpy.select([x54,True], [_safe_div(x51, x52 + x53),-x55 + x56], default=numpy.nan)
-        hi = numpy.select([x54,True], [x55 + x56,_safe_div(x51, -x52 + x53)], default=numpy.nan)
-        x57 = numpy.greater_equal(t1 - t2, t2 - t3)
-        l1 = numpy.select([x57,True], [lo,iso], default=numpy.nan)
-        l2 = numpy.select([x57,True], [hi,lo], default=numpy.nan)
-        l3 = numpy.select([x57,True], [iso,hi], default=numpy.nan)
+        x51 = (1/2)*Mpp + (1/2)*Mqq + (1/2)*numpy.copysign(numpy.sqrt(4*x50 + (Mpp - Mqq)**2), Mpp + Mqq)
+        x52 = _safe_div(Mpp*Mqq - x50, x51)
+        lo = numpy.minimum(x51, x52)
+        hi = numpy.maximum(x51, x52)
+        x53 = numpy.greater_equal(t1 - t2, t2 - t3)
+        l1 = numpy.select([x53,True], [lo,iso], default=numpy.nan)
+        l2 = numpy.select([x53,True], [hi,lo], default=numpy.nan)
+        l3 = numpy.select([x53,True], [iso,hi], default=numpy.nan)
     return _shaped((l1, l2, l3,), Axx, Ayy, Azz, Axy, Ayz, Axz)
 
 
@@ -219,47 +215,43 @@ def eigh3(Axx, Ayy, Azz, Axy, Ayz, Axz):
         Mpq = x44*x49 + x45*x48 + x46*x47
         Mqq = x47*(Axz*x49 + Ayz*x48 + Azz*x47) + x48*(Axy*x49 + Ayy*x48 + Ayz*x47) + x49*(Axx*x49 + Axy*x48 + Axz*x47)
         x50 = Mpq**2
-        x51 = 2*Mpp*Mqq - 2*x50
-        x52 = numpy.sqrt(4*x50 + (Mpp - Mqq)**2)
-        x53 = Mpp + Mqq
-        x54 = numpy.greater_equal(x53, 0)
-        x55 = (1/2)*x52
-        x56 = (1/2)*Mpp + (1/2)*Mqq
-        lo = numpy.select([x54,True], [_safe_div(x51, x52 + x53),-x55 + x56], default=numpy.nan)
-        hi = numpy.select([x54,True], [x55 + x56,_safe_div(x51, -x52 + x53)], default=numpy.nan)
-        x57 = numpy.greater_equal(t1 - t2, t2 - t3)
-        x58 = Mpq**2
-        x59 = numpy.greater_equal(1.0e-13*abs(Mpp + Mqq), numpy.sqrt(4*x58 + (Mpp - Mqq)**2))
-        x60 = -lo
-        x61 = Mpp + x60
-        x62 = x58 + x61**2
-        x63 = 1/numpy.sqrt(x62)
-        x64 = Mqq + x60
-        x65 = x58 + x64**2
-        x66 = numpy.logical_and.reduce((numpy.greater_equal(x62, x65),numpy.greater(x62, 0)))
-        x67 = numpy.select([numpy.greater(Mpq*x61 + Mpq*x64, 0),True], [-1,1], default=numpy.nan)/numpy.sqrt(x65)
-        x68 = numpy.greater(x65, 0)
-        x69 = numpy.select([x59,x66,x68,True], [1,-Mpq*x63,x64*x67,1], default=numpy.nan)
-        x70 = -py*vz + pz*vy
-        x71 = numpy.select([x59,x66,x68,True], [0,x61*x63,-Mpq*x67,0], default=numpy.nan)
-        x72 = px*x69 + x70*x71
-        x73 = px*vz - pz*vx
-        x74 = py*x69 + x71*x73
-        x75 = -px*vy + py*vx
-        x76 = pz*x69 + x71*x75
-        x77 = -px*x71 + x69*x70
-        x78 = -py*x71 + x69*x73
-        x79 = -pz*x71 + x69*x75
-        l1 = numpy.select([x57,True], [lo,iso], default=numpy.nan)
-        l2 = numpy.select([x57,True], [hi,lo], default=numpy.nan)
-        l3 = numpy.select([x57,True], [iso,hi], default=numpy.nan)
-        v1x = numpy.select([x57,True], [x72,vx], default=numpy.nan)
-        v1y = numpy.select([x57,True], [x74,vy], default=numpy.nan)
-        v1z = numpy.select([x57,True], [x76,vz], default=numpy.nan)
-        v2x = numpy.select([x57,True], [x77,x72], default=numpy.nan)
-        v2y = numpy.select([x57,True], [x78,x74], default=numpy.nan)
-        v2z = numpy.select([x57,True], [x79,x76], default=numpy.nan)
-        v3x = numpy.select([x57,True], [vx,x77], default=numpy.nan)
-        v3y = numpy.select([x57,True], [vy,x78], default=numpy.nan)
-        v3z = numpy.select([x57,True], [vz,x79], default=numpy.nan)
+        x51 = (1/2)*Mpp + (1/2)*Mqq + (1/2)*numpy.copysign(numpy.sqrt(4*x50 + (Mpp - Mqq)**2), Mpp + Mqq)
+        x52 = _safe_div(Mpp*Mqq - x50, x51)
+        lo = numpy.minimum(x51, x52)
+        hi = numpy.maximum(x51, x52)
+        x53 = numpy.greater_equal(t1 - t2, t2 - t3)
+        x54 = Mpq**2
+        x55 = numpy.greater_equal(1.0e-13*abs(Mpp + Mqq), numpy.sqrt(4*x54 + (Mpp - Mqq)**2))
+        x56 = -lo
+        x57 = Mpp + x56
+        x58 = x54 + x57**2
+        x59 = 1/numpy.sqrt(x58)
+        x60 = Mqq + x56
+        x61 = x54 + x60**2
+        x62 = numpy.logical_and.reduce((numpy.greater_equal(x58, x61),numpy.greater(x58, 0)))
+        x63 = numpy.select([numpy.greater(Mpq*x57 + Mpq*x60, 0),True], [-1,1], default=numpy.nan)/numpy.sqrt(x61)
+        x64 = numpy.greater(x61, 0)
+        x65 = numpy.select([x55,x62,x64,True], [1,-Mpq*x59,x60*x63,1], default=numpy.nan)
+        x66 = -py*vz + pz*vy
+        x67 = numpy.select([x55,x62,x64,True], [0,x57*x59,-Mpq*x63,0], default=numpy.nan)
+        x68 = px*x65 + x66*x67
+        x69 = px*vz - pz*vx
+        x70 = py*x65 + x67*x69
+        x71 = -px*vy + py*vx
+        x72 = pz*x65 + x67*x71
+        x73 = -px*x67 + x65*x66
+        x74 = -py*x67 + x65*x69
+        x75 = -pz*x67 + x65*x71
+        l1 = numpy.select([x53,True], [lo,iso], default=numpy.nan)
+        l2 = numpy.select([x53,True], [hi,lo], default=numpy.nan)
+        l3 = numpy.select([x53,True], [iso,hi], default=numpy.nan)
+        v1x = numpy.select([x53,True], [x68,vx], default=numpy.nan)
+        v1y = numpy.select([x53,True], [x70,vy], default=numpy.nan)
+        v1z = numpy.select([x53,True], [x72,vz], default=numpy.nan)
+        v2x = numpy.select([x53,True], [x73,x68], default=numpy.nan)
+        v2y = numpy.select([x53,True], [x74,x70], default=numpy.nan)
+        v2z = numpy.select([x53,True], [x75,x72], default=numpy.nan)
+        v3x = numpy.select([x53,True], [vx,x73], default=numpy.nan)
+        v3y = numpy.select([x53,True], [vy,x74], default=numpy.nan)
+        v3z = numpy.select([x53,True], [vz,x75], default=numpy.nan)
     return _shaped((l1, l2, l3, v1x, v1y, v1z, v2x, v2y, v2z, v3x, v3y, v3z,), Axx, Ayy, Azz, Axy, Ayz, Axz)

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-eig3x3_mp
-# body-sha256 21de96c3af277bc03da50127e2e49e256d78de16f6a5c8c31d7f4e7dcfd721e6
+# body-sha256 a997271c66b35d29a0a34b1ec9870b4b8ca15e5249cf0cf2ecd9ff93d4c15d9a
 """Eigen-pairs of a symmetric 3x3 matrix (closed form). (mpmath)
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -61,8 +61,8 @@ def eigvals3(Axx, Ayy, Azz, Axy, Ayz, Axz):
     Mpp = px*(Axx*px + Axy*py + Axz*pz) + py*(Axy*px + Ayy*py + Ayz*pz) + pz*(Axz*px + Ayz*py + Azz*pz)
     Mpq = (-px*vy + py*vx)*(Axz*px + Ayz*py + Azz*pz) + (px*vz - pz*vx)*(Axy*px + Ayy*py + Ayz*pz) + (-py*vz + pz*vy)*(Axx*px + Axy*py + Axz*pz)
     Mqq = (-px*vy + py*vx)*(Axz*(-py*vz + pz*vy) + Ayz*(px*vz - pz*vx) + Azz*(-px*vy + py*vx)) + (px*vz - pz*vx)*(Axy*(-py*vz + pz*vy) + Ayy*(px*vz - pz*vx) + Ayz*(-px*vy + py*vx)) + (-py*vz + pz*vy)*(Axx*(-py*vz + pz*vy) + Axy*(px*vz - pz*vx) + Axz*(-px*vy + py*vx))
-    lo = ((_safe_div(2*Mpp*Mqq - 2*Mpq**2, Mpp + Mqq + mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2))) if (Mpp + Mqq >= 0) else ((mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq - mpmath.mpf(1)/mpmath.mpf(2)*mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)))
-    hi = (((mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq + (mpmath.mpf(1)/mpmath.mpf(2))*mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) if (Mpp + Mqq >= 0) else (_safe_div(2*Mpp*Mqq - 2*Mpq**2, Mpp + Mqq - mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2))))
+    lo = min((mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) if (Mpp + Mqq) >= 0 else -abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2))), _safe_div(Mpp*Mqq - Mpq**2, (mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) if (Mpp + Mqq) >= 0 else -abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)))))
+    hi = max((mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) if (Mpp + Mqq) >= 0 else -abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2))), _safe_div(Mpp*Mqq - Mpq**2, (mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) if (Mpp + Mqq) >= 0 else -abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)))))
     l1 = ((lo) if (t1 - t2 >= t2 - t3) else (iso))
     l2 = ((hi) if (t1 - t2 >= t2 - t3) else (lo))
     l3 = ((iso) if (t1 - t2 >= t2 - t3) else (hi))
@@ -97,8 +97,8 @@ def eigh3(Axx, Ayy, Azz, Axy, Ayz, Axz):
     Mpp = px*(Axx*px + Axy*py + Axz*pz) + py*(Axy*px + Ayy*py + Ayz*pz) + pz*(Axz*px + Ayz*py + Azz*pz)
     Mpq = (-px*vy + py*vx)*(Axz*px + Ayz*py + Azz*pz) + (px*vz - pz*vx)*(Axy*px + Ayy*py + Ayz*pz) + (-py*vz + pz*vy)*(Axx*px + Axy*py + Axz*pz)
     Mqq = (-px*vy + py*vx)*(Axz*(-py*vz + pz*vy) + Ayz*(px*vz - pz*vx) + Azz*(-px*vy + py*vx)) + (px*vz - pz*vx)*(Axy*(-py*vz + pz*vy) + Ayy*(px*vz - pz*vx) + Ayz*(-px*vy + py*vx)) + (-py*vz + pz*vy)*(Axx*(-py*vz + pz*vy) + Axy*(px*vz - pz*vx) + Axz*(-px*vy + py*vx))
-    lo = ((_safe_div(2*Mpp*Mqq - 2*Mpq**2, Mpp + Mqq + mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2))) if (Mpp + Mqq >= 0) else ((mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq - mpmath.mpf(1)/mpmath.mpf(2)*mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)))
-    hi = (((mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq + (mpmath.mpf(1)/mpmath.mpf(2))*mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) if (Mpp + Mqq >= 0) else (_safe_div(2*Mpp*Mqq - 2*Mpq**2, Mpp + Mqq - mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2))))
+    lo = min((mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) if (Mpp + Mqq) >= 0 else -abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2))), _safe_div(Mpp*Mqq - Mpq**2, (mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) if (Mpp + Mqq) >= 0 else -abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)))))
+    hi = max((mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) if (Mpp + Mqq) >= 0 else -abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2))), _safe_div(Mpp*Mqq - Mpq**2, (mpmath.mpf(1)/mpmath.mpf(2))*Mpp + (mpmath.mpf(1)/mpmath.mpf(2))*Mqq + (mpmath.mpf(1)/mpmath.mpf(2))*(abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)) if (Mpp + Mqq) >= 0 else -abs(mpmath.sqrt(4*Mpq**2 + (Mpp - Mqq)**2)))))
     l1 = ((lo) if (t1 - t2 >= t2 - t3) else (iso))
     l2 = ((hi) if (t1 - t2 >= t2 - t3) else (lo))
     l3 = ((iso) if (t1 - t2 >= t2 - t3) else (hi))
