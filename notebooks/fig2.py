@@ -2,6 +2,9 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -9,48 +12,68 @@
 # ---
 
 # %% [markdown]
-# # Fig. 2: yielding of the 6 x 6 Hertzian crystal
+# # Fig. 2: the $6\times 6$ crystal at $h=0.05$ under shear
 #
-# A triangular crystal of Hertzian discs (h = 0.05: neighbours overlap by 5 % of a diameter) is
-# sheared quasistatically. Its Hessian is block-diagonal in the wave vector k of the periodic
-# 6 x 6 lattice; each block is a 2 x 2 matrix with eigenvalues omega_+^2 >= omega_-^2
-# (eqmain:eigenvalue). The crystal yields at the strain gamma_c where the smallest omega_-^2 over
-# the allowed k != 0 first vanishes. Near gamma_c that minimum falls linearly,
-# omega_-^2 ~ Delta_gamma (panel a, inset), the generic saddle-node behaviour.
+# **(a)** The smallest Hessian eigenvalue of the periodic crystal, $\min_{\mathbf k\neq 0}\omega_-^2(\mathbf k)$
+# (Eq. (8)), falls with the shear strain $\gamma$ and vanishes at the yield strain $\gamma_c$. On a
+# $6\times 6$ grid only the wave vectors $\mathbf k = (m_1\mathbf b_1 + m_2\mathbf b_2)/6$ are allowed, and the
+# softest of them changes at $\gamma\approx 0.0875$, from $(\mathbf b_1+\mathbf b_2)/6$ to $\mathbf b_2/6$: the
+# kink in the curve. Near yield $\omega_-^2 \propto \Delta\gamma = \gamma_c-\gamma$ (inset; Eq. (A19) with
+# $\Delta\theta = 0$).
 #
-# Panel (b) checks the framework against a simulation: the shear stress of the perfect crystal
-# (eqmain:stress, with sigma = -P so that it is positive under positive shear) agrees with a DEM run
-# until the stress drops, and the drop is at the Hessian's gamma_c. The soft mode at yield is a
-# plane wave along b_2 (inset). The embedded athermal quasistatic (AQS) engine is the default; the
-# paper's LAMMPS protocol runs with `ENGINE = "lammps"` (started just below yield to stay short).
+# **(b)** The shear stress of the perfect crystal, $\sigma_{xy}$ from Eq. (2) with $\sigma=-P$ (positive under
+# positive shear), agrees with a DEM run up to the stress drop, which sits at the Hessian's $\gamma_c$. The soft
+# mode at $\gamma_c$ is a plane wave (inset, Eq. (9)). The embedded quasistatic engine is the default;
+# `ENGINE = "lammps"` runs the paper's LAMMPS protocol (Eq. (A1)), started just below yield.
 
-# %% parameters
+# %% tags=["parameters"]
 import os
-from pathlib import Path
 
-QUICK = os.environ.get("YIELDPHONON_QUICK", "0") == "1"
-OUT = Path(os.environ.get("YIELDPHONON_OUT", "figures"))
+QUICK = os.environ.get("YIELDPHONON_QUICK", "0") == "1"  # the tests run the quick size
+H = 0.05
+N = 6
 ENGINE = os.environ.get("YIELDPHONON_ENGINE", "aqs")
 
 # %%
-from IPython.display import Image, display
+import numpy as np
+from IPython.display import display
 
+import yieldphonon as yp
+from yieldphonon.numeric.lattice import min_eigenvalue
 from yieldphonon.scenes import fig2a, fig2b
 
-a = fig2a(OUT, quick=QUICK)
-display(Image(filename=str(a.png)))
-print(f"gamma_c (6 x 6) = {a.metrics['gamma_c_lattice']:.12f}, continuum = {a.metrics['gamma_c_continuum']:.12f}")
-print(f"inset exponent = {a.metrics['inset_exponent']:.4f} (paper: 1)")
+model = yp.Model("triangular", "hertz", h=H)
+ly = yp.lattice_yield(model, N)
+cy = yp.continuum_yield(model)
+print(model)
+print(f"gamma_c ({N} x {N}) = {ly.gamma_c:.12f} ({ly.seconds * 1e3:.1f} ms), continuum = {cy.gamma_c:.12f}")
+print("soft wave vectors at gamma_c:", np.round(ly.k_soft, 6).tolist())
 
 # %% [markdown]
-# The finite lattice yields slightly later than the continuum: on a 6 x 6 grid the softest
-# continuum direction theta_c = 0.531 pi is not an allowed wave vector, and the lattice's soft k lie
-# along theta = pi/2 instead.
+# The numeric layer directly: $\min\omega_-^2$ at a few strains, and its linear decay near $\gamma_c$.
 
 # %%
-b = fig2b(OUT, quick=QUICK, engine=ENGINE)
-display(Image(filename=str(b.png)))
+gammas = np.array([0.0, 0.05, 0.0875, 0.11])
+print(dict(zip(gammas.tolist(), np.round(min_eigenvalue(model, N, gammas)[0], 6).tolist())))
+dg = np.logspace(-8, -4, 5)
+w = min_eigenvalue(model, N, ly.gamma_c - dg)[0]
+print("d log(min omega_-^2) / d log(Delta gamma) =", np.round(np.diff(np.log(w)) / np.diff(np.log(dg)), 5))
+
+# %%
+a = fig2a(quick=QUICK, model=model, cells=N)
+display(a)
+for k in a.metrics["kinks"]:
+    print(f"kink at gamma = {k['gamma']:.6f}: softest k {k['from_text']} -> {k['to_text']}")
+print(f"inset exponent {a.metrics['inset_exponent']:.4f} (paper: 1)")
+
+# %% [markdown]
+# ## (b) stress and DEM
+# $\sigma_{xy}(\gamma)$ from the virial formula of the affinely sheared crystal:
+
+# %%
+print("sigma_xy at gamma = 0.05, 0.1:", yp.stress(model, [0.05, 0.1])[..., 0, 1])
+b = fig2b(quick=QUICK, model=model, cells=N, engine=ENGINE)
+display(b)
 m = b.metrics
 print(f"DEM ({m['engine']}) drop at gamma = {m['gamma_drop']:.10f}; Hessian gamma_c = {m['gamma_c_lattice']:.10f}; "
-      f"difference {m['drop_minus_gamma_c']:.2e}")
-print(f"max relative stress difference below the drop: {m['sigma_rel_error']:.1e}")
+      f"difference {m['drop_minus_gamma_c']:.2e}; stress below the drop within {m['sigma_rel_error']:.1e} of Eq. (2)")

@@ -2,6 +2,9 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -9,43 +12,57 @@
 # ---
 
 # %% [markdown]
-# # Fig. 3: directional softening, omega ~ k^2 and D(omega) ~ omega^{1/2}
+# # Fig. 3: directional softening, $\omega_-\sim k^2$ and $D(\omega)\sim\omega^{1/2}$
 #
-# In the continuum limit omega_-(k) is defined for every real k. At gamma = 0 the soft region is
-# the neighbourhood of k = 0 (and its periodic images). Close to yield a cross-shaped valley
-# opens (panel a): along one direction theta_c (slightly past pi/2 at h = 0.05) the coefficient of
-# k^2 in omega_-^2, Omega_2(theta), touches zero at gamma_c, so omega_-/k dips there (panel b).
+# In the continuum limit $\omega_-(\mathbf k)$ is defined for every real $\mathbf k$. At $\gamma=0$ the soft region
+# is the neighbourhood of $\mathbf k = 0$; close to yield a cross-shaped valley opens **(a)**: along one direction
+# $\theta_c$ (slightly past $\pi/2$ at $h=0.05$) the $k^2$ coefficient $\Omega_2(\theta)$ of $\omega_-^2$ touches
+# zero at $\gamma_c$, so $\omega_-/k$ dips there **(b)**.
 #
-# Along theta_c, omega_-^2 ~ A Delta_gamma k^2 + B k^4 (eqmain:lambda_expansion_yielding): linear
-# dispersion below the crossover k ~ (A Delta_gamma / B)^{1/2} and quadratic above it (panel c);
-# as Delta_gamma -> 0 the quadratic law extends to ever longer wavelengths.
-#
-# Counting all 2 N^2 modes of a large lattice gives the VDOS (panel d). The line of soft modes
-# replaces the Debye law D ~ omega by D ~ omega^{1/2}, with the prefactor of eqmain:analytical_vdos.
-# The paper uses N = 4000 (32 million modes; a fraction of a second here); the quick size is smaller.
+# Along $\theta_c$, $\omega_-^2 \simeq A\,\Delta\gamma\,k^2 + B k^4$ (Eq. (A19), $A = -\partial_\gamma\Omega_2$,
+# $B=\Omega_4$): linear below the crossover $k = 1/l_c = \sqrt{A\Delta\gamma/B}$, quadratic above it **(c)**.
+# Counting all $2N^2$ modes gives the VDOS **(d)**: the line of soft modes replaces the Debye law
+# $D\sim\omega$ by $D\sim\omega^{1/2}$ with the prefactor of Eq. (A27).
 
-# %% parameters
+# %% tags=["parameters"]
 import os
-from pathlib import Path
 
 QUICK = os.environ.get("YIELDPHONON_QUICK", "0") == "1"
-OUT = Path(os.environ.get("YIELDPHONON_OUT", "figures"))
+H = 0.05
+N_VDOS = 500 if QUICK else 4000  # the explore cell below; the scene has its own sizes
 
 # %%
-from IPython.display import Image, display
+import numpy as np
+from IPython.display import display
 
+import yieldphonon as yp
 from yieldphonon.scenes import fig3a, fig3b, fig3c, fig3d
 
-results = {}
-for scene in (fig3a, fig3b, fig3c, fig3d):
-    r = scene(OUT, quick=QUICK)
-    results[r.name] = r
-    display(Image(filename=str(r.png)))
+model = yp.Model("triangular", "hertz", h=H)
+ny = yp.near_yield(model)
+print(f"theta_c = {ny.theta_c / np.pi:.8f} pi, A = {ny.A:.6g}, B = {ny.B:.6g}, VDOS law C = {ny.vdos_C:.6g} omega^{ny.vdos_exponent:g}")
+
+# %% [markdown]
+# ## Exploring with the numeric layer
+# $\omega_-/k$ at the soft direction against Eq. (A19) with $\Delta\theta=0$, $\sqrt{A\Delta\gamma + Bk^2}$:
 
 # %%
-print(f"theta_c = {results['fig3b'].metrics['theta_c_over_pi']:.8f} pi")
-c = results["fig3c"].metrics
-print(f"small-k slopes along theta_c: {c['slope_small_k_gamma0']:.3f} (gamma = 0), {c['slope_small_k_near']:.3f} (Delta_gamma = 1e-8)")
-d = results["fig3d"].metrics
-print(f"VDOS on {d['N']} x {d['N']}: exponent {d['exponent_gamma0']:.3f} at gamma = 0, {d['exponent_near']:.3f} near yield; "
-      f"D / analytical = {d['prefactor_ratio_near']:.3f}")
+a = yp.angular(model, k=(0.01, 0.1), dgamma=1e-8, angles=[ny.theta_c])
+print("numeric:", a["omega_over_k"][0, :, 0], " Eq. (A19):", np.sqrt(ny.A * 1e-8 + ny.B * np.array([0.01, 0.1]) ** 2))
+line = yp.along_soft_direction(model, k=np.logspace(-3, -1, 5), dgamma=1e-8)
+print("omega_- along theta_c:", line["omega_minus"][0])
+g = yp.resolve_strain(model, dgamma=1e-8).gamma
+v = yp.vdos(model, g, cells=N_VDOS, law=(ny.vdos_C, ny.vdos_exponent))
+print(f"VDOS of {N_VDOS} x {N_VDOS}: exponent {v.low_omega_exponent:.3f}, D / C omega^(1/2) = {v.prefactor_ratio:.3f}")
+
+# %%
+for scene in (fig3a, fig3b, fig3c, fig3d):
+    r = scene(quick=QUICK, model=model)
+    display(r)
+    for note in r.notes:
+        print(note)
+
+# %%
+d = r.metrics
+print(f"VDOS on {d['cells']} x {d['cells']}: exponent {d['exponent_gamma0']:.3f} at gamma = 0, "
+      f"{d['exponent_near']:.3f} near yield; D / Eq. (A27) = {d['ratio_paper_near']:.3f}")

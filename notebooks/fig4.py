@@ -2,6 +2,9 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -9,37 +12,45 @@
 # ---
 
 # %% [markdown]
-# # Fig. 4: collapse of the dispersion near yielding
+# # Fig. 4: the collapse $\omega_-\,\Delta\gamma^{-1}h^{11/4}$ against $k\,\Delta\gamma^{-1/2}h^2$
 #
-# With the leading h-dependence of the coefficients, A = -d_gamma Omega_2 ~ sqrt(3/2) 243/4096 h^{-3/2}
-# and B = Omega_4 ~ h^{5/2}, the dispersion along theta_c collapses onto
-# F(x) = x sqrt(c + x^2) in the variables x = k Delta_gamma^{-1/2} h^2 and
-# y = omega_- Delta_gamma^{-1} h^{11/4} (eqmain:scaled_omega). The crossover x ~ 1 defines the
-# length l_c = h^2 Delta_gamma^{-1/2}, which diverges at yield.
-#
-# The toolkit measures how good the collapse is three ways: against the paper's leading
-# coefficients, against two terms of their exact h-series, and against A and B evaluated exactly at
-# each h. The first two leave the h-corrections (tens of percent at h = 0.1); the third leaves only
-# the O(Delta_gamma) remainder. Delta_gamma is chosen per h so that k stays in the small-k regime.
+# With $-\partial_\gamma\Omega_2 \simeq c\,h^{-3/2}$ and $\Omega_4 \simeq h^{5/2}$ (Eqs. (A20), (A22),
+# $c=\sqrt{3/2}\,243/4096$), the dispersion along $\theta_c$ collapses onto Eq. (A23),
+# $$y = x\sqrt{c + x^2},\qquad x = k\,\Delta\gamma^{-1/2}h^{2},\quad y = \omega_-\,\Delta\gamma^{-1}h^{11/4}.$$
+# The powers $2$ and $11/4$ follow from the leading powers of the series, which the package derives
+# (`yieldphonon.numeric.series.collapse_powers`). The leading coefficients leave a deviation of order $h$
+# (the paper's "minor deviations"); with $A$ and $B$ exact at each $h$ what remains is $O(\Delta\gamma)$.
 
-# %% parameters
+# %% tags=["parameters"]
 import os
-from pathlib import Path
 
 QUICK = os.environ.get("YIELDPHONON_QUICK", "0") == "1"
-OUT = Path(os.environ.get("YIELDPHONON_OUT", "figures"))
+HS = (0.02, 0.05, 0.1)
 
 # %%
-from IPython.display import Image, display
+import numpy as np
+from IPython.display import display
 
+import yieldphonon as yp
+from yieldphonon.numeric import series
 from yieldphonon.scenes import fig4
 
-r = fig4(OUT, quick=QUICK)
-display(Image(filename=str(r.png)))
-for how in ("leading", "next", "exact"):
-    print(f"max deviation ({how}): {r.metrics['deviation_' + how]:.3e}")
+print("collapse powers (x, y):", [str(p) for p in series.collapse_powers("hertz")])
+model = yp.Model("triangular", "hertz", h=0.05)
+for h in HS:
+    ny = yp.near_yield(model.with_(h=h))
+    print(f"h = {h}: A = {ny.A:.6g} (leading {-series.evaluate('dgamma_Omega2', h, terms=1):.6g}), "
+          f"B = {ny.B:.6g} (leading {series.evaluate('Omega4', h, terms=1):.6g})")
+
+# %% [markdown]
+# One $h$ and a few $\Delta\gamma$ through the numeric layer: the deviation falls tenfold per decade of
+# $\Delta\gamma$ with the exact coefficients.
 
 # %%
-print("h      dgamma    l_c      leading    next       exact")
-for c in r.metrics["curves"]:
-    print(f"{c['h']:<6g} {c['dgamma']:<9.2g} {c['l_c']:<8.4g} {c['leading']:.3e}  {c['next']:.3e}  {c['exact']:.3e}")
+c = yp.collapse(model, hs=(0.05,), dgammas=(1e-9, 1e-10), x=np.logspace(-2, 1, 15 if QUICK else 60))
+print({k: np.round(v, 6).tolist() for k, v in c.deviation.items()}, "l_c =", np.round(c.l_c, 2))
+
+# %%
+r = fig4(quick=QUICK, model=model)
+display(r)
+print({k: round(v, 6) for k, v in r.metrics.items() if k.startswith("deviation")})

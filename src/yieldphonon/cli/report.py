@@ -58,16 +58,22 @@ def run(args):
         except ImportError:  # pragma: no cover - tqdm is in the plot extra
             bar = None
 
-    def progress(label):
+    started = []
+
+    def progress(label):  # called before each section: the bar counts the finished ones
         if bar is not None:
+            if started:
+                bar.update(1)
+            started.append(label)
             bar.set_postfix_str(label)
-            bar.update(1)
         else:
             say(f"report precision: {label}")
 
     try:
         rows = W.work_precision(quick=args.quick, h=args.h, progress=progress,
                                 series_orders=(1, 2, 3) if args.order3 else None)
+        if bar is not None:
+            bar.update(1)
     finally:
         if bar is not None:
             bar.close()

@@ -68,7 +68,8 @@ def register(sub):
                    help="figure formats: png, pdf, svg")
     p.add_argument("--size", type=_size, default=None, metavar="WxH",
                    help="figure size in inches for every scene (None: each scene's own; fonts keep their point size)")
-    p.add_argument("--dpi", type=finite_float("--dpi", 10, 2400), default=None, help="raster resolution (None: the style's 300)")
+    p.add_argument("--dpi", type=finite_float("--dpi", 10, 2400), default=None,
+                   help="raster resolution (None: the style's 300)")
     p.set_defaults(func=run)
     return p
 

@@ -1,67 +1,57 @@
-"""Scenes: one function per panel of the paper's figures (Figs. 2-5).
+"""Scenes: one function per figure panel of the paper, and the 3D fcc crystal's figures.
 
-Each scene ``fn(out_dir, quick=False, **opts) -> SceneResult`` computes only
-what it draws, writes ``out_dir/NAME.png`` and the data behind it
-(``NAME.npz`` or ``NAME.csv``) atomically, and returns the metrics the report
-quotes. ``quick=True`` uses smaller grids and says so on the figure. Scenes use
-only :mod:`yieldphonon.numeric` and the cached series data (never SymPy);
-matplotlib is imported when a figure is drawn.
+Each scene ``fig3c(quick=False, **opts) -> SceneResult`` computes only what it
+draws, from the numeric layer and the committed series data (never SymPy),
+and returns the matplotlib Figure (on its own Agg canvas: no pyplot state),
+the data as :class:`yieldphonon.outputs.Variable` s and the metrics the report
+quotes, each with its run time. Nothing is written until :func:`save`
+(PNG/PDF/SVG with metadata, and the data with provenance). :func:`run` runs
+several, saves them and keeps ``report.md`` and the run's ``manifest.json``
+(:mod:`yieldphonon.reports`) up to date.
 
-``yieldphonon reproduce`` (:mod:`.cli`) runs them and writes ``report.md``
-(:mod:`.report`).
+2D, the paper (triangular Hertz crystal, h = 0.05 unless stated)
+    ``fig2a`` ``fig2b`` ``fig3a`` ``fig3b`` ``fig3c`` ``fig3d`` ``fig4`` ``fig5``
+3D, fcc Hertz, h = 0.05, x || [1-10], y || [111]
+    ``fcc_criteria`` (the three stability criteria against gamma), ``fcc_angular``
+    (Fig. 3b's analogue), ``fcc_line`` (3c), ``fcc_vdos`` (3d), ``fcc_collapse`` (4)
+
+Usage::
+
+    from yieldphonon.scenes import fig3c, save
+    r = fig3c(quick=True)                 # r.figure, r.data, r.metrics, r.timings
+    save(r, "out", formats=("png", "pdf"))
+
+Your own figures in the same look: ``with style(): fig = new_figure(3.4, 2.8)``,
+then ``IPython.display.Image(render_png(fig))`` in a notebook.
 """
 
 from __future__ import annotations
 
-from yieldphonon.scenes._plot import SceneResult
-from yieldphonon.scenes.fig2 import fig2a, fig2b
-from yieldphonon.scenes.fig3 import fig3a, fig3b, fig3c, fig3d
-from yieldphonon.scenes.fig4 import fig4
-from yieldphonon.scenes.fig5 import fig5
+from yieldphonon.scenes._base import FORMATS, SceneResult, new_figure, render_png, save, style
+from yieldphonon.scenes.registry import PAPER_SCENES, SCENES, SCENES_3D, get
 
-SCENES = {"fig2a": fig2a, "fig2b": fig2b, "fig3a": fig3a, "fig3b": fig3b, "fig3c": fig3c, "fig3d": fig3d,
-          "fig4": fig4, "fig5": fig5}
-
-__all__ = ["SCENES", "SceneResult", "run", *SCENES]
+__all__ = ["SCENES", "PAPER_SCENES", "SCENES_3D", "SceneResult", "FORMATS", "save", "style", "run", "get", "new_figure",
+           "render_png", *SCENES]
 
 
-def run(names=None, out_dir="reproduce", quick=False, engine="aqs", progress=None):
-    """Run scenes ``names`` (default all, in figure order) and write ``out_dir/report.md``.
+def run(names=None, out_dir="reproduce", quick=False, formats=("png",), size=None, progress=None, engine="aqs",
+        dpi=None):
+    """Run scenes, save them into ``out_dir``, and update its ``manifest.json`` and ``report.md``.
 
-    Parameters
-    ----------
-    names : sequence of str, optional
-    out_dir : path
-    quick : bool
-    engine : {"aqs", "lammps"}
-        DEM engine of fig2b.
-    progress : callable, optional
-        Called with one line of text per step (the CLI prints it on stderr).
-
-    Returns
-    -------
-    (list of SceneResult, pathlib.Path of the report)
+    See :func:`yieldphonon.scenes.runner.run` (this is the same function).
     """
-    import time
-    from pathlib import Path
+    from yieldphonon.scenes.runner import run as _run
 
-    from yieldphonon.errors import ParameterError
-    from yieldphonon.scenes.report import write_report
+    return _run(names, out_dir, quick=quick, formats=formats, size=size, progress=progress, engine=engine, dpi=dpi)
 
-    names = list(SCENES) if not names else list(names)
-    bad = [n for n in names if n not in SCENES]
-    if bad:
-        raise ParameterError("SCENE", f"unknown scene {bad[0]!r}; valid: {', '.join(SCENES)}")
-    say = progress or (lambda line: None)
-    out_dir = Path(out_dir)
-    t0 = time.perf_counter()
-    results = []
-    for i, n in enumerate(names, 1):
-        say(f"[{i}/{len(names)}] {n} ...")
-        kw = {"engine": engine} if n == "fig2b" else {}
-        r = SCENES[n](out_dir, quick=quick, **kw)
-        results.append(r)
-        say(f"[{i}/{len(names)}] {n} done in {r.seconds:.2f} s -> {r.png}")
-    report = write_report(out_dir, results, quick=quick, engine=engine, seconds=time.perf_counter() - t0)
-    say(f"report: {report} ({time.perf_counter() - t0:.1f} s in all)")
-    return results, report
+
+def __getattr__(name):
+    if name in SCENES:
+        value = get(name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'yieldphonon.scenes' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + __all__)

@@ -1,97 +1,160 @@
-"""Fig. 4: the collapse omega_- Delta_gamma^{-1} h^{11/4} against k Delta_gamma^{-1/2} h^2 (figmain:dispersion-scaled).
+r"""Fig. 4 (figmain:dispersion-scaled): omega_- Delta_gamma^{-1} h^{11/4} against k Delta_gamma^{-1/2} h^2.
 
-Symbols: the continuum omega_- along theta_c (eqmain:eigenvalue) for several h
-and Delta_gamma; black curve: eqmain:scaled_omega, F(x) = x sqrt(c + x^2),
-c = sqrt(3/2) 243/4096. Inset: the same data unscaled.
+Symbols: the continuum omega_- along theta_c (Eq. (8)) for h = 0.02, 0.05, 0.1
+and several Delta_gamma (colour: h; marker: the Delta_gamma of that h); black:
+Eq. (A23), y = x sqrt(c + x^2) with the paper's c = sqrt(3/2) 243/4096. The
+powers 2 and 11/4 come from the leading powers of the committed series
+(:func:`yieldphonon.numeric.series.collapse_powers`). Inset (upper left, clear
+of the slope guides): the same data unscaled. Lower panel: |y / y_pred - 1|
+at the smallest Delta_gamma of each h, for three predictions (the paper's
+leading coefficients, two terms of the exact series, and -d_gamma Omega_2,
+Omega_4 exact at h), :func:`yieldphonon.numeric.dispersion.collapse`.
 
 Choice of Delta_gamma: with x up to 10, k = x Delta_gamma^{1/2} / h^2 must stay
-in the small-k regime of the expansion (k d << 1), so Delta_gamma is taken
-~ 1e-4 h^4 and below for each h (k <= 0.13 here); for larger Delta_gamma the
-largest x would reach the zone boundary and the deviation would measure the
-Brillouin zone, not the asymptotics.
-
-The deviation from the curve is reported three ways (:func:`yieldphonon.numeric.dispersion.collapse`):
-with the paper's leading coefficients, with two terms of the exact h-series,
-and with d_gamma Omega_2 and Omega_4 evaluated exactly at each h.
+in the small-k regime (k d << 1), so Delta_gamma ~ 1e-4 h^4 and below for each
+h (k <= 0.13 here); larger Delta_gamma would reach the zone boundary, where
+the deviation measures the zone, not the asymptotics.
 """
 
 from __future__ import annotations
 
+import math
+from fractions import Fraction
+
 import numpy as np
 
-from yieldphonon.scenes._plot import (SceneResult, Timer, figure, out_paths, panel_label, save_npz, save_png,
-                                      slope_guide, stamp, strain_colour, strain_label, style)
+from yieldphonon.reports.paper import eq_ref, printed_value
+from yieldphonon.scenes._base import SceneResult, Timer, new_figure, style
+from yieldphonon.scenes._draw import exp_label, panel_label, slope_guide, stamp
+from yieldphonon.scenes.fig2 import paper_model
+
+__all__ = ["fig4", "DGAMMAS", "SIZES", "H_COLOURS"]
 
 DGAMMAS = {0.02: (1e-11, 1e-12), 0.05: (1e-9, 1e-10, 1e-11), 0.1: (1e-8, 1e-9, 1e-10)}
-MARKERS = {0.02: "o", 0.05: "s", 0.1: "^"}
+"""Fig. 4's Delta_gamma per h (~1e-4 h^4 and below keeps k in the small-k regime)."""
+SIZES = {"quick": {"n_x": 25}, "full": {"n_x": 60}}
+H_COLOURS = ("#0072B2", "#009E73", "#D55E00", "#CC79A7", "#E69F00")
+MARKERS = ("o", "s", "^", "D", "v")
+HOW = {"leading": ("-", "paper's coefficients"), "next": ((0, (4, 1.5)), "two series terms"),
+       "exact": ((0, (1, 1.2)), "exact at $h$")}
 
 
-def fig4(out_dir, quick=False, dgammas=None, **opts) -> SceneResult:
-    """The scaled dispersion of Fig. 4 and its deviation from eqmain:scaled_omega.
+def _power_text(p):
+    f = Fraction(p).limit_denominator(64)
+    return str(f.numerator) if f.denominator == 1 else f"{f.numerator}/{f.denominator}"
+
+
+def fig4(quick=False, *, model=None, dgammas=None, x=None) -> SceneResult:
+    """The scaled dispersion of Fig. 4 and its deviation from Eq. (A23), three ways.
+
+    Parameters
+    ----------
+    model : Model, optional
+        The paper's crystal (any h; the h of each curve comes from ``dgammas``).
+    dgammas : dict of h -> sequence of Delta_gamma, optional
+        Default :data:`DGAMMAS`.
+    x : array_like, optional
+        Scaled wave numbers (default log-spaced in [0.01, 10]).
 
     Metrics
     -------
     ``deviation_leading``, ``deviation_next``, ``deviation_exact``: max over all
-    curves and x of |y / y_pred - 1|; ``rms_leading`` ... likewise (rms over x,
-    max over curves); ``curves``: per curve h, dgamma, l_c and the three
-    deviations.
+    curves and x of |y / y_pred - 1|; ``rms_*`` likewise (rms over x, max over
+    curves); ``curves``: per curve h, dgamma, l_c and the three deviations;
+    ``k_max``; ``powers`` (x and y powers of h, derived); ``c_paper`` and
+    ``x_crossover_paper`` = sqrt(c) (the caption's crossover "~ 1").
     """
-    from yieldphonon.numeric.dispersion import C_SCALED, collapse
+    from yieldphonon.numeric.dispersion import collapse
 
-    table = DGAMMAS if dgammas is None else dgammas
-    xs = np.logspace(-2, 1, 25 if quick else 60)
-    with Timer() as t:
-        parts = [collapse(hs=(h,), dgammas=dgs, x=xs) for h, dgs in table.items()]
-        h = np.concatenate([p.h for p in parts])
-        dg = np.concatenate([p.dgamma for p in parts])
-        X = np.concatenate([p.x for p in parts])
-        Y = np.concatenate([p.y for p in parts])
-        lc = np.concatenate([p.l_c for p in parts])
-        keys = list(parts[0].deviation)
-        dev = {k: np.concatenate([p.deviation[k] for p in parts]) for k in keys}
-        rms = {k: np.concatenate([p.rms[k] for p in parts]) for k in keys}
-        curves = {k: np.concatenate([p.curves[k] for p in parts]) for k in keys}
-        png, data = out_paths(out_dir, "fig4", "npz")
-        save_npz(data, h=h, dgamma=dg, x=X, y=Y, l_c=lc, **{f"curve_{k}": v for k, v in curves.items()},
-                 **{f"deviation_{k}": v for k, v in dev.items()}, **{f"rms_{k}": v for k, v in rms.items()})
+    table = DGAMMAS if dgammas is None else {float(h): tuple(v) for h, v in dgammas.items()}
+    model = model or paper_model()
+    n_x = SIZES["quick" if quick else "full"]["n_x"]
+    xs = np.logspace(-2, 1, n_x) if x is None else np.asarray(x, dtype=float)
+    with Timer() as t_all:
+        with Timer() as t_c:
+            c = collapse(model, hs=tuple(table), dgammas=table, x=xs)
+        c_paper = -float(printed_value("dgamma_Omega2", "-3/2"))
         with style():
-            fig = figure(3.4, 3.0)
-            ax = fig.add_subplot()
-            for i in range(len(h)):
-                ax.loglog(X[i], Y[i], MARKERS.get(float(h[i]), "D"), ms=2.8, mfc="none", mew=0.7,
-                          color=strain_colour(dg[i]), label=rf"$h={h[i]:g}$, " + strain_label(1.0, dg[i]))
-            xf = np.logspace(-2, 1, 200)
-            ax.loglog(xf, xf * np.sqrt(C_SCALED + xf**2), "k-", lw=1.0, label="Eq. (scaled omega)", zorder=5)
-            ax.set_xlabel(r"$k\,\Delta\gamma^{-1/2}h^{2}$")
-            ax.set_ylabel(r"$\omega_-\,\Delta\gamma^{-1}h^{11/4}$")
-            slope_guide(ax, 1.0, 1.5e-2, 2e-2 * np.sqrt(C_SCALED) * 0.25, decades=1.0, where="below")
-            slope_guide(ax, 2.0, 1.0, 0.12, decades=0.9, where="below")
-            ax.legend(loc="upper left", bbox_to_anchor=(0.0, 0.92), fontsize=4.5, frameon=False, ncol=1,
-                      handletextpad=0.3, labelspacing=0.25)
-            panel_label(ax, "")
-            ins = ax.inset_axes([0.60, 0.10, 0.37, 0.33])
-            for i in range(len(h)):
-                k = X[i] * np.sqrt(dg[i]) / h[i] ** 2
-                w = Y[i] * dg[i] / h[i] ** 2.75
-                ins.loglog(k, w, MARKERS.get(float(h[i]), "D"), ms=1.4, mfc="none", mew=0.4, color=strain_colour(dg[i]))
-            ins.set_xlabel(r"$kd$", fontsize=5, labelpad=0)
-            ins.set_ylabel(r"$\omega_-$", fontsize=5, labelpad=0)
-            ins.tick_params(labelsize=4, pad=1)
-            ins.xaxis.set_major_locator(_log_locator())
-            ins.yaxis.set_major_locator(_log_locator())
-            note = "max deviation: leading {:.2g}, next {:.2g}, exact-at-h {:.2g}".format(
-                dev["leading"].max(), dev["next"].max(), dev["exact"].max())
-            stamp(fig, quick, note=note)
-            save_png(fig, png)
-    metrics = {f"deviation_{k}": float(v.max()) for k, v in dev.items()}
-    metrics.update({f"rms_{k}": float(v.max()) for k, v in rms.items()})
-    metrics["curves"] = [{"h": float(h[i]), "dgamma": float(dg[i]), "l_c": float(lc[i]),
-                          **{k: float(dev[k][i]) for k in keys}} for i in range(len(h))]
-    metrics["k_max"] = float(max((X[i] * np.sqrt(dg[i]) / h[i] ** 2).max() for i in range(len(h))))
-    return SceneResult("fig4", png, data, t.seconds, metrics)
+            fig = _draw(c, c_paper, quick)
+    from yieldphonon.outputs import Variable
+
+    px, py = c.powers
+    data = {"h": Variable(c.h, ("curve",), "", "overlap h"), "dgamma": Variable(c.dgamma, ("curve",), "", "Delta_gamma"),
+            "x": Variable(c.x, ("curve", "x"), "", f"k Delta_gamma^(-1/2) h^{_power_text(px)}"),
+            "y": Variable(c.y, ("curve", "x"), "", f"omega_- Delta_gamma^(-1) h^{_power_text(py)}"),
+            "l_c": Variable(c.l_c, ("curve",), "d", "sqrt(B / (A Delta_gamma)), A and B exact at h")}
+    for how, v in c.curves.items():
+        data[f"y_{how}"] = Variable(v, ("curve", "x"), "", f"predicted y ({how} coefficients)")
+    keys = list(c.deviation)
+    metrics = {f"deviation_{k}": float(np.max(c.deviation[k])) for k in keys}
+    metrics.update({f"rms_{k}": float(np.max(c.rms[k])) for k in keys})
+    metrics["curves"] = [{"h": float(c.h[i]), "dgamma": float(c.dgamma[i]), "l_c": float(c.l_c[i]),
+                          "l_c_paper": float(c.h[i] ** 2 / math.sqrt(c.dgamma[i])),
+                          **{k: float(c.deviation[k][i]) for k in keys}} for i in range(len(c.h))]
+    metrics.update(k_max=float(c.k_max), powers=[_power_text(px), _power_text(py)], c_paper=c_paper,
+                   x_crossover_paper=math.sqrt(c_paper))
+    timings = {f"deviation_{k}": t_c.seconds for k in keys}
+    params = {"dgammas": {str(h): list(v) for h, v in table.items()}, "n_x": int(xs.size), "x_range": [float(xs[0]),
+                                                                                                        float(xs[-1])]}
+    return SceneResult("fig4", "the collapse of omega_- along theta_c and its deviation from Eq. (A23)", fig, data,
+                       metrics, timings, t_all.seconds, quick, model, params)
 
 
-def _log_locator():
-    from matplotlib.ticker import LogLocator
+def _draw(c, c_paper, quick):
+    fig = new_figure(3.4, 5.6)
+    gs = fig.add_gridspec(3, 1, height_ratios=(3.0, 1.45, 1.3))
+    ax = fig.add_subplot(gs[0])
+    axr = fig.add_subplot(gs[1], sharex=ax)
+    lax = fig.add_subplot(gs[2])
+    lax.axis("off")
+    px, py = c.powers
+    hs = list(dict.fromkeys(float(h) for h in c.h))
+    colour = {h: H_COLOURS[i % len(H_COLOURS)] for i, h in enumerate(hs)}
+    rank = {}
+    for i in range(len(c.h)):
+        h = float(c.h[i])
+        r = rank.setdefault(h, [])
+        r.append(i)
+        ax.loglog(c.x[i], c.y[i], MARKERS[(len(r) - 1) % len(MARKERS)], ms=3.2, mfc="none", mew=0.7, color=colour[h],
+                  label=rf"$h={h:g}$, $\Delta\gamma={exp_label(c.dgamma[i])}$", zorder=3)
+    xf = np.logspace(math.log10(np.nanmin(c.x)), math.log10(np.nanmax(c.x)), 200)
+    ax.loglog(xf, xf * np.sqrt(c_paper + xf**2), "k-", lw=1.0, zorder=5, label=eq_ref("eqmain:scaled_omega"))
+    ax.set_ylabel(r"$\omega_-\,\Delta\gamma^{-1}h^{%s}$" % _power_text(py))
+    slope_guide(ax, 1.0, 0.015, 0.015 * math.sqrt(c_paper) / 5, decades=0.9, label="1", where="below")
+    slope_guide(ax, 2.0, 1.2, 1.2**2 / 6, decades=0.8, label="2", where="below")
+    panel_label(ax, "", x=0.03)
+    # inset: the unscaled data, in the empty upper-left corner (clear of both slope guides)
+    ins = ax.inset_axes([0.20, 0.58, 0.34, 0.36])
+    for i in range(len(c.h)):
+        h = float(c.h[i])
+        k = c.x[i] * np.sqrt(c.dgamma[i]) / h**px
+        w = c.y[i] * c.dgamma[i] / h**py
+        ins.loglog(k, w, MARKERS[rank[h].index(i) % len(MARKERS)], ms=1.6, mfc="none", mew=0.4, color=colour[h])
+    ins.set_xlabel(r"$kd$", labelpad=0)
+    ins.set_ylabel(r"$\omega_-$", labelpad=1)
+    from matplotlib.ticker import LogLocator, NullFormatter
 
-    return LogLocator(base=10, numticks=4)
+    for a in (ins.xaxis, ins.yaxis):
+        a.set_major_locator(LogLocator(base=10, numticks=3))
+        a.set_minor_formatter(NullFormatter())
+    ins.tick_params(which="minor", length=0)
+    # residuals at the smallest Delta_gamma of each h
+    for h in hs:
+        i = rank[h][-1]
+        for how, (ls, text) in HOW.items():
+            if how not in c.curves:
+                continue
+            dev = np.abs(c.y[i] / c.curves[how][i] - 1)
+            axr.loglog(c.x[i], np.where(dev > 0, dev, np.nan), color=colour[h], ls=ls, lw=1.0,
+                       label=f"{text} ($h={h:g}$)" if h == hs[-1] else None)
+    axr.set_xlabel(r"$k\,\Delta\gamma^{-1/2}h^{%s}$" % _power_text(px))
+    axr.set_ylabel(r"$|y/y_{\rm pred}-1|$")
+    axr.set_title(r"deviation at the smallest $\Delta\gamma$ of each $h$", fontsize=8)
+    lo, hi = axr.get_ylim()
+    axr.set_ylim(lo, hi * 8)
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = axr.get_legend_handles_labels()
+    lax.legend(h1 + h2, l1 + l2, loc="upper left", ncol=2, borderaxespad=0.0, handletextpad=0.3, columnspacing=0.6,
+               handlelength=2.0)
+    stamp(fig, quick, "continuum, triangular hertz; colour: h\nthe symbols of one h coincide (the collapse)")
+    return fig

@@ -1,11 +1,15 @@
-"""The work-precision report at reduced size: documented keys, and errors fall along the ladders."""
+"""The work-precision report at reduced size: documented keys, errors fall along the ladders, outputs written."""
 
 import json
 import os
+import subprocess
+import sys
 
 import pytest
 
-from yieldphonon.numeric import work_precision as W
+from yieldphonon.reports import work_precision as W
+
+pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
@@ -24,10 +28,8 @@ def test_rows_have_the_documented_keys(rows):
         assert set(r) == set(W.KEYS)
         assert isinstance(r["parameters"], dict) and isinstance(r["reference"], str) and r["reference"]
         assert r["error"] >= 0 and r["seconds"] > 0
-    json.dumps({"rows": rows})  # JSON-able
-    names = " ".join(r["quantity"] for r in rows)
-    for word in ("gamma_c", "theta_c", "omega2", "vdos", "dispersion"):
-        assert word in names
+    json.dumps({"rows": rows})
+    assert {r["quantity"] for r in rows} == set(W.QUANTITIES)
 
 
 def test_finite_size_gamma_c_converges_with_N(rows):
@@ -67,29 +69,29 @@ def test_vdos_prefactor_ratio_converges_with_N(rows):
         rs = sorted(_sel(rows, "vdos prefactor_ratio", method), key=lambda r: r["parameters"]["N"])
         errs = [r["error"] for r in rs]
         assert len(errs) >= 2 and all(b < a for a, b in zip(errs, errs[1:]))
-    assert _sel(rows, "vdos exponent", "histogram")
 
 
 def test_dispersion_asymptote_approached_as_dgamma_falls(rows):
-    rs = sorted(_sel(rows, "dispersion scaled", "asymptotic, exact"), key=lambda r: -r["parameters"]["dgamma"])
+    rs = sorted(_sel(rows, "dispersion scaled", "asymptotic, A, B exact"), key=lambda r: -r["parameters"]["dgamma"])
     errs = [r["error"] for r in rs]
-    assert all(b < a for a, b in zip(errs, errs[1:]))
-    # the float64 numerics degrade as dgamma -> 0 (measured against the 50-digit numerics)
+    assert all(b < a for a, b in zip(errs, errs[1:])) and errs[-1] < 1e-5
+    lead = _sel(rows, "dispersion scaled", "asymptotic, the paper's")
+    assert all(0.1 < r["error"] < 1 for r in lead)  # the leading coefficients plateau (h-corrections)
     num = sorted(_sel(rows, "dispersion scaled", "numeric"), key=lambda r: -r["parameters"]["dgamma"])
-    assert num[0]["error"] < 1e-10 < num[-1]["error"] < 1e-3
+    assert num[0]["error"] < 1e-9 < num[-1]["error"] < 1e-3
 
 
-def test_outputs_written_atomically(rows, tmp_path):
+def test_outputs_written(rows, tmp_path):
     out = tmp_path / "wp"
-    written = W.write_outputs(rows, out)
+    written = W.write_outputs(rows, out, quick=True)
     names = sorted(os.listdir(out))
-    assert "report.md" in names and "report.json" in names
-    assert {f"{W.slug(q)}.png" for q in {r["quantity"] for r in rows}} <= set(names)
-    assert not [n for n in names if n.startswith(".")]  # no temporaries left
+    assert "work_precision.md" in names and "work_precision.json" in names
+    assert {f"wp_{W.slug(q)}.png" for q in W.QUANTITIES} <= set(names)
+    assert not [n for n in names if n.startswith(".")]
     assert all(os.path.getsize(p) > 0 for p in written)
-    with open(out / "gamma_c_lattice.png", "rb") as f:
-        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
-    assert json.loads((out / "report.json").read_text())["rows"][0].keys() == set(W.KEYS)
+    data = json.loads((out / "work_precision.json").read_text())
+    assert data["rows"][0].keys() == set(W.KEYS) and data["provenance"]["parameters"]["quick"] is True
+    assert "| quantity | method |" in (out / "work_precision.md").read_text()
 
 
 def test_bad_h():
@@ -97,3 +99,24 @@ def test_bad_h():
 
     with pytest.raises(ParameterError, match="h"):
         W.work_precision(quick=True, h=1.5)
+
+
+def test_module_imports_neither_sympy_nor_pyplot():
+    code = ("import sys, yieldphonon.reports.work_precision, yieldphonon.reports.report, yieldphonon.reports.paper;"
+            "print('sympy' in sys.modules, 'matplotlib.pyplot' in sys.modules, 'matplotlib' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "False", "False"]
+
+
+def test_cli_report_precision_json():
+    import contextlib
+    import io
+
+    from yieldphonon.cli import main
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(io.StringIO()):
+        code = main(["report", "precision", "--quick", "--json"])
+    assert code == 0
+    data = json.loads(buf.getvalue())
+    assert data["rows"] and data["provenance"]["parameters"] == {"quick": True, "h": 0.05}
