@@ -19,22 +19,41 @@ from yieldphonon.model.potentials import BUILTIN, get_potential
 from yieldphonon.symbolic.symbols import UNITS, r
 
 
+def _term_scale(e, x):
+    """Sum of the magnitudes of the terms of ``e`` at gap ``x``: the scale of its rounding error."""
+    terms = sp.Add.make_args(sp.expand(e))
+    return float(sum(abs(sp.N(t.subs(r, x), 30)) for t in terms))
+
+
 @pytest.mark.parametrize("name", ["hertz", "hooke", "wca", "powerlaw:5/2", "powerlaw:6", "lj:2.5", "lj:5"])
 def test_pair_kernels_equal_their_sympy_source_at_30_digits(name, rng):
+    """Float kernels to 1e-13 relative or a few ulps of their largest term; mpmath ones at 30 digits.
+
+    Gap-form contacts (Hertz, Hooke, power law) are exact in relative terms down
+    to xi = 1e-12; the rational potentials (WCA, LJ) are sums of terms that
+    cancel near their cutoff, so there phi and dphi carry an absolute error of
+    a few ulps of the largest term (relative eps * r_c / xi) -- the documented
+    float limit; their mpmath kernels have the same absolute limit at the working
+    precision (10^-30 here), which the precise path raises as the gap requires.
+    """
     pot = get_potential(name)
     energy, cutoff, params = generic_energy(pot.kernel, BUILTIN.get(pot.kernel))
     pv = dict(zip(params, [sp.Rational(v.numerator, v.denominator) for _, v in pot.params]))
     rc = sp.nsimplify(cutoff.subs(UNITS).subs(pv))
     k = pair_kernel(pot)
-    xis = np.concatenate([rng.uniform(1e-12, 0.3, 12), [1e-10, 1e-6, 0.0, -0.1]])
+    xis = np.concatenate([rng.uniform(1e-12, 0.3, 12), [1e-12, 1e-10, 1e-6, 0.0, -0.1]])
     got = np.array([k.pair(x) for x in xis])
+    derivs = [energy, sp.diff(energy, r), sp.diff(energy, r, 2), sp.diff(energy, r, 3)]
+    derivs = [e.subs(UNITS).subs(pv) for e in derivs]
     for i, x in enumerate(xis):
-        for j, e in enumerate([energy, sp.diff(energy, r), sp.diff(energy, r, 2), sp.diff(energy, r, 3)]):
-            want = 0.0 if x <= 0 else float(sp.N(e.subs(UNITS).subs(pv).subs(r, rc - sp.Float(x, 40)), 30))
-            assert abs(got[i, j] - want) <= 1e-13 * abs(want) + (1e-15 if j == 0 else 1e-300), (name, x, j)
+        rx = rc - sp.Float(x, 40)
         with mp.workdps(30):
             gm = k.pair_mp(mp.mpf(x))
-            assert all(abs(float(a) - b) <= 1e-14 * abs(b) + 1e-300 for a, b in zip(gm, got[i]))
+        for j, e in enumerate(derivs):
+            want = 0.0 if x <= 0 else float(sp.N(e.subs(r, rx), 30))
+            scale = 0.0 if x <= 0 else _term_scale(e, rx)
+            assert abs(got[i, j] - want) <= 1e-13 * abs(want) + 4e-16 * scale + 1e-300, (name, x, j)
+            assert abs(float(gm[j]) - want) <= 1e-15 * abs(want) + 1e-28 * scale + 1e-300, (name, x, j, "mp")
 
 
 def test_committed_kernels_are_current():

@@ -12,6 +12,13 @@ and gaps along the loading path) is the model's bond set, evaluated in
 potential. ``powerlaw`` takes alpha and ``lj`` takes r_c as runtime
 parameters, so one module serves every exponent and cutoff.
 
+Accuracy: a gap-form contact (hertz, hooke, powerlaw) is exact to a few ulps
+relative at any xi > 0. The rational potentials (wca, lj) are sums of powers
+of r whose terms cancel near the cutoff: there phi and dphi carry an absolute
+error of a few ulps of their largest term (relative eps r_c / xi, so 1e-4 for
+the WCA force at xi = 1e-12), at any working precision; ddphi (the stiffness
+that decides yield) does not cancel. ``tests/codegen`` asserts both limits.
+
 Eigen-solvers
 -------------
 ``eig2x2``: omega_-^2 = 2 det / (tr + sqrt(disc)), omega_+^2 = (tr + sqrt(disc))/2,

@@ -1,0 +1,327 @@
+r"""Constant-rate shear in LAMMPS, the paper's protocol (End Matter "DEM simulation", eqmain:eom_dem).
+
+One function, :func:`drive`, runs a *job* (a JSON-ready dict made by
+:func:`make_job`) on every rank of MPI_COMM_WORLD: in-process on one rank
+(the default), or under ``mpiexec`` through :mod:`yieldphonon.dem.worker`.
+
+Protocol
+--------
+The box and the particles come from the model (:mod:`yieldphonon.dem.cell`,
+setup in :mod:`yieldphonon.dem.lammps`): the affinely sheared perfect crystal
+at ``gamma_start`` (exact below yield) plus seeded uniform displacements of
+amplitude ``noise`` (1e-8 d), with the affine streaming velocity
+``v_x = sense gamma_dot (y - <y>)`` so that the shear is steady from the first
+step (from rest the boundary would launch a shear wave). ``fix nve/sphere``,
+``fix enforce2d`` (2D only), ``fix deform 1 xy vel sense gamma_dot l_y
+remap v flip no`` (plus ``xz vel sense gamma_dot yz`` if yz != 0), ``timestep``
+dt (0.1). Sampled every ``sample_every`` steps (a strain of about 1e-6):
+``sigma_xy = -pxy`` (with LAMMPS's negligible kinetic part) paired with the
+*previous* step's tilt (:func:`~yieldphonon.dem.lammps.probe_tilt_pairing`),
+the energy and the contacts from the gathered positions in that box
+(:class:`~yieldphonon.dem.pairs.PairSystem`). The Tsuji restitution passed to
+LAMMPS compensates the version factor measured on two particles.
+
+Chunks, restarts and interruption
+---------------------------------
+Each sample interval is one ``run k`` (with LAMMPS's setup: ``fix deform``
+starts from the current box), so a run is a sequence of identical chunks and
+With a restart directory, every ``restart_every`` seconds, on interruption
+and at the end the state is written crash-safely: ``write_restart`` to
+``restart-STEP.lmp``, the exact positions, velocities, spins and image flags
+by atom ID to ``snapshot-STEP.npz`` (``write_restart``/``read_restart`` pass
+positions through LAMMPS's fractional coordinates, which moves them in the
+last bit; the snapshot is put back after writing and after reading, see
+:func:`~yieldphonon.dem.lammps.restore`), the curve so far to
+``curve-STEP.csv``, then ``state.json`` pointing at the three (all atomic);
+older files are removed. ``resume=True`` continues from ``state.json`` if its
+job key (the hash of the physics of the job) matches. Writing a restart does
+not change the run, and a resumed run continues it bit for bit on the same
+number of ranks (to rounding on another number). Decisions that depend on the clock or on a
+stop request are taken by rank 0 and broadcast through a LAMMPS ``file``
+variable (read by rank 0, broadcast to all), so every rank stops at the same
+chunk.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+
+import numpy as np
+
+from yieldphonon._io import atomic_output, atomic_write
+from yieldphonon.dem.cell import build_cell
+from yieldphonon.dem.contact import KN, restitution_for, version_factor
+from yieldphonon.dem.lammps import box_commands, create_atoms, gather, granular_commands, new_instance, \
+    probe_contact_law, restore, snapshot
+from yieldphonon.dem.pairs import PairSystem
+from yieldphonon.dem.result import CSV_COLUMNS, DROP_REL, read_curve, write_curve
+from yieldphonon.errors import ParameterError
+
+__all__ = ["make_job", "drive", "job_key", "model_spec", "model_from_spec", "md_steps", "load_state", "JOB_VERSION"]
+
+JOB_VERSION = 1
+_PHYSICS = ("version", "model", "basis", "gamma_start", "gamma_end", "rate", "dt", "restitution", "noise", "seed",
+            "sample_every", "affine_velocity", "stop_after_drop")
+
+
+def model_spec(model) -> dict:
+    """A JSON-ready spec that rebuilds ``model`` (:func:`model_from_spec`); simple shear only."""
+    from yieldphonon.model import LATTICES
+
+    lat = model.lattice
+    lattice = lat.name if LATTICES.get(lat.name) == lat else [[x.text for x in r] for r in lat.vectors]
+    ori = model.orientation.label
+    return {"lattice": lattice, "potential": model.potential.name, "h": model.h,
+            "orientation": None if ori == "default" else ori, "sense": model.loading.sense_name,
+            "gamma_max": model.gamma_max}
+
+
+def model_from_spec(spec):
+    """The Model of :func:`model_spec` (data only: names, numbers, Miller text)."""
+    from yieldphonon.model import Model
+
+    return Model(spec["lattice"], spec["potential"], h=spec["h"], orientation=spec["orientation"],
+                 sense=spec["sense"], gamma_max=spec["gamma_max"])
+
+
+def md_steps(gamma_start, gamma_end, rate, dt) -> int:
+    """MD steps of the strain window: ``ceil(|gamma_end - gamma_start| / (rate dt))``."""
+    return max(1, int(math.ceil(abs(gamma_end - gamma_start) / (rate * dt) - 1e-6)))
+
+
+def make_job(model, cell, *, gamma_start, gamma_end, rate, dt=0.1, restitution=0.5, noise=1e-8, seed=0,
+             sample_dgamma=1e-6, stop_after_drop=None, affine_velocity=True, restart_dir=None, restart_every=300.0,
+             resume=False) -> dict:
+    """The JSON-ready job :func:`drive` runs (arguments validated by :func:`yieldphonon.dem.run.run_dem`)."""
+    every = max(1, int(round(sample_dgamma / (rate * dt))))
+    return {"version": JOB_VERSION, "model": model_spec(model), "basis": cell.basis.tolist(),
+            "gamma_start": float(gamma_start), "gamma_end": float(gamma_end), "rate": float(rate), "dt": float(dt),
+            "restitution": float(restitution), "noise": float(noise), "seed": int(seed), "sample_every": every,
+            "affine_velocity": bool(affine_velocity),
+            "stop_after_drop": None if stop_after_drop is None else float(stop_after_drop),
+            "restart_dir": None if restart_dir is None else os.path.abspath(os.fspath(restart_dir)),
+            "restart_every": float(restart_every), "resume": bool(resume)}
+
+
+def job_key(job) -> str:
+    """sha256 of the job's physics (what a restart must agree on; not ranks, paths or timing)."""
+    text = json.dumps({k: job[k] for k in _PHYSICS}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def load_state(restart_dir, job):
+    """The saved state of ``restart_dir`` for ``job`` (None if there is none).
+
+    Raises
+    ------
+    ParameterError
+        ``resume``: the directory holds a different run (another job key) or a
+        damaged state.
+    """
+    path = os.path.join(restart_dir, "state.json")
+    if not os.path.exists(path):
+        return None
+    try:
+        with open(path) as fh:
+            state = json.load(fh)
+    except (OSError, ValueError) as exc:
+        raise ParameterError("resume", f"cannot read {path}: {exc}") from None
+    if state.get("job_key") != job_key(job):
+        raise ParameterError("resume", f"{restart_dir} holds another run (different model, box, strains, rate or "
+                                       "seed); use another restart_dir or resume=False")
+    for f in ("restart", "snapshot", "curve"):
+        if state.get(f) and not os.path.exists(os.path.join(restart_dir, state[f])):
+            raise ParameterError("resume", f"{restart_dir}: {state[f]} is missing")
+    return state
+
+
+class _Control:
+    """Rank 0's decisions broadcast to all ranks through a LAMMPS ``file`` variable."""
+
+    def __init__(self, lmp, nprocs, me, workdir):
+        self.lmp, self.nprocs, self.me, self.workdir = lmp, nprocs, me, workdir
+        self.count = 0
+
+    def decide(self, *flags):
+        if self.nprocs == 1:
+            return tuple(bool(f) for f in flags)
+        path = os.path.join(self.workdir, "control.txt")
+        if self.me == 0:
+            atomic_write(path, ",".join("1" if f else "0" for f in flags) + "\n")
+        self.count += 1
+        name = f"yp_ctl{self.count}"
+        self.lmp.command(f"variable {name} file {path}")
+        text = str(self.lmp.extract_variable(name)).strip()
+        self.lmp.command(f"variable {name} delete")
+        return tuple(x == "1" for x in text.split(","))
+
+
+def _fixes(cell, box, rate, dt, sense):
+    V = sense * rate * box["ly"]
+    deform = f"xy vel {V:.17g}" + (f" xz vel {sense * rate * box['yz']:.17g}" if box["yz"] else "")
+    return ("fix 1 all nve/sphere\n" + ("fix 2 all enforce2d\n" if cell.dim == 2 else "")
+            + f"fix 3 all deform 1 {deform} remap v flip no\ntimestep {dt:.17g}\n"
+            + "thermo_style custom step pxy xy\nthermo 0\n")
+
+
+def drive(job, monitor=None, stop_file=None, workdir=None):
+    """Run ``job`` on every rank (module docstring); rank 0 returns the curve, the others None.
+
+    Parameters
+    ----------
+    job : dict
+        From :func:`make_job`.
+    monitor : Monitor, optional
+        Progress and SIGINT (rank 0).
+    stop_file : str, optional
+        Stop cleanly at the next chunk once this file exists (the MPI launcher's request).
+    workdir : str, optional
+        A directory all ranks see (the broadcast file of multi-rank runs).
+
+    Returns
+    -------
+    dict or None
+        ``curve`` (columns of :data:`~yieldphonon.dem.result.CSV_COLUMNS`),
+        ``steps``, ``total_steps``, ``complete``, ``seconds``, ``ranks``, ``meta``.
+    """
+    t_start = time.perf_counter()
+    model = model_from_spec(job["model"])
+    cell = build_cell(model, job["basis"])
+    dim, sense = cell.dim, model.sense
+    rate, dt, g0 = job["rate"], job["dt"], job["gamma_start"]
+    total = md_steps(g0, job["gamma_end"], rate, dt)
+    every = job["sample_every"]
+    box0 = cell.lammps_box(0.0)
+    ly, xy0 = float(box0["ly"]), float(box0["xy"])
+    probe = probe_contact_law(dim, e=job["restitution"])
+    if abs(probe["F_over_delta32"] - 1.0) > 1e-8:
+        raise RuntimeError(f"LAMMPS hertz model: F/delta^1.5 = {probe['F_over_delta32']!r}, expected 1")
+    factor = version_factor(probe["eta_ratio"])
+    e_used = restitution_for(job["restitution"], factor)
+    rdir = job["restart_dir"]
+    state = load_state(rdir, job) if (job["resume"] and rdir) else None
+    meta = {"lammps_version": probe["version"], "probe": probe, "tsuji_factor": factor, "restitution_passed": e_used,
+            "sample_every": every, "resumed_from_step": None if state is None else int(state["step"]),
+            "job_key": job_key(job)}
+    if state is not None and state.get("complete"):  # nothing left to run
+        saved = read_curve(os.path.join(rdir, state["curve"]))
+        return {"curve": {k: saved[k].tolist() for k in CSV_COLUMNS}, "steps": int(state["step"]), "total_steps": total,
+                "complete": True, "seconds": float(state.get("seconds", 0.0)), "ranks": int(state.get("ranks", 1)),
+                "meta": meta}
+    lmp = new_instance()
+    nprocs, me = int(lmp.extract_setting("world_size")), int(lmp.extract_setting("world_rank"))
+    control = _Control(lmp, nprocs, me, workdir or rdir or ".")
+    curve = {k: [] for k in CSV_COLUMNS}
+    seconds_before = 0.0
+    try:
+        if state is None:
+            lmp.commands_string(box_commands(cell.lammps_box(g0), dim))
+            create_atoms(lmp, cell.positions(g0, noise=job["noise"], seed=job["seed"]))
+            lmp.commands_string(granular_commands(KN, e_used))
+            if job["affine_velocity"]:
+                ybar = float(cell.positions(g0)[:, 1].mean())
+                lmp.commands_string(f"variable yp_vx atom {sense * rate:.17g}*(y-{ybar:.17g})\n"
+                                    "velocity all set v_yp_vx 0.0 0.0 units box\nvariable yp_vx delete\n")
+            step = 0
+        else:
+            lmp.commands_string(f"atom_modify map array sort 0 0.0\nread_restart {os.path.join(rdir, state['restart'])}\n"
+                                "atom_modify sort 0 0.0\ncomm_modify vel yes\n" + granular_commands(KN, e_used))
+            with np.load(os.path.join(rdir, state["snapshot"]), allow_pickle=False) as z:
+                restore(lmp, {k: z[k] for k in ("x", "v", "omega", "image")})
+            saved = read_curve(os.path.join(rdir, state["curve"]))
+            curve = {k: saved[k].tolist() for k in CSV_COLUMNS}
+            step = int(state["step"])
+            seconds_before = float(state.get("seconds", 0.0))
+            if int(lmp.extract_global("ntimestep")) != step:
+                raise ParameterError("resume", f"{rdir}: the restart file is at step "
+                                               f"{lmp.extract_global('ntimestep')}, state.json says {step}")
+            if monitor is not None:
+                monitor.resume(step)
+        lmp.commands_string(_fixes(cell, cell.lammps_box(g0), rate, dt, sense))
+
+        def sample(shift):
+            pxy, xy = float(lmp.get_thermo("pxy")), float(lmp.get_thermo("xy"))
+            g = (xy - xy0) / ly - shift
+            p = gather(lmp, "x", dim)
+            if me == 0:
+                ps = PairSystem(model, cell.box(g))
+                curve["energy"].append(float(ps.energy(p)))
+                curve["contacts"].append(int(ps.contacts(p)))
+            else:
+                curve["energy"].append(0.0)
+                curve["contacts"].append(0)
+            curve["gamma"].append(float(g))
+            curve["sigma_xy"].append(-pxy)
+            curve["step"].append(int(lmp.extract_global("ntimestep")))
+
+        if state is None:
+            lmp.command("run 0")
+            sample(0.0)
+        s = sense * np.asarray(curve["sigma_xy"])
+        smax = float(np.max(np.abs(s)))
+        hits = np.nonzero(np.diff(s) < -DROP_REL * np.maximum.accumulate(np.abs(s))[1:])[0] if s.size > 1 else []
+        drop_at = float(curve["gamma"][int(hits[0])]) if len(hits) else None
+        last_restart = time.perf_counter()
+        interrupted = False
+        finished = [False]
+
+        def save():
+            if rdir is None:
+                return
+            if me == 0:
+                os.makedirs(rdir, exist_ok=True)
+            name = f"restart-{step}.lmp"
+            snap = snapshot(lmp)
+            lmp.command(f"write_restart {os.path.join(rdir, name + '.new')}")
+            restore(lmp, snap)
+            if me == 0:
+                os.replace(os.path.join(rdir, name + ".new"), os.path.join(rdir, name))
+                with atomic_output(os.path.join(rdir, f"snapshot-{step}.npz")) as tmp, open(tmp, "wb") as fh:
+                    np.savez(fh, **snap)
+                write_curve(os.path.join(rdir, f"curve-{step}.csv"), curve)
+                st = {"job_key": job_key(job), "step": step, "total_steps": total, "restart": name,
+                      "snapshot": f"snapshot-{step}.npz", "curve": f"curve-{step}.csv",
+                      "samples": len(curve["gamma"]), "ranks": nprocs,
+                      "seconds": seconds_before + time.perf_counter() - t_start, "complete": finished[0],
+                      "job": {k: job[k] for k in _PHYSICS}}
+                atomic_write(os.path.join(rdir, "state.json"), json.dumps(st, indent=1) + "\n")
+                keep = {name, st["snapshot"], st["curve"]}
+                for f in os.listdir(rdir):
+                    if f.startswith(("restart-", "snapshot-", "curve-")) and f not in keep:
+                        os.unlink(os.path.join(rdir, f))
+
+        while step < total:
+            k = min(every, total - step)
+            lmp.command(f"run {k}")
+            step += k
+            sample(sense * rate * dt)
+            sn = sense * curve["sigma_xy"][-1]
+            if drop_at is None and sn < sense * curve["sigma_xy"][-2] - DROP_REL * max(smax, abs(sn)):
+                drop_at = curve["gamma"][-2]
+            smax = max(smax, abs(sn))
+            if monitor is not None:
+                monitor.update(step, gamma=curve["gamma"][-1], sigma_xy=curve["sigma_xy"][-1])
+            stop = (monitor is not None and monitor.stop) or bool(stop_file and os.path.exists(stop_file))
+            due = rdir is not None and time.perf_counter() - last_restart >= job["restart_every"]
+            stop, due = control.decide(stop, due)
+            done = bool(step >= total or (job["stop_after_drop"] is not None and drop_at is not None
+                                          and sense * (curve["gamma"][-1] - drop_at) >= job["stop_after_drop"]))
+            finished[0] = done
+            if (stop and not done) or due or (done and rdir is not None):
+                save()
+                last_restart = time.perf_counter()
+            if done:
+                break
+            if stop:
+                interrupted = True
+                break
+    finally:
+        lmp.close()
+    if me != 0:
+        return None
+    return {"curve": curve, "steps": step, "total_steps": total, "complete": not interrupted,
+            "seconds": seconds_before + time.perf_counter() - t_start, "ranks": nprocs, "meta": meta}
