@@ -1,0 +1,171 @@
+r"""The continuum yield point refined with mpmath to any number of digits (eqmain:lambda_0).
+
+The float64 root of :mod:`~yieldphonon.numeric.yielding` is refined here when
+its error bound exceeds the tolerance asked for (small h, where the bond that
+nearly opens has an h^3-small gap) or when ``precise=True``: the same geometry
+code runs on the model's exact definition, with the generated mpmath pair
+kernels, and the root is that of min_v det Lambda_2(v) in the strain.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from yieldphonon.errors import ConvergenceError, NoYieldError, check_int
+from yieldphonon.numeric.dynmat import lam2, lam2_tensor, state
+from yieldphonon.numeric.geometry import EPS, bond_arrays_mp
+from yieldphonon.numeric.longwave import tangent_basis
+
+
+def _adjugate(M):
+    """Adjugate of a (d, d) array (d = 2, 3), any dtype."""
+    d = M.shape[0]
+    if d == 2:
+        return np.array([[M[1, 1], -M[0, 1]], [-M[1, 0], M[0, 0]]], dtype=M.dtype)
+    A = np.empty((3, 3), dtype=M.dtype)
+    for i in range(3):
+        for j in range(3):
+            r = [x for x in range(3) if x != j]
+            c = [x for x in range(3) if x != i]
+            A[i, j] = (-1) ** (i + j) * (M[r[0], c[0]] * M[r[1], c[1]] - M[r[0], c[1]] * M[r[1], c[0]])
+    return A
+
+
+def _det(M):
+    d = M.shape[0]
+    if d == 2:
+        return M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+    return sum(M[0, j] * _adjugate(M)[j, 0] for j in range(3))
+
+
+def refine_precise(cy, digits: int = 30, bracket=None):
+    """Refine a float64 yield point with mpmath to ``digits`` digits.
+
+    ``cy`` is a :class:`~yieldphonon.numeric.yielding.ContinuumYield`; the
+    result is a copy with gamma_c, u_c, theta_c, error, method and ``precise``
+    (the mpmath values) replaced.
+
+    How it works: with v = u_c + E s (E the tangent basis at the float64 u_c),
+    the inner solve finds s with d det Lambda_2(v) / d s = 0 by Newton steps with
+    the analytic gradient (adjugate formula) and a Hessian taken once by finite
+    differences (it minimises det at this strain; at a zero of det the critical points of
+    det(v) and of det on the sphere coincide, so no normalisation is needed),
+    and the outer one the strain where that minimum of det crosses 0, inside
+    ``bracket`` (default: the float64 root widened by 100 times its error
+    bound, else the scan's bracket), by the Anderson-Bjoerck method or, where
+    that stalls (a square-root kink when a contact is about to open), bisection.
+    Geometry and
+    pair kernels are the model's exact definition at ``digits + 15`` digits.
+    """
+    import mpmath as mp
+
+    model = cy.model
+    digits = check_int("digits", digits, minimum=16, maximum=400)
+    work = digits + 15
+    ba = bond_arrays_mp(model, work)
+    dim = model.dim
+    with mp.workdps(work):
+        u0 = [mp.mpf(float(x)) for x in cy.u_c]
+        E = tangent_basis(cy.u_c)
+        Em = [np.array([mp.mpf(float(E[i, a])) for i in range(dim)], dtype=object) for a in range(dim - 1)]
+        scale = [None]
+        memo = {}
+
+        def det_and_grad(g, s):
+            if g not in memo:
+                memo.clear()
+                st_ = state(ba, g)
+                memo[g] = (st_, lam2_tensor(st_.R, st_.K))
+            st, T = memo[g]
+            v = np.array(u0, dtype=object) + sum(s[a] * Em[a] for a in range(dim - 1))
+            L = lam2(T, v)
+            if scale[0] is None:
+                scale[0] = abs(sum(L[i, i] for i in range(dim))) ** dim or mp.mpf(1)
+            adj = _adjugate(L)
+            grad = []
+            for a in range(dim - 1):
+                dL = 2 * np.einsum("j,l,jlik->ik", Em[a], v, T)
+                grad.append(sum(adj[i, k] * dL[k, i] for i in range(dim) for k in range(dim)) / scale[0])
+            return _det(L) / scale[0], grad, v, st
+
+        s_last = [[mp.mpf(0)] * (dim - 1)]
+        hess = [None]
+
+        def hessian(g, s):
+            """d^2 det / ds_a ds_b by central differences of the analytic gradient (once: it barely changes)."""
+            eps = mp.mpf(10) ** (-(work // 3))
+            H = mp.matrix(dim - 1, dim - 1)
+            for b in range(dim - 1):
+                sp_, sm = list(s), list(s)
+                sp_[b] += eps
+                sm[b] -= eps
+                gp, gm = det_and_grad(g, sp_)[1], det_and_grad(g, sm)[1]
+                for a in range(dim - 1):
+                    H[a, b] = (gp[a] - gm[a]) / (2 * eps)
+            return H
+
+        def inner(g):
+            """The direction minimising det at strain g: Newton steps with a fixed Hessian (contracts fast)."""
+            s = list(s_last[0])
+            if hess[0] is None:
+                hess[0] = mp.inverse(hessian(g, s))
+            for _ in range(8):
+                grad = det_and_grad(g, s)[1]
+                step = hess[0] * mp.matrix(grad)
+                s = [s[a] - step[a] for a in range(dim - 1)]
+                if max(abs(x) for x in step) <= mp.mpf(10) ** (-work + 5) * (1 + max(abs(x) for x in s)):
+                    break
+            s_last[0] = s
+            return s
+
+        def F(g):
+            return det_and_grad(g, inner(g))[0]
+
+        if bracket is None:
+            w = max(100 * cy.error, 1e-10) * abs(cy.gamma_c)
+            bracket = (cy.gamma_c - model.sense * w, cy.gamma_c + model.sense * w)
+        lo, hi = (mp.mpf(float(x)) for x in bracket)
+        flo, fhi = F(lo), F(hi)
+        if not (flo > 0 and fhi <= 0):
+            raise ConvergenceError("continuum yield (mpmath)", f"no sign change of min det Lambda_2 on "
+                                                               f"[{mp.nstr(lo, 17)}, {mp.nstr(hi, 17)}]")
+        tol = mp.mpf(10) ** (-digits - 5) * abs(lo)
+        g = None
+        try:  # Anderson-Bjoerck: fast where F is smooth
+            g = mp.findroot(F, (lo, hi), solver="anderson", tol=tol, maxsteps=60, verify=False)
+            if not (min(lo, hi) <= g <= max(lo, hi)) or abs(F(g)) > abs(flo - fhi) * mp.mpf(10) ** (-digits):
+                g = None
+        except (ZeroDivisionError, ValueError):
+            g = None
+        if g is None:  # bisection: F has a square-root kink where a contact is about to open (small h)
+            try:
+                g = mp.findroot(F, (lo, hi), solver="bisect", tol=tol, maxsteps=4 * work + 100, verify=False)
+            except (ZeroDivisionError, ValueError) as exc:
+                raise ConvergenceError("continuum yield (mpmath bisection)",
+                                       f"on [{mp.nstr(lo, 17)}, {mp.nstr(hi, 17)}]: {exc}") from None
+        if not (min(lo, hi) <= g <= max(lo, hi)):
+            raise ConvergenceError("continuum yield (mpmath Illinois)", f"left the bracket ({mp.nstr(g, 17)})")
+        s = inner(g)
+        det, grad, v, st = det_and_grad(g, s)
+        nv = mp.sqrt(sum(x * x for x in v))
+        v = [x / nv for x in v]
+        uc = np.array([float(x) for x in v])
+        if dim == 2 and (uc[1] < 0 or (uc[1] == 0 and uc[0] < 0)):
+            uc, v = -uc, [-x for x in v]
+        theta = (mp.atan2(v[1], v[0]) % mp.pi) if dim == 2 else None
+        # a bond crossing its cutoff at the root: a jump, not a softening
+        xi = st.xi
+        dxi = np.abs(np.array([float(x) for x in (ba.a * ba.norm * (ba.lin + 2 * ba.quad * g) / 2)]))
+        tol = float(mp.mpf(10) ** (-digits)) * abs(float(g))
+        crossing = [b for b in range(len(xi)) if abs(float(xi[b])) <= 8 * dxi[b] * tol + 1e-300]
+        if crossing:
+            n = model.bonds.n[crossing[0]].tolist()
+            raise NoYieldError("potential", f"{model.potential.name} has no smooth long-wave yield point on "
+                                            f"{model.label}: the stiffness jumps at gamma = {mp.nstr(g, 10)}, where "
+                                            f"the bond n = {n} crosses the cutoff (the contact does not soften)")
+        err = float(mp.mpf(10) ** (-digits))
+        return dataclasses.replace(cy, gamma_c=float(g), u_c=uc, theta_c=None if theta is None else float(theta),
+                                   error=max(err, 0.5 * EPS), method=f"mpmath ({digits} digits)",
+                                   precise=(+g, (+theta) if theta is not None else [+x for x in v]))
