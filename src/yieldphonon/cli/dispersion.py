@@ -118,12 +118,7 @@ def run(args):
             dgs = args.dgammas or (COLLAPSE_DGAMMAS if hs and all(h in COLLAPSE_DGAMMAS for h in hs)
                                    else (1e-8, 1e-9, 1e-10))
             c = D.collapse(model, hs=hs, dgammas=dgs)
-            var = {"h": Variable(c.h, ("curve",), "", "h"), "dgamma": Variable(c.dgamma, ("curve",), "", "Delta_gamma"),
-                   "x": Variable(c.x, ("curve", "x"), "", f"k Delta_gamma^-1/2 h^{c.powers[0]:g}"),
-                   "y": Variable(c.y, ("curve", "x"), "", f"omega_- Delta_gamma^-1 h^{c.powers[1]:g}"),
-                   "l_c": Variable(c.l_c, ("curve",), "d", "crossover length sqrt(B/(A Delta_gamma))")}
-            for k_, v in c.curves.items():
-                var[f"y_{k_}"] = Variable(v, ("curve", "x"), "", f"predicted y ({k_} coefficients)")
+            var = c.variables()
             summary = {"what": what, "h": c.h.tolist(), "dgamma": c.dgamma.tolist(), "l_c": c.l_c.tolist(),
                        "powers": list(c.powers), "deviation": {k_: v.tolist() for k_, v in c.deviation.items()},
                        "k_max": c.k_max}

@@ -232,6 +232,29 @@ class Collapse:
     rms: dict
     k_max: float
 
+    def variables(self):
+        """The arrays as :class:`~yieldphonon.outputs.Variable` objects (dimensions, units, long names) for output."""
+        from yieldphonon.outputs import Variable
+
+        power = power_text
+        px, py = self.powers
+        out = {"h": Variable(self.h, ("curve",), "", "overlap h"),
+               "dgamma": Variable(self.dgamma, ("curve",), "", "Delta_gamma"),
+               "x": Variable(self.x, ("curve", "x"), "", f"k Delta_gamma^(-1/2) h^{power(px)}"),
+               "y": Variable(self.y, ("curve", "x"), "", f"omega_- Delta_gamma^(-1) h^{power(py)}"),
+               "l_c": Variable(self.l_c, ("curve",), "d", "sqrt(B / (A Delta_gamma)), A and B exact at h")}
+        for how, v in self.curves.items():
+            out[f"y_{how}"] = Variable(v, ("curve", "x"), "", f"predicted y ({how} coefficients)")
+        return out
+
+
+def power_text(p):
+    """An exponent as exact text: 0.5 -> "1/2", -2.75 -> "-11/4", 2.0 -> "2"."""
+    from fractions import Fraction
+
+    f = Fraction(p).limit_denominator(64)
+    return str(f.numerator) if f.denominator == 1 else f"{f.numerator}/{f.denominator}"
+
 
 def collapse(model, hs=None, dgammas=(1e-9, 1e-10, 1e-11), *, x=None, k_max=0.2) -> Collapse:
     """The scaled dispersion along u_c for several h and Delta_gamma, and its deviation from x sqrt(A + B x^2).

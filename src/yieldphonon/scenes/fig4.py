@@ -19,7 +19,6 @@ the deviation measures the zone, not the asymptotics.
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 
 import numpy as np
 
@@ -37,11 +36,6 @@ H_COLOURS = ("#0072B2", "#009E73", "#D55E00", "#CC79A7", "#E69F00")
 MARKERS = ("o", "s", "^", "D", "v")
 HOW = {"leading": ("-", "paper's coefficients"), "next": ((0, (4, 1.5)), "two series terms"),
        "exact": ((0, (1, 1.2)), "exact at $h$")}
-
-
-def _power_text(p):
-    f = Fraction(p).limit_denominator(64)
-    return str(f.numerator) if f.denominator == 1 else f"{f.numerator}/{f.denominator}"
 
 
 def fig4(quick=False, *, model=None, dgammas=None, x=None) -> SceneResult:
@@ -64,7 +58,7 @@ def fig4(quick=False, *, model=None, dgammas=None, x=None) -> SceneResult:
     ``k_max``; ``powers`` (x and y powers of h, derived); ``c_paper`` and
     ``x_crossover_paper`` = sqrt(c) (the caption's crossover "~ 1").
     """
-    from yieldphonon.numeric.dispersion import collapse
+    from yieldphonon.numeric.dispersion import collapse, power_text
 
     table = DGAMMAS if dgammas is None else {float(h): tuple(v) for h, v in dgammas.items()}
     model = model or paper_model()
@@ -76,22 +70,15 @@ def fig4(quick=False, *, model=None, dgammas=None, x=None) -> SceneResult:
         c_paper = -float(printed_value("dgamma_Omega2", "-3/2"))
         with style():
             fig = _draw(c, c_paper, quick)
-    from yieldphonon.outputs import Variable
-
     px, py = c.powers
-    data = {"h": Variable(c.h, ("curve",), "", "overlap h"), "dgamma": Variable(c.dgamma, ("curve",), "", "Delta_gamma"),
-            "x": Variable(c.x, ("curve", "x"), "", f"k Delta_gamma^(-1/2) h^{_power_text(px)}"),
-            "y": Variable(c.y, ("curve", "x"), "", f"omega_- Delta_gamma^(-1) h^{_power_text(py)}"),
-            "l_c": Variable(c.l_c, ("curve",), "d", "sqrt(B / (A Delta_gamma)), A and B exact at h")}
-    for how, v in c.curves.items():
-        data[f"y_{how}"] = Variable(v, ("curve", "x"), "", f"predicted y ({how} coefficients)")
+    data = c.variables()
     keys = list(c.deviation)
     metrics = {f"deviation_{k}": float(np.max(c.deviation[k])) for k in keys}
     metrics.update({f"rms_{k}": float(np.max(c.rms[k])) for k in keys})
     metrics["curves"] = [{"h": float(c.h[i]), "dgamma": float(c.dgamma[i]), "l_c": float(c.l_c[i]),
                           "l_c_paper": float(c.h[i] ** 2 / math.sqrt(c.dgamma[i])),
                           **{k: float(c.deviation[k][i]) for k in keys}} for i in range(len(c.h))]
-    metrics.update(k_max=float(c.k_max), powers=[_power_text(px), _power_text(py)], c_paper=c_paper,
+    metrics.update(k_max=float(c.k_max), powers=[power_text(px), power_text(py)], c_paper=c_paper,
                    x_crossover_paper=math.sqrt(c_paper))
     timings = {f"deviation_{k}": t_c.seconds for k in keys}
     params = {"dgammas": {str(h): list(v) for h, v in table.items()}, "n_x": int(xs.size), "x_range": [float(xs[0]),
@@ -101,6 +88,8 @@ def fig4(quick=False, *, model=None, dgammas=None, x=None) -> SceneResult:
 
 
 def _draw(c, c_paper, quick):
+    from yieldphonon.numeric.dispersion import power_text
+
     fig = new_figure(3.4, 5.6)
     gs = fig.add_gridspec(3, 1, height_ratios=(3.0, 1.45, 1.3))
     ax = fig.add_subplot(gs[0])
@@ -119,7 +108,7 @@ def _draw(c, c_paper, quick):
                   label=rf"$h={h:g}$, $\Delta\gamma={exp_label(c.dgamma[i])}$", zorder=3)
     xf = np.logspace(math.log10(np.nanmin(c.x)), math.log10(np.nanmax(c.x)), 200)
     ax.loglog(xf, xf * np.sqrt(c_paper + xf**2), "k-", lw=1.0, zorder=5, label=eq_ref("eqmain:scaled_omega"))
-    ax.set_ylabel(r"$\omega_-\,\Delta\gamma^{-1}h^{%s}$" % _power_text(py))
+    ax.set_ylabel(r"$\omega_-\,\Delta\gamma^{-1}h^{%s}$" % power_text(py))
     slope_guide(ax, 1.0, 0.015, 0.015 * math.sqrt(c_paper) / 5, decades=0.9, label="1", where="below")
     slope_guide(ax, 2.0, 1.2, 1.2**2 / 6, decades=0.8, label="2", where="below")
     panel_label(ax, "", x=0.03)
@@ -147,7 +136,7 @@ def _draw(c, c_paper, quick):
             dev = np.abs(c.y[i] / c.curves[how][i] - 1)
             axr.loglog(c.x[i], np.where(dev > 0, dev, np.nan), color=colour[h], ls=ls, lw=1.0,
                        label=f"{text} ($h={h:g}$)" if h == hs[-1] else None)
-    axr.set_xlabel(r"$k\,\Delta\gamma^{-1/2}h^{%s}$" % _power_text(px))
+    axr.set_xlabel(r"$k\,\Delta\gamma^{-1/2}h^{%s}$" % power_text(px))
     axr.set_ylabel(r"$|y/y_{\rm pred}-1|$")
     axr.set_title(r"deviation at the smallest $\Delta\gamma$ of each $h$", fontsize=8)
     lo, hi = axr.get_ylim()
