@@ -197,3 +197,17 @@ def test_user_potential_file_from_series_to_dispersion(tmp_path):
     out2, _ = jrun("dispersion", "line", "--potential", str(f), "--h", "0.05", "--dgamma", "1e-8", "--k", "0.05",
                    env=env)
     assert out2["omega_minus"][0][0] > 0
+    # not the pure power law: the h-series would be wrong, so they are refused (exit 2, the flag named)
+    r = run("series", "--potential", str(f), "--order", "1", check=False, env=env)
+    assert r.returncode == 2 and "--potential" in r.stderr and "pure power-law" in r.stderr and not r.stdout
+
+
+@pytest.mark.slow
+def test_pure_user_contact_gets_the_exact_power_law_series(tmp_path):
+    """A user file with phi = kappa (d - r)^3 / 3 is powerlaw:2: the same exact coefficients."""
+    f = tmp_path / "cubic.toml"
+    f.write_text('name = "cubic"\nenergy = "kappa*(d - r)**3/3"\ncutoff = "d"\nexponent = "2"\n')
+    env = {"YIELDPHONON_CACHE": str(tmp_path / "cache")}
+    user, _ = jrun("series", "--potential", str(f), "--order", "1", env=env)
+    ref, _ = jrun("series", "--potential", "powerlaw:2", "--order", "1", env=env)
+    assert user["series"] == ref["series"] and user["series"]["gamma_c"]["terms"][0]["value"] > 0

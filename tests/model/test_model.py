@@ -61,6 +61,19 @@ def test_custom_potential_from_text_is_parsed_not_executed(tmp_path):
     f = tmp_path / "soft.toml"
     f.write_text('name = "soft"\nenergy = "2*kappa*(d - r)**(5/2)/5"\ncutoff = "d"\nexponent = "3/2"\n')
     assert get_potential(str(f)).exponent == 1.5
+    assert get_potential(str(f)).power_law
+    # the exponent is checked against the energy; a correction term keeps it but is no pure power law
+    with pytest.raises(ParameterError, match="does not match the energy"):
+        custom("wrong", "kappa*(d - r)**3/3", "d", exponent="3/2")
+    with pytest.raises(ParameterError, match="does not match the energy"):
+        custom("shifted", "2*kappa*(d - r)**(5/2)/5 + kappa/100", "d", exponent="3/2")
+    plus = custom("plus", "kappa*(d - r)**(5/2)*(2/5 + (d - r)/7)", "d", exponent="3/2")
+    assert plus.exponent == 1.5 and not plus.power_law
+    assert not Model("triangular", plus, h=0.05).is_paper_family and Model("triangular", "hertz", h=0.05).is_paper_family
+    from yieldphonon.symbolic.yielding import yield_series
+
+    with pytest.raises(ParameterError, match="pure power-law"):
+        yield_series(plus, 1)
     f.write_text('name = "x"\nenergy = "__import__(\'os\')"\ncutoff = "d"\n')
     with pytest.raises(ParameterError, match="only numbers"):
         get_potential(str(f))

@@ -38,10 +38,12 @@ def run(args):
 
     with flags():
         pot = get_potential(args.potential)
-        if pot.exponent is None or not pot.exponent > 1:
+        if not pot.power_law or not pot.exponent > 1:
             from yieldphonon.errors import ParameterError
 
-            raise ParameterError("--potential", f"h-series need a power-law contact with alpha > 1, got {pot.name}")
+            raise ParameterError("--potential", "h-series need a pure power-law contact phi = kappa (d - r)^(alpha+1)"
+                                                f"/(alpha+1) with alpha > 1 (hertz, powerlaw:ALPHA), got {pot.name}; "
+                                                "other potentials: `yieldphonon yield` / `crystal` (root at each h)")
         model = Model("triangular", pot, h=0.05, orientation=args.orientation, sense=args.sense)
         say(f"deriving the order-{args.order} h-series of {model.label} (cached after the first run)")
         from yieldphonon.symbolic.cache import cached_yield_series

@@ -218,11 +218,11 @@ class Model:
 
     @property
     def is_paper_family(self) -> bool:
-        """Triangular, power-law contact, simple shear, a bond along the lab x axis (the h-series apply).
+        """Triangular, pure power-law contact, simple shear, a bond along the lab x axis (the h-series apply).
 
         The crystal may be turned by any multiple of 60 degrees (the same crystal)
         and loaded in either sense (the mirror image).
         """
         ang = self.orientation.angle
-        return (self.lattice.name == "triangular" and self.potential.exponent is not None and self.potential.is_contact
+        return (self.lattice.name == "triangular" and self.potential.power_law and self.potential.is_contact
                 and self.loading.name == "simple-shear" and ang is not None and ang % 60 == 0)

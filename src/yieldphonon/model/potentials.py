@@ -30,6 +30,7 @@ a user potential
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import os
 import re
@@ -37,7 +38,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 
 from yieldphonon.errors import ParameterError
-from yieldphonon.expressions import Expr, evaluate, parse, parse_number
+from yieldphonon.expressions import Expr, evaluate, evaluate_mp, parse, parse_number
 
 __all__ = ["Potential", "custom", "from_toml", "get_potential", "BUILTIN", "ALPHA_RANGE", "LJ_RC_RANGE"]
 
@@ -72,6 +73,10 @@ class Potential:
         ``powerlaw`` (parameter alpha), ``lj`` (parameter rc) or ``user``.
     params : tuple of (str, Fraction)
         Runtime parameters of the kernel.
+    power_law : bool
+        phi is exactly kappa (d - r)^(alpha + 1) / (alpha + 1), nothing added
+        (hertz, hooke, powerlaw; a user contact whose energy is that): the
+        h-series are derived for this form only.
     """
 
     name: str
@@ -82,6 +87,7 @@ class Potential:
     kernel: str = "user"
     params: tuple = ()
     source: str = field(default="", compare=False)
+    power_law: bool = field(default=False, compare=False)
 
     @property
     def is_contact(self) -> bool:
@@ -129,10 +135,42 @@ def _frac_text(x: Fraction) -> str:
     return str(x.numerator) if x.denominator == 1 else f"{x.numerator}/{x.denominator}"
 
 
-def _make(name, energy, cutoff, spacing=CONTACT_SPACING, exponent=None, kernel="user", params=(), source=""):
+def _make(name, energy, cutoff, spacing=CONTACT_SPACING, exponent=None, kernel="user", params=(), source="",
+          power_law=False):
     return Potential(name=name, energy=parse(energy, ENERGY_NAMES, "energy"), cutoff=parse(cutoff, ("d",), "cutoff"),
                      spacing=parse(spacing, SPACING_NAMES, "spacing"), exponent=exponent, kernel=kernel,
-                     params=params, source=source)
+                     params=params, source=source, power_law=power_law)
+
+
+def _check_exponent(pot):
+    """Verify a user contact's exponent against its energy; True if phi is the pure power law.
+
+    At 60 digits: phi(d - xi) / xi^(alpha + 1) must tend to a positive constant
+    (the force ~ xi^alpha) -- checked at xi = 1e-30 and 1e-40 -- and the
+    energy is the pure form kappa xi^(alpha+1)/(alpha+1) if it equals it at
+    three unrelated gaps to 1e-45 (two analytic expressions that agree there
+    are the same function for any practical purpose; the symbolic layer proves
+    it exactly before deriving a series).
+    """
+    import mpmath as mp
+
+    a = mp.mpf(pot.exponent.numerator) / pot.exponent.denominator
+    with mp.workdps(60):
+        def phi(xi):
+            try:
+                v = evaluate_mp(pot.energy, {"r": 1 - mp.mpf(xi), "d": 1, "kappa": 1})
+            except (ValueError, ZeroDivisionError, OverflowError) as exc:
+                raise ParameterError("energy", f"cannot evaluate {pot.energy.text!r} near contact: {exc}") from None
+            if not isinstance(v, mp.mpf) or not mp.isfinite(v):
+                raise ParameterError("energy", f"{pot.energy.text!r} is not a finite real near contact")
+            return v
+
+        c1, c2 = (phi(mp.mpf(10) ** -e) / (mp.mpf(10) ** -e) ** (a + 1) for e in (30, 40))
+        if not (c1 > 0 and abs(c1 / c2 - 1) < mp.mpf(10) ** -6):
+            raise ParameterError("exponent", f"{_frac_text(pot.exponent)} does not match the energy "
+                                             f"{pot.energy.text!r}: the force near contact is not ~ (d - r)^alpha")
+        return all(abs(phi(x) * (a + 1) / mp.mpf(x) ** (a + 1) - 1) < mp.mpf(10) ** -45
+                   for x in ("0.001", "0.137", "0.61"))
 
 
 def power_law(alpha, name="potential") -> Potential:
@@ -147,7 +185,7 @@ def power_law(alpha, name="potential") -> Potential:
         return BUILTIN["hooke"]
     a1 = _frac_text(a + 1)
     return _make(f"powerlaw:{_frac_text(a)}", f"kappa*(d - r)**({a1})/({a1})", "d", exponent=a,
-                 kernel="powerlaw", params=(("alpha", a),))
+                 kernel="powerlaw", params=(("alpha", a),), power_law=True)
 
 
 def lennard_jones(rc, name="potential") -> Potential:
@@ -178,8 +216,10 @@ def custom(name: str, energy, cutoff, spacing=None, exponent=None) -> Potential:
     spacing : str or number, optional
         Default spacing in ``h``, ``d``; default ``(1 - h)*d`` (a contact).
     exponent : str or number, optional
-        alpha, if the force near the cutoff is kappa (d - r)^alpha (needed for
-        the h-series; the cutoff must then be ``d``).
+        alpha, if the force near the cutoff is ~ (d - r)^alpha (the cutoff must
+        then be ``d``); checked against the energy. The h-series further need
+        the pure form phi = kappa (d - r)^(alpha+1)/(alpha+1)
+        (:attr:`Potential.power_law`); any other contact gets the 30-digit root.
 
     Examples
     --------
@@ -199,6 +239,8 @@ def custom(name: str, energy, cutoff, spacing=None, exponent=None) -> Potential:
         raise ParameterError("cutoff", f"must be in (0, 100) d, got {pot.cutoff.text!r} = {rc:g}")
     if ex is not None and abs(rc - 1.0) > 0:
         raise ParameterError("exponent", "a contact exponent needs cutoff d (force kappa (d - r)^alpha)")
+    if ex is not None:
+        pot = dataclasses.replace(pot, power_law=_check_exponent(pot))
     return pot
 
 
@@ -241,8 +283,8 @@ def from_toml(path, name="--potential") -> Potential:
 
 
 BUILTIN = {
-    "hertz": _make("hertz", "2*kappa*(d - r)**(5/2)/5", "d", exponent=Fraction(3, 2), kernel="hertz"),
-    "hooke": _make("hooke", "kappa*(d - r)**2/2", "d", exponent=Fraction(1), kernel="hooke"),
+    "hertz": _make("hertz", "2*kappa*(d - r)**(5/2)/5", "d", exponent=Fraction(3, 2), kernel="hertz", power_law=True),
+    "hooke": _make("hooke", "kappa*(d - r)**2/2", "d", exponent=Fraction(1), kernel="hooke", power_law=True),
     "wca": _make("wca", "4*kappa*((d/r)**12 - (d/r)**6) + kappa", "2**(1/6)*d", spacing="2**(1/6)*d - d/10",
                  kernel="wca"),
 }

@@ -43,7 +43,7 @@ import sympy as sp
 from yieldphonon.errors import ParameterError, check_int
 from yieldphonon.symbolic.potential import sym
 from yieldphonon.symbolic.series import HSeries, RingDomain, Term, TSeries
-from yieldphonon.symbolic.symbols import d, kappa, m
+from yieldphonon.symbolic.symbols import d, kappa, m, r
 
 SERIES_NAMES = ("gamma_c", "theta_c", "dgamma_Omega2", "dtheta2_Omega2", "Omega4", "vdos_prefactor")
 
@@ -98,6 +98,13 @@ def _check_alpha(potential):
         raise ParameterError("potential", f"h-series need a contact exponent alpha > 1 (softening at contact), got {a}")
     if not a.is_Rational:
         raise ParameterError("potential", f"h-series need a rational exponent alpha, got {a}")
+    # the perturbation is written for phi = kappa xi^(alpha+1)/(alpha+1) exactly (stiffness alpha xi^(alpha-1)):
+    # prove the user's energy is that, or refuse (a correction term would change every coefficient)
+    pure = kappa * (d - r) ** (a + 1) / (a + 1)
+    if sp.simplify(potential.energy - pure) != 0 or sp.simplify(potential.cutoff - d) != 0:
+        raise ParameterError("potential", f"h-series are derived for the pure power-law contact phi = kappa (d - r)^"
+                                          f"(alpha+1)/(alpha+1) with cutoff d; {potential.name!r} is not that "
+                                          "(use `yieldphonon yield` or `crystal`: the 30-digit root at each h)")
     return sp.Rational(a)
 
 
