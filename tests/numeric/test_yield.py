@@ -168,3 +168,63 @@ def test_precise_root_to_30_digits_matches_float():
 def test_bad_rtol(bad):
     with pytest.raises(ParameterError):
         continuum_yield(Model("triangular", "hertz", h=0.05), rtol=bad)
+
+
+def _opening_strain(h, ori, sense):
+    """|gamma| at which the first nearest-neighbour bond of fcc reaches r = d, at 50 digits (an independent quadratic).
+
+    A bond R = (1 - h) Q n/sqrt2 (n a permutation of (+-1, +-1, 0)) has |F R|^2 = |R|^2 + 2 s gamma R_x R_y +
+    gamma^2 R_y^2 under x -> x + s gamma y; it opens where that equals 1.
+    """
+    import itertools
+
+    import mpmath as mp
+
+    with mp.workdps(50):
+        if ORI[ori] is None:
+            Q = mp.eye(3)
+        else:
+            x, y = (mp.matrix(v) / mp.norm(mp.matrix(v)) for v in ORI[ori])
+            z = mp.matrix([x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]])
+            Q = mp.matrix([[x[j] for j in range(3)], [y[j] for j in range(3)], [z[j] for j in range(3)]])
+        a = 1 - mp.mpf(h)
+        best = None
+        for n in set(itertools.permutations((1, 1, 0))) | set(itertools.permutations((1, -1, 0))):
+            for sgn in (1, -1):
+                R = Q * mp.matrix([sgn * c for c in n]) * a / mp.sqrt(2)
+                A, B, C = R[1] ** 2, 2 * sense * R[0] * R[1], a * a - 1
+                if A == 0:
+                    continue
+                g = (-B + mp.sqrt(B * B - 4 * A * C)) / (2 * A)  # the positive root (C < 0)
+                best = g if best is None or g < best else best
+        return best
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ori,sense", [("x=[1-10],y=[111]", 1), ("x=[11-2],y=[111]", 1), ("x=[11-2],y=[111]", -1),
+                                       (None, 1)])
+def test_fcc_small_h_yields_in_the_narrow_window_before_a_bond_opens(ori, sense):
+    """fcc at small h: the first instability lies in a window ~h^2 wide just before a bond opens.
+
+    After the bond opens the rest of the crystal can be stable again, so no regular strain grid
+    sees the window, and two branches soften side by side there (x || [11-2], negative sense: a
+    narrow valley goes first at 1 - 48 h^2, a broad one at 1 - 9 h^2). The reference (direct
+    sums, a 100 000-point sphere with zoom) must be stable just below gamma_c and unstable just
+    above, and the window must scale as h^2 down to h = 1e-6 (mpmath there).
+    """
+    sname = "positive" if sense > 0 else "negative"
+    fracs = {}
+    for h in (1e-4, 1e-6):
+        m = Model("fcc", "hertz", h=h, orientation=ori, sense=sname)
+        c = continuum_yield(m)
+        gb = _opening_strain(h, ori, sense)
+        g_c = c.precise[0] if c.precise else c.gamma_c
+        assert math.copysign(1, c.gamma_c) == sense and abs(g_c) < gb
+        fracs[h] = float((1 - abs(g_c) / gb) / h**2)
+        if h == 1e-4:
+            window = float(gb) - abs(c.gamma_c)
+            for g, stable in ((abs(c.gamma_c) - 0.2 * window, True), (abs(c.gamma_c) + 0.2 * window, False)):
+                S = ref.primitive_lab("fcc", m.spacing, sense * g, ref.rotation(ORI[ori]))
+                w, _ = ref.min_lam2(S, ref.POTS["hertz"], n=100_000)
+                assert (w > 0) == stable, (g, w)
+    assert 1 < fracs[1e-4] < 100 and abs(fracs[1e-6] / fracs[1e-4] - 1) < 1e-3, fracs

@@ -25,7 +25,8 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["BondArrays", "bond_arrays", "bond_arrays_mp", "geometry", "bond_blocks", "gap_error"]
+__all__ = ["BondArrays", "bond_arrays", "bond_arrays_mp", "geometry", "bond_blocks", "gap_error", "opening_strains",
+           "scan_strains"]
 
 EPS = np.finfo(float).eps
 
@@ -189,3 +190,45 @@ def gap_error(ba: BondArrays, gamma, dgamma_abs=0.0):
     terms = abs(ba.deficit) + ba.a * np.abs(ba.nm1) + ba.a * ba.norm * np.abs(w) / (1 + s)
     dxi = ba.a * ba.norm * np.abs(ba.lin + 2 * ba.quad * g) / (2 * s)
     return 8 * EPS * terms + dxi * np.asarray(dgamma_abs, dtype=float)[..., None]
+
+
+def opening_strains(ba: BondArrays, sense=1):
+    """|gamma| at which each bond in contact at rest first reaches its cutoff (xi = 0) in the loading ``sense``.
+
+    With c = (r_c - a|e|) / (a|e|) the bond opens where 1 + w = (1 + c)^2, i.e.
+    quad gamma^2 + lin gamma - c (2 + c) = 0; the root of sign ``sense`` is
+    2 w* / (lin + sense sqrt(lin^2 + 4 quad w*)) (no cancellation). Works on
+    float64 and mpmath bond arrays alike.
+
+    Returns
+    -------
+    list, length nb
+        |gamma| of the opening, or None for a bond open at rest or one that never
+        opens in this sense.
+    """
+    out = []
+    for b in range(len(ba.lin)):
+        an = ba.a * ba.norm[b]
+        c = (ba.deficit - ba.a * ba.nm1[b]) / an
+        w = c * (2 + c)
+        lin, quad = ba.lin[b], ba.quad[b]
+        den = lin + sense * _sqrt(lin * lin + 4 * quad * w)
+        out.append(abs(2 * w / den) if (w > 0 and sense * den > 0) else None)
+    return out
+
+
+def scan_strains(model, n_lin=41, gamma_max=None):
+    """The |gamma| grid of every strain scan along the loading path, ascending, shape (n,).
+
+    Geometric from 1e-14 gamma_max (small h), linear up to gamma_max, and dense
+    just below every contact opening, |gamma_b| (1 - 10^-j) for j = 1..13 and
+    just past it: where a crystal with many neighbours restabilises once the
+    bond that nearly opens has opened (fcc at small h), the window of its
+    instability is as narrow as h^2 |gamma_b| and no regular grid sees it.
+    """
+    gmax = model.gamma_max if gamma_max is None else gamma_max
+    parts = [[0.0], np.geomspace(gmax * 1e-14, gmax, 57), np.linspace(0.0, gmax, n_lin)[1:]]
+    for gb in sorted({float(g) for g in opening_strains(bond_arrays(model), model.sense) if g is not None}):
+        if gb <= gmax:
+            parts += [gb * (1 - np.geomspace(1e-1, 1e-13, 13)), [gb * (1 + 1e-13)]]
+    return np.unique(np.concatenate(parts))

@@ -29,7 +29,7 @@ import numpy as np
 from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, check_int
 from yieldphonon.numeric.dynmat import lam_from_factors, state
 from yieldphonon.numeric.eigen import eigvalsh
-from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_blocks
+from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_blocks, scan_strains
 
 __all__ = ["PhaseTable", "parse_cells", "k_vectors", "lattice_spectrum", "min_eigenvalue", "LatticeYield",
            "lattice_yield", "BLOCK", "MAX_KPOINTS"]
@@ -268,7 +268,7 @@ def _scan(model, pt):
     s = model.sense
     gmax = model.gamma_max
     n = 241 if pt.total <= 40_000 else 41
-    grid = np.unique(np.concatenate([[0.0], np.geomspace(gmax * 1e-14, gmax, 57), np.linspace(0, gmax, n)[1:]]))
+    grid = scan_strains(model, n)
     if pt.total > 40_000:  # large crystals: start from the infinite crystal's first instability
         from yieldphonon.numeric.stability import first_instability
 

@@ -151,21 +151,45 @@ def soft_direction(T, u0, max_iter=40) -> SoftDirection:
     return SoftDirection(u=u, value=float(w[0]), polarisation=V[:, 0], eigenvalues=w, iterations=it)
 
 
+@lru_cache(maxsize=4)
+def _grid_neighbours(dim: int, n: int | None = None) -> np.ndarray:
+    """Indices of the nearest grid points of each point of :func:`sphere_grid`, u and -u identified, shape (n, k)."""
+    U = sphere_grid(dim, n)
+    m = len(U)
+    if dim == 2:
+        i = np.arange(m)
+        return np.stack([(i - 1) % m, (i + 1) % m], -1)  # angles in [0, pi): the ends meet through -u
+    from scipy.spatial import cKDTree
+
+    _, idx = cKDTree(np.concatenate([U, -U])).query(U, k=9)
+    return idx[:, 1:] % m
+
+
 def min_over_sphere(T, n_grid=None, polish=3) -> SoftDirection:
-    """The global minimum of lambda_min(Lambda_2(u)) over unit u: a grid, then the best ``polish`` minima polished."""
+    """The global minimum of lambda_min(Lambda_2(u)) over unit u.
+
+    The grid values, then Newton (:func:`soft_direction`) from the best
+    ``polish`` grid points and from every discrete local minimum of the grid
+    (up to 32, lowest first): near yield a soft valley can be narrower than the
+    grid spacing (fcc at small h, where two branches soften side by side), and
+    its grid minimum is then not among the lowest grid values.
+    """
     dim = T.shape[0]
     U = sphere_grid(dim, n_grid)
     vals = eigvalsh(lam2(T, U))[:, 0]
     order = np.argsort(vals)
-    best = None
+    nb = _grid_neighbours(dim, n_grid)
+    local = np.nonzero(np.all(vals[:, None] <= vals[nb], axis=1))[0]
+    local = local[np.argsort(vals[local])][:32]
     tried = []
+
+    def distinct(i):
+        return not any(abs(float(U[i] @ U[j])) > 0.995 for j in tried)
+
     for i in order:
         if len(tried) >= polish:
             break
-        if any(abs(float(U[i] @ U[j])) > 0.995 for j in tried):
-            continue
-        tried.append(i)
-        sd = soft_direction(T, U[i])
-        if best is None or sd.value < best.value:
-            best = sd
-    return best
+        if distinct(i):
+            tried.append(i)
+    tried += [i for i in local if distinct(i)]
+    return min((soft_direction(T, U[i]) for i in tried), key=lambda sd: sd.value)

@@ -35,7 +35,7 @@ from yieldphonon.errors import NoYieldError
 from yieldphonon.numeric.dynmat import lam, lam_from_factors, state
 from yieldphonon.numeric.eigen import eigvalsh
 from yieldphonon.numeric.elastic import born_min_eigenvalue
-from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_blocks
+from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_blocks, scan_strains
 from yieldphonon.numeric.longwave import min_over_sphere
 
 __all__ = ["Criterion", "StabilityReport", "stability", "first_instability", "finite_k_yield", "born_yield",
@@ -52,11 +52,6 @@ class Criterion:
     name: str
     gamma: float | None
     detail: dict = field(default_factory=dict)
-
-
-def _scan_grid(model, n_lin=41):
-    gmax = model.gamma_max
-    return np.unique(np.concatenate([[0.0], np.geomspace(gmax * 1e-14, gmax, 57), np.linspace(0, gmax, n_lin)[1:]]))
 
 
 def _zone_grid(model, M):
@@ -137,7 +132,7 @@ def finite_k_yield(model, M=None) -> Criterion:
     bmin = float(np.min(np.linalg.norm(model.reciprocal_vectors(0.0), axis=1)))
     kappa = KEEP_OUT * bmin * 0.999
     s = model.sense
-    grid = _scan_grid(model)
+    grid = scan_strains(model)
     first = None
     for j0 in range(0, len(grid), 24):
         S = _normalised(model, s * grid[j0:j0 + 24], X)
@@ -184,7 +179,7 @@ def finite_k_yield(model, M=None) -> Criterion:
 def born_yield(model) -> Criterion:
     """Born's criterion: the first strain where the stressed stiffness B loses positive definiteness."""
     s = model.sense
-    grid = _scan_grid(model)
+    grid = scan_strains(model)
     vals = []
     for g in grid:
         vals.append(born_min_eigenvalue(model, s * g)[0])

@@ -4,7 +4,7 @@ The float64 root of :mod:`~yieldphonon.numeric.yielding` is refined here when
 its error bound exceeds the tolerance asked for (small h, where the bond that
 nearly opens has an h^3-small gap) or when ``precise=True``: the same geometry
 code runs on the model's exact definition, with the generated mpmath pair
-kernels, and the root is that of min_v det Lambda_2(v) in the strain.
+kernels, and the root is that of min_v lambda_min(Lambda_2(v)) in the strain.
 """
 
 from __future__ import annotations
@@ -15,29 +15,8 @@ import numpy as np
 
 from yieldphonon.errors import ConvergenceError, NoYieldError, check_int
 from yieldphonon.numeric.dynmat import lam2, lam2_tensor, state
-from yieldphonon.numeric.geometry import EPS, bond_arrays_mp
-from yieldphonon.numeric.longwave import tangent_basis
-
-
-def _adjugate(M):
-    """Adjugate of a (d, d) array (d = 2, 3), any dtype."""
-    d = M.shape[0]
-    if d == 2:
-        return np.array([[M[1, 1], -M[0, 1]], [-M[1, 0], M[0, 0]]], dtype=M.dtype)
-    A = np.empty((3, 3), dtype=M.dtype)
-    for i in range(3):
-        for j in range(3):
-            r = [x for x in range(3) if x != j]
-            c = [x for x in range(3) if x != i]
-            A[i, j] = (-1) ** (i + j) * (M[r[0], c[0]] * M[r[1], c[1]] - M[r[0], c[1]] * M[r[1], c[0]])
-    return A
-
-
-def _det(M):
-    d = M.shape[0]
-    if d == 2:
-        return M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
-    return sum(M[0, j] * _adjugate(M)[j, 0] for j in range(3))
+from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_arrays_mp
+from yieldphonon.numeric.longwave import min_over_sphere, soft_direction, tangent_basis
 
 
 def refine_precise(cy, digits: int = 30, bracket=None):
@@ -48,11 +27,10 @@ def refine_precise(cy, digits: int = 30, bracket=None):
     (the mpmath values) replaced.
 
     How it works: with v = u_c + E s (E the tangent basis at the float64 u_c),
-    the inner solve finds s with d det Lambda_2(v) / d s = 0 by Newton steps with
-    the analytic gradient (adjugate formula) and a Hessian taken once by finite
-    differences (it minimises det at this strain; at a zero of det the critical points of
-    det(v) and of det on the sphere coincide, so no normalisation is needed),
-    and the outer one the strain where that minimum of det crosses 0, inside
+    the inner solve finds s with d lambda_min(Lambda_2(v)) / d s = 0 by Newton steps with
+    the analytic gradient (Hellmann-Feynman) and a Hessian taken once by finite
+    differences (it minimises lambda_min(Lambda_2(v)) / |v|^2 at this strain),
+    and the outer one the strain where that minimum crosses 0, inside
     ``bracket`` (default: the float64 root widened by 100 times its error
     bound, else the scan's bracket), by the Anderson-Bjoerck method or, where
     that stalls (a square-root kink when a contact is about to open), bisection.
@@ -67,52 +45,69 @@ def refine_precise(cy, digits: int = 30, bracket=None):
     ba = bond_arrays_mp(model, work)
     dim = model.dim
     with mp.workdps(work):
-        u0 = [mp.mpf(float(x)) for x in cy.u_c]
-        E = tangent_basis(cy.u_c)
+        # the branch that crosses: the soft direction at the far end of the bracket, where E < 0 (with several
+        # soft directions, e.g. where two bonds open together, the float64 root's u_c may be another one's)
+        if bracket is None:
+            w = max(100 * cy.error, 1e-10) * abs(cy.gamma_c)
+            bracket = (cy.gamma_c - model.sense * w, cy.gamma_c + model.sense * w)
+        T_far = state(bond_arrays(model), float(bracket[1])).T
+        far = min(min_over_sphere(T_far), soft_direction(T_far, cy.u_c), key=lambda sd: sd.value)
+        u_start = far.u if far.value < 0 else cy.u_c
+        u0 = [mp.mpf(float(x)) for x in u_start]
+        E = tangent_basis(u_start)
         Em = [np.array([mp.mpf(float(E[i, a])) for i in range(dim)], dtype=object) for a in range(dim - 1)]
         scale = [None]
         memo = {}
 
-        def det_and_grad(g, s):
+        def soft_and_grad(g, s):
+            """lambda_min(Lambda_2(v)) / |v|^2 (scaled) and its gradient in s (Hellmann-Feynman), v = u0 + E s.
+
+            lambda_min itself, not det: where two eigenvalues are small (two soft branches, as where two
+            bonds open together in fcc) det can keep its sign while lambda_min crosses 0.
+            """
             if g not in memo:
                 memo.clear()
                 st_ = state(ba, g)
                 memo[g] = (st_, lam2_tensor(st_.R, st_.K))
             st, T = memo[g]
             v = np.array(u0, dtype=object) + sum(s[a] * Em[a] for a in range(dim - 1))
+            n = sum(x * x for x in v)
             L = lam2(T, v)
+            evals, evecs = mp.eigsy(mp.matrix([[L[i, j] for j in range(dim)] for i in range(dim)]))
+            k = min(range(dim), key=lambda i: evals[i])
+            mu, p = evals[k], [evecs[i, k] for i in range(dim)]
             if scale[0] is None:
-                scale[0] = abs(sum(L[i, i] for i in range(dim))) ** dim or mp.mpf(1)
-            adj = _adjugate(L)
+                scale[0] = abs(sum(L[i, i] for i in range(dim))) or mp.mpf(1)
             grad = []
             for a in range(dim - 1):
                 dL = 2 * np.einsum("j,l,jlik->ik", Em[a], v, T)
-                grad.append(sum(adj[i, k] * dL[k, i] for i in range(dim) for k in range(dim)) / scale[0])
-            return _det(L) / scale[0], grad, v, st
+                dmu = sum(p[i] * dL[i, j] * p[j] for i in range(dim) for j in range(dim))
+                grad.append((dmu * n - 2 * mu * s[a]) / (n * n) / scale[0])
+            return mu / n / scale[0], grad, v, st
 
         s_last = [[mp.mpf(0)] * (dim - 1)]
         hess = [None]
 
         def hessian(g, s):
-            """d^2 det / ds_a ds_b by central differences of the analytic gradient (once: it barely changes)."""
+            """d^2 lambda / ds_a ds_b by central differences of the analytic gradient (once: it barely changes)."""
             eps = mp.mpf(10) ** (-(work // 3))
             H = mp.matrix(dim - 1, dim - 1)
             for b in range(dim - 1):
                 sp_, sm = list(s), list(s)
                 sp_[b] += eps
                 sm[b] -= eps
-                gp, gm = det_and_grad(g, sp_)[1], det_and_grad(g, sm)[1]
+                gp, gm = soft_and_grad(g, sp_)[1], soft_and_grad(g, sm)[1]
                 for a in range(dim - 1):
                     H[a, b] = (gp[a] - gm[a]) / (2 * eps)
             return H
 
         def inner(g):
-            """The direction minimising det at strain g: Newton steps with a fixed Hessian (contracts fast)."""
+            """The direction minimising lambda_min at strain g: Newton steps with a fixed Hessian (contracts fast)."""
             s = list(s_last[0])
             if hess[0] is None:
                 hess[0] = mp.inverse(hessian(g, s))
             for _ in range(8):
-                grad = det_and_grad(g, s)[1]
+                grad = soft_and_grad(g, s)[1]
                 step = hess[0] * mp.matrix(grad)
                 s = [s[a] - step[a] for a in range(dim - 1)]
                 if max(abs(x) for x in step) <= mp.mpf(10) ** (-work + 5) * (1 + max(abs(x) for x in s)):
@@ -121,15 +116,12 @@ def refine_precise(cy, digits: int = 30, bracket=None):
             return s
 
         def F(g):
-            return det_and_grad(g, inner(g))[0]
+            return soft_and_grad(g, inner(g))[0]
 
-        if bracket is None:
-            w = max(100 * cy.error, 1e-10) * abs(cy.gamma_c)
-            bracket = (cy.gamma_c - model.sense * w, cy.gamma_c + model.sense * w)
         lo, hi = (mp.mpf(float(x)) for x in bracket)
         flo, fhi = F(lo), F(hi)
         if not (flo > 0 and fhi <= 0):
-            raise ConvergenceError("continuum yield (mpmath)", f"no sign change of min det Lambda_2 on "
+            raise ConvergenceError("continuum yield (mpmath)", f"no sign change of min lambda_min(Lambda_2) on "
                                                                f"[{mp.nstr(lo, 17)}, {mp.nstr(hi, 17)}]")
         tol = mp.mpf(10) ** (-digits - 5) * abs(lo)
         g = None
@@ -148,7 +140,7 @@ def refine_precise(cy, digits: int = 30, bracket=None):
         if not (min(lo, hi) <= g <= max(lo, hi)):
             raise ConvergenceError("continuum yield (mpmath Illinois)", f"left the bracket ({mp.nstr(g, 17)})")
         s = inner(g)
-        det, grad, v, st = det_and_grad(g, s)
+        _, _, v, st = soft_and_grad(g, s)
         nv = mp.sqrt(sum(x * x for x in v))
         v = [x / nv for x in v]
         uc = np.array([float(x) for x in v])
@@ -166,6 +158,7 @@ def refine_precise(cy, digits: int = 30, bracket=None):
                                             f"{model.label}: the stiffness jumps at gamma = {mp.nstr(g, 10)}, where "
                                             f"the bond n = {n} crosses the cutoff (the contact does not soften)")
         err = float(mp.mpf(10) ** (-digits))
+        pol = soft_direction(state(bond_arrays(model), float(g)).T, uc).polarisation
         return dataclasses.replace(cy, gamma_c=float(g), u_c=uc, theta_c=None if theta is None else float(theta),
-                                   error=max(err, 0.5 * EPS), method=f"mpmath ({digits} digits)",
+                                   polarisation=pol, error=max(err, 0.5 * EPS), method=f"mpmath ({digits} digits)",
                                    precise=(+g, (+theta) if theta is not None else [+x for x in v]))

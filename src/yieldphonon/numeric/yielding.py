@@ -40,7 +40,7 @@ import numpy as np
 from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, check_int, check_positive
 from yieldphonon.numeric.dynmat import dgamma_omega2, state
 from yieldphonon.numeric.eigen import KERNEL_ULPS, eigvalsh
-from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_blocks, gap_error, geometry
+from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_blocks, gap_error, geometry, scan_strains
 from yieldphonon.numeric.longwave import min_over_sphere, soft_direction, sphere_grid
 
 __all__ = ["ContinuumYield", "continuum_yield", "ellipticity", "UnstableAtRest"]
@@ -132,15 +132,9 @@ def _E(ba, gamma, u0=None):
     return sd.value, sd, st
 
 
-def _scan_grid(gmax):
-    geo = np.geomspace(gmax * 1e-14, gmax, 57)
-    lin = np.linspace(0.0, gmax, 41)[1:]
-    return np.unique(np.concatenate([[0.0], geo, lin]))
-
-
 def _bracket(model):
     s = model.sense
-    grid = _scan_grid(model.gamma_max)
+    grid = scan_strains(model)
     E = ellipticity(model, s * grid)
     scale = float(np.max(np.abs(E)))
     if not E[0] > 1e-12 * scale:
@@ -149,8 +143,7 @@ def _bracket(model):
     if neg.size == 0:
         raise NoYieldError("gamma", f"no long-wave softening of {model.label} for |gamma| <= {model.gamma_max:g} "
                                     f"(min over directions of lambda_min(Lambda_2) stays > 0)")
-    i = int(neg[0])
-    return s * grid[i - 1], s * grid[i]
+    return s * grid, int(neg[0])
 
 
 def _unstable_at_rest(model):
@@ -250,7 +243,7 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
     if digits is not None:
         digits = check_int("digits", digits, minimum=16, maximum=400)
     ba = bond_arrays(model)
-    lo, hi = lo0, hi0 = _bracket(model)
+    grid, i = _bracket(model)
     from scipy.optimize import brentq
 
     cache = {}
@@ -263,13 +256,14 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
             cache["u"] = sd.u
         return cache[g][0]
 
-    if not f(lo) > 0:  # the polished minimum is below the grid's: step back
-        g = lo
-        while g != 0 and not f(g) > 0:
-            g = g / 2 if abs(g) > 1e-14 * model.gamma_max else 0.0
-        if g == 0:
-            raise _unstable_at_rest(model)
-        lo, hi = g, lo
+    # the grid's E is an upper bound (a minimum over grid directions): where the polished minimum is already
+    # <= 0 at the last positive grid point, step back along the grid to the last strain where it is > 0
+    j = i - 1
+    while j > 0 and not f(grid[j]) > 0:
+        j -= 1
+    if not f(grid[j]) > 0:
+        raise _unstable_at_rest(model)
+    lo, hi = grid[j], grid[j + 1]
     if not f(hi) <= 0:
         # the grid saw a sign change the polished minimum does not: walk up
         g = hi
@@ -298,10 +292,13 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
             raise NoYieldError("h", f"the long-wave yield point of {model.label} lies within h^(1 + 1/(alpha - 1)) = "
                                     f"1e{-_contact_digits(model) + 20} of the opening of a contact (alpha = {a:g}): "
                                     "beyond 400 digits; use a larger h or the h-series (yieldphonon series)")
+        # bracket: the float64 root widened by 100 times its bound, inside the polished bracket; else that bracket
+        w = max(100 * err, 1e-10) * abs(g_c)
+        near = (max(abs(lo), abs(g_c) - w), min(abs(hi), abs(g_c) + w))
         try:
-            res = _refine(res, need)
-        except ConvergenceError:  # the float64 root was too rough to bracket: use the scan's bracket
-            res = _refine(res, need, bracket=(lo0, hi0))
+            res = _refine(res, need, bracket=(model.sense * near[0], model.sense * near[1]))
+        except ConvergenceError:
+            res = _refine(res, need, bracket=(lo, hi))
         return ContinuumYield(**{**res.__dict__, "seconds": time.perf_counter() - t0})
     if err > rtol:  # precise=False: the bound says how rough the root is
         return res
