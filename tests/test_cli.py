@@ -174,17 +174,23 @@ def test_bad_input_one_line_exit_2_naming_the_flag(argv, flag, tmp_path):
     assert time.perf_counter() - t < 15  # the size checks come before any work (plus interpreter start-up)
 
 
-def test_ctrl_c_stops_within_a_second_and_writes_nothing(tmp_path):
+@pytest.mark.parametrize("argv", [
+    ("vdos", "--h", "0.05", "--gamma", "0", "--N", "30000", "--backend", "numpy"),
+    ("vdos", "--lattice", "fcc", "--h", "0.05", "--gamma", "0", "--N", "900", "--backend", "numba"),
+    ("yield", "--h", "0.05", "--N", "20000"),
+], ids=["vdos-numpy", "vdos-numba-3d", "yield-lattice"])
+def test_ctrl_c_stops_within_a_second_and_writes_nothing(argv, tmp_path):
     f = tmp_path / "v.npz"
-    p = subprocess.Popen([*PY, "vdos", "--h", "0.05", "--gamma", "0", "--N", "30000", "--out", str(f)],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)
-    assert p.poll() is None
+    out = ("--out", str(f)) if argv[0] == "vdos" else ()
+    p = subprocess.Popen([*PY, *argv, *out], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env={**os.environ, "YIELDPHONON_CACHE": str(tmp_path / "cache")})
+    time.sleep(3.0)
+    assert p.poll() is None, "finished before the interrupt: make the case larger"
     t = time.perf_counter()
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=30)
-    assert time.perf_counter() - t < 1.5 and p.returncode == 130 and "interrupted" in err
-    assert not f.exists() and not list(tmp_path.iterdir())
+    assert time.perf_counter() - t < 1.5 and p.returncode == 130 and "interrupted" in err, (p.returncode, err[-500:])
+    assert not f.exists() and not list(tmp_path.glob("v.npz*"))
 
 
 def test_user_potential_file_from_series_to_dispersion(tmp_path):

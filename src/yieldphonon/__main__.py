@@ -2,6 +2,9 @@
 
 import sys
 
-from yieldphonon.cli import main
+try:
+    from yieldphonon.cli import main
+except KeyboardInterrupt:  # Ctrl-C while importing: nothing was written
+    sys.exit(130)
 
 sys.exit(main())

@@ -87,11 +87,12 @@ def main(argv=None) -> int:
     if bad:
         print(f"yieldphonon: error: {bad}", file=sys.stderr)
         return 2
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    _setup_logging(args)
-    cmd = args.command
-    try:
+    cmd = "?"
+    try:  # a Ctrl-C during start-up (imports, parsing) is an interruption too, not a traceback
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        _setup_logging(args)
+        cmd = args.command
         return int(args.func(args) or 0)
     except ParameterError as exc:
         print(f"yieldphonon {cmd}: error: {exc}", file=sys.stderr)

@@ -12,8 +12,9 @@ With --N or --cells: the periodic crystal of N x N (x N) primitive cells (or the
 given), k = x.b with x = S^-1 m mod 1 (b reciprocal to the deformed primitive vectors),
 and its soft wave vectors. At most 1e9 k-points (~an hour); a 4000 x 4000 crystal takes ~10 s.
 
-JSON keys: gamma_c, theta_c (2D, radians), soft_direction, polarisation, stable_at_rest,
-instability, k_soft, relative_error, method, cells/k_set (finite crystal), warnings, provenance.
+JSON keys: gamma_c, stable_at_rest, instability, theta_c (2D, radians), soft_direction,
+polarisation, relative_error, k_soft, unstable_mode (unstable at rest), warnings, provenance;
+finite crystal: gamma_c, theta_c, k_soft, supercell, k_points, k_set, stable_at_rest, warnings.
 
 examples:
   yieldphonon yield --h 0.05 --json
