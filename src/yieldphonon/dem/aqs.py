@@ -231,6 +231,17 @@ def run_aqs(model, cell, gamma_start, gamma_end, *, dgamma=1e-3, gamma_tol=1e-10
         con.append(s.contacts(p))
         stp.append(n_min)
 
+    def step_to(g_new, p, H_old):
+        """Affine map of ``p`` from box ``H_old`` to the box at ``g_new``, then relax: (H, system, trial, relaxed, info)."""
+        nonlocal n_min, restarts
+        H_new = cell.box(g_new)
+        s = PairSystem(model, H_new)
+        trial = _map(p, H_old, H_new)
+        relaxed, info = relax(s, trial, neg_tol=neg_tol, dense_max=dense_max)
+        n_min += 1
+        restarts += info["restarts"]
+        return H_new, s, trial, relaxed, info
+
     record(gamma_start, pos, system)
     on_branch = _nonaffine(pos, cell.positions(gamma_start), H) < branch_tol
     gamma_drop = sigma_drop = lam_drop = math.nan
@@ -245,23 +256,13 @@ def run_aqs(model, cell, gamma_start, gamma_end, *, dgamma=1e-3, gamma_tol=1e-10
         g_next = g + direction * dgamma
         if direction * (g_next - gamma_end) > 0:
             g_next = gamma_end
-        H_next = cell.box(g_next)
-        sys_next = PairSystem(model, H_next)
-        trial = _map(pos, H, H_next)
-        new, info = relax(sys_next, trial, neg_tol=neg_tol, dense_max=dense_max)
-        n_min += 1
-        restarts += info["restarts"]
+        H_next, sys_next, trial, new, info = step_to(g_next, pos, H)
         if on_branch and _nonaffine(new, trial, H_next) > branch_tol:
             lo, pos_lo, H_lo, lam_lo = g, pos, H, math.nan
             hi, pos_hi, H_hi, sys_hi = g_next, new, H_next, sys_next
             while abs(hi - lo) > gamma_tol:
                 mid = 0.5 * (lo + hi)
-                H_mid = cell.box(mid)
-                sys_mid = PairSystem(model, H_mid)
-                t_mid = _map(pos_lo, H_lo, H_mid)
-                r_mid, info = relax(sys_mid, t_mid, neg_tol=neg_tol, dense_max=dense_max)
-                n_min += 1
-                restarts += info["restarts"]
+                H_mid, sys_mid, t_mid, r_mid, info = step_to(mid, pos_lo, H_lo)
                 if _nonaffine(r_mid, t_mid, H_mid) > branch_tol:
                     hi, pos_hi, H_hi, sys_hi = mid, r_mid, H_mid, sys_mid
                 else:

@@ -48,6 +48,17 @@ def new_figure(width, height):
     return fig
 
 
+def collapse_axes(height, ratios):
+    """(fig, ax, axr, lax) of a collapse figure, 3.4 in wide: the curves, their deviation (x shared) and a legend row."""
+    fig = new_figure(3.4, height)
+    gs = fig.add_gridspec(3, 1, height_ratios=ratios)
+    ax = fig.add_subplot(gs[0])
+    axr = fig.add_subplot(gs[1], sharex=ax)
+    lax = fig.add_subplot(gs[2])
+    lax.axis("off")
+    return fig, ax, axr, lax
+
+
 class Timer:
     """``with Timer() as t: ...`` then ``t.seconds``."""
 

@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from yieldphonon.scenes._base import SceneResult, Timer, new_figure, style
+from yieldphonon.scenes._base import SceneResult, Timer, collapse_axes, new_figure, style
 from yieldphonon.scenes._common import angular_scene, line_scene
 from yieldphonon.scenes._draw import exp_label, mark_vertical, note, panel_label, stamp
 
@@ -195,12 +195,7 @@ def fcc_collapse(quick=False, *, model=None, hs=None, dgammas=(1e-8, 1e-9, 1e-10
 def _draw_collapse(X, Y, c, hs, model, quick):
     from yieldphonon.scenes.fig4 import H_COLOURS, MARKERS
 
-    fig = new_figure(3.4, 4.6)
-    gs = fig.add_gridspec(3, 1, height_ratios=(3.0, 1.3, 0.9))
-    ax = fig.add_subplot(gs[0])
-    axr = fig.add_subplot(gs[1], sharex=ax)
-    lax = fig.add_subplot(gs[2])
-    lax.axis("off")
+    fig, ax, axr, lax = collapse_axes(4.6, (3.0, 1.3, 0.9))
     colour = {float(h): H_COLOURS[i % len(H_COLOURS)] for i, h in enumerate(hs)}
     seen = {}
     for i in range(len(c.h)):

@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from yieldphonon.reports.paper import eq_ref, printed_value
-from yieldphonon.scenes._base import SceneResult, Timer, new_figure, style
+from yieldphonon.scenes._base import SceneResult, Timer, collapse_axes, style
 from yieldphonon.scenes._draw import exp_label, panel_label, slope_guide, stamp
 from yieldphonon.scenes.fig2 import paper_model
 
@@ -90,12 +90,7 @@ def fig4(quick=False, *, model=None, dgammas=None, x=None) -> SceneResult:
 def _draw(c, c_paper, quick):
     from yieldphonon.numeric.dispersion import power_text
 
-    fig = new_figure(3.4, 5.6)
-    gs = fig.add_gridspec(3, 1, height_ratios=(3.0, 1.45, 1.3))
-    ax = fig.add_subplot(gs[0])
-    axr = fig.add_subplot(gs[1], sharex=ax)
-    lax = fig.add_subplot(gs[2])
-    lax.axis("off")
+    fig, ax, axr, lax = collapse_axes(5.6, (3.0, 1.45, 1.3))
     px, py = c.powers
     hs = list(dict.fromkeys(float(h) for h in c.h))
     colour = {h: H_COLOURS[i % len(H_COLOURS)] for i, h in enumerate(hs)}

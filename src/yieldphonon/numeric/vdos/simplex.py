@@ -33,6 +33,8 @@ import itertools
 
 import numpy as np
 
+from yieldphonon.numeric.vdos.grid import LambdaBlocks
+
 __all__ = ["SimplexAccumulator", "F_triangle", "F_tetrahedron", "PIECES", "simplex_vertices", "sort_network",
            "PAIR_CHUNK"]
 
@@ -195,3 +197,32 @@ class SimplexAccumulator:
         out[1:self.B + 1] = np.diff(C)
         out[self.B + 1] = self.total - C[-1]
         return out
+
+
+def block_walk(grid, Kf, chunk, half_zone):
+    """(plan, total cells, R, C, LambdaBlocks) of a cell walk over ``grid`` in blocks of at most ``chunk`` cells.
+
+    The blocks hold the (R + 1) x (C + 1) vertices of R x C cells (the triangle
+    and tetrahedron methods need every cell's corners).
+    """
+    plan = grid.plan(cells=True, half_zone=half_zone)
+    total = sum(e - s for s, e, _ in plan)
+    R, C = grid.max_rect(chunk)
+    return plan, total, R, C, LambdaBlocks(grid, Kf, R + 1, C + 1)
+
+
+def gather_vertices(e, verts, grids, r, c):
+    """Vertex values of every simplex of an r x c block of cells, as views of the buffers ``e``.
+
+    ``verts`` is :func:`simplex_vertices` (2D offsets (o1, o2) into ``grids[0]``;
+    3D (plane, o1, o2)), ``grids`` the vertex values of the block, each of shape
+    (r + 1, c + 1). Returns one array per simplex vertex, shape (n_simplex r c,).
+    """
+    n = r * c
+    es = [x[:len(verts) * n] for x in e]
+    for t, vs in enumerate(verts):
+        for k, o in enumerate(vs):
+            g = grids[o[0]] if len(o) == 3 else grids[0]
+            o1, o2 = o[-2:]
+            es[k][t * n:(t + 1) * n].reshape(r, c)[...] = g[o1:o1 + r, o2:o2 + c]
+    return es

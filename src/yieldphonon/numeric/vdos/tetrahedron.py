@@ -28,8 +28,9 @@ from __future__ import annotations
 import numpy as np
 
 from yieldphonon.numeric.vdos.blockeig import Eig3Work, eig3_inplace, signed_sqrt
-from yieldphonon.numeric.vdos.grid import KGrid, LambdaBlocks
-from yieldphonon.numeric.vdos.simplex import SimplexAccumulator, simplex_vertices, sort_network
+from yieldphonon.numeric.vdos.grid import KGrid
+from yieldphonon.numeric.vdos.simplex import (SimplexAccumulator, block_walk, gather_vertices, simplex_vertices,
+                                              sort_network)
 
 __all__ = ["tetrahedron_slots", "CHUNK"]
 
@@ -83,21 +84,17 @@ def tetrahedron_slots(grid: KGrid, Kf, bins, *, half_zone=True, chunk=CHUNK, pro
     diagonal : (1, +-1, +-1)
         The main diagonal the 6 tetrahedra share (:meth:`~yieldphonon.numeric.vdos.grid.KGrid.shortest_diagonal`).
     progress : callable, optional
-        Called after each block with the fraction of cells done.
+        Called with the fraction of cells done.
 
     Returns
     -------
     ndarray, shape (bins.bins + 2,)
-        Slot 0: weight below the range (negative omega included); 1..B: the
-        bins; B + 1: at or above the top. Units: cells x branches; multiply by
-        n_k / total for modes.
+        The slots of :func:`~yieldphonon.numeric.vdos.triangle.triangle_slots`
+        (below the range, the bins, at or above the top), in cells x branches.
     """
     if grid.dim != 3:
         raise ValueError("tetrahedron_slots is 3D")
-    plan = grid.plan(cells=True, half_zone=half_zone)
-    total = sum(e - s for s, e, _ in plan)
-    R, C = grid.max_rect(chunk)
-    lb = LambdaBlocks(grid, Kf, R + 1, C + 1)
+    plan, total, R, C, lb = block_walk(grid, Kf, chunk, half_zone)
     nv = (R + 1) * (C + 1)
     planes = _Planes(lb, nv)
     e = [np.empty(6 * R * C) for _ in range(4)]
@@ -112,10 +109,7 @@ def tetrahedron_slots(grid: KGrid, Kf, bins, *, half_zone=True, chunk=CHUNK, pro
         for br in range(3):
             nv = (r + 1) * (c + 1)
             grids = (P[0][br][:nv].reshape(r + 1, c + 1), P[1][br][:nv].reshape(r + 1, c + 1))
-            es = [x[:6 * n] for x in e]
-            for t, vs in enumerate(verts):
-                for k, (o0, o1, o2) in enumerate(vs):
-                    es[k][t * n:(t + 1) * n].reshape(r, c)[...] = grids[o0][o1:o1 + r, o2:o2 + c]
+            es = gather_vertices(e, verts, grids, r, c)
             acc.add(sort_network(es), rect.weight / 6.0)
         done += n
         if progress is not None:

@@ -26,8 +26,9 @@ from __future__ import annotations
 import numpy as np
 
 from yieldphonon.numeric.vdos.blockeig import signed_omega2
-from yieldphonon.numeric.vdos.grid import KGrid, LambdaBlocks
-from yieldphonon.numeric.vdos.simplex import SimplexAccumulator, simplex_vertices, sort_network
+from yieldphonon.numeric.vdos.grid import KGrid
+from yieldphonon.numeric.vdos.simplex import (SimplexAccumulator, block_walk, gather_vertices, simplex_vertices,
+                                              sort_network)
 
 __all__ = ["triangle_slots", "CHUNK"]
 
@@ -62,10 +63,7 @@ def triangle_slots(grid: KGrid, Kf, bins, *, half_zone=True, chunk=CHUNK, progre
     """
     if grid.dim != 2:
         raise ValueError("triangle_slots is 2D")
-    plan = grid.plan(cells=True, half_zone=half_zone)
-    total = sum(e - s for s, e, _ in plan)
-    R, C = grid.max_rect(chunk)
-    lb = LambdaBlocks(grid, Kf, R + 1, C + 1)
+    plan, total, R, C, lb = block_walk(grid, Kf, chunk, half_zone)
     nv = (R + 1) * (C + 1)
     ent, work = lb.scratch(nv)
     lo_b, hi_b, tr_b = np.empty(nv), np.empty(nv), np.empty(nv)
@@ -80,10 +78,7 @@ def triangle_slots(grid: KGrid, Kf, bins, *, half_zone=True, chunk=CHUNK, progre
         xx, xy, yy = (x.reshape(-1) for x in lb.fill((), rect.r0, r + 1, rect.c0, c + 1, ent, work))
         lo, hi = signed_omega2(xx, xy, yy, lo_b[:m], hi_b[:m], tr_b[:m])
         for Wb in (lo.reshape(r + 1, c + 1), hi.reshape(r + 1, c + 1)):
-            es = [x[:2 * n] for x in e]
-            for t, vs in enumerate(verts):
-                for k, (o1, o2) in enumerate(vs):
-                    es[k][t * n:(t + 1) * n].reshape(r, c)[...] = Wb[o1:o1 + r, o2:o2 + c]
+            es = gather_vertices(e, verts, (Wb,), r, c)
             acc.add(sort_network(es), 0.5 * rect.weight)
         done += n
         if progress is not None:
