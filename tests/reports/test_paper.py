@@ -1,7 +1,10 @@
 """reports/paper.py: the printed coefficients equal the derived series exactly; the equation numbers are the .tex's.
 
-The .tex is read from ``../shared/paper`` next to the repository; the numbering
-test is skipped only when that file is absent.
+The .tex is read from ``../shared/paper`` next to the repository. Its numbered
+equations are also committed as ``tests/data/paper_equations.json`` (extracted by
+:func:`_numbered_equations`, with the source's sha256): where the source is present
+the extract is re-derived and must match; where it is not (a clone elsewhere) the
+table is checked against the committed extract, so the test never skips.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import pytest
 from yieldphonon.reports import paper
 
 TEX = Path(__file__).resolve().parents[2].parent / "shared" / "paper" / paper.TEX_NAME
+EXTRACT = Path(__file__).resolve().parents[1] / "data" / "paper_equations.json"
 
 
 def test_printed_coefficients_equal_the_derived_series_exactly():
@@ -104,10 +108,21 @@ def _numbered_equations(tex):
     return out
 
 
+def _extract():
+    import hashlib
+    import json
+
+    data = json.loads(EXTRACT.read_text())
+    if TEX.exists():  # re-derive from the source: the committed extract must be what it gives
+        text = TEX.read_text()
+        assert data["sha256"] == hashlib.sha256(text.encode()).hexdigest(), "the paper's source changed"
+        assert [[n, l] for n, l in _numbered_equations(text)] == data["equations"]
+        assert sorted(set(re.findall(r"\\eqref\{(eqmain:[^}]*)\}", text))) == data["eqrefs"]
+    return [(n, l) for n, l in data["equations"]], set(data["eqrefs"])
+
+
 def test_equation_numbers_match_the_tex():
-    if not TEX.exists():
-        pytest.skip(f"the paper's source is not here ({TEX})")
-    found = _numbered_equations(TEX.read_text())
+    found, refs = _extract()
     assert [n for n, _ in found] == [n for n, _, _ in paper.EQUATIONS]
     for (num, labels), (num2, key, _) in zip(found, paper.EQUATIONS):
         assert num == num2
@@ -115,6 +130,4 @@ def test_equation_numbers_match_the_tex():
             assert labels == [key], (num, labels, key)
         else:
             assert not key.startswith("eqmain:"), (num, key)
-    # every label the text refers to is numbered
-    refs = set(re.findall(r"\\eqref\{(eqmain:[^}]*)\}", TEX.read_text()))
-    assert refs <= set(paper.NUMBER)
+    assert refs <= set(paper.NUMBER)  # every label the text refers to is numbered
