@@ -71,6 +71,16 @@ def test_vdos_prefactor_ratio_converges_with_N(rows):
         assert len(errs) >= 2 and all(b < a for a, b in zip(errs, errs[1:]))
 
 
+def test_3d_vdos_rows_approach_the_omega_3_2_law_with_N(rows):
+    """fcc: D / C omega^(3/2) (C exact at h) approaches 1 from above as the grid refines, for both methods."""
+    for method in ("histogram", "tetrahedron"):
+        rs = sorted(_sel(rows, "vdos3d prefactor_ratio", method), key=lambda r: r["parameters"]["N"])
+        assert len(rs) >= 2 and all(r["parameters"]["value"] > 1 for r in rs)
+        errs = [r["error"] for r in rs]
+        assert all(b < a for a, b in zip(errs, errs[1:])) and all(r["seconds"] > 0 for r in rs)
+    assert all("3/2" in r["reference"] or "1.5" in r["reference"] for r in _sel(rows, "vdos3d exponent"))
+
+
 def test_dispersion_asymptote_approached_as_dgamma_falls(rows):
     rs = sorted(_sel(rows, "dispersion scaled", "asymptotic, A, B exact"), key=lambda r: -r["parameters"]["dgamma"])
     errs = [r["error"] for r in rs]

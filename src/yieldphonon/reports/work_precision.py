@@ -48,8 +48,9 @@ __all__ = ["work_precision", "KEYS", "QUANTITIES", "markdown_table", "text_table
 
 KEYS = ("quantity", "method", "parameters", "error", "reference", "seconds")
 QUANTITIES = ("gamma_c lattice", "gamma_c continuum", "theta_c continuum", "gamma_c series", "theta_c series",
-              "omega2_minus", "vdos exponent", "vdos prefactor_ratio", "dispersion scaled")
-SECTIONS = ("reference roots", "gamma_c", "series", "omega2", "vdos", "dispersion")
+              "omega2_minus", "vdos exponent", "vdos prefactor_ratio", "vdos3d exponent", "vdos3d prefactor_ratio",
+              "dispersion scaled")
+SECTIONS = ("reference roots", "gamma_c", "series", "omega2", "vdos", "vdos3d", "dispersion")
 REF_DIGITS = 40
 K_MAX = 0.2
 """Largest wave number of the scaled-dispersion rows (beyond it the deviation measures the zone)."""
@@ -200,7 +201,12 @@ def _omega2_rows(model, dgammas, n_k):
 
 
 # --------------------------------------------------------------------------- #
-def _vdos_rows(model, dgamma, ladders):
+def _vdos_rows(model, dgamma, ladders, prefix="vdos"):
+    """Exponent and D / C omega^p against the law exact at h, for each method and grid size.
+
+    In 3D (``prefix="vdos3d"``, fcc) the omega^(3/2) regime lies below what
+    these grids resolve, so the error measures how far the grid is from it.
+    """
     from yieldphonon.numeric.asymptotics import near_yield
     from yieldphonon.numeric.strain import resolve_strain
     from yieldphonon.numeric.vdos import vdos
@@ -208,18 +214,20 @@ def _vdos_rows(model, dgamma, ladders):
     ny = near_yield(model)
     g = resolve_strain(model, dgamma=dgamma).gamma
     law = (ny.vdos_C, ny.vdos_exponent)
+    p = f"{float(ny.vdos_exponent):g}"
+    eq = " (Eq. (A27))" if model.dim == 2 else f" (D ~ C omega^{p}, fcc {model.orientation.label})"
     rows = []
     for method, Ns in ladders.items():
         for N in Ns:
             r, s = _measure(lambda N=N, method=method: vdos(model, g, cells=N, method=method, bins=120, law=law,
                                                            backend="numpy"))
             par = {"h": model.h, "dgamma": dgamma, "N": N, "fit_range": list(r.fit_range)}
-            rows.append(_row("vdos exponent", method, {**par, "value": r.low_omega_exponent},
+            rows.append(_row(f"{prefix} exponent", method, {**par, "value": r.low_omega_exponent},
                              abs(r.low_omega_exponent - ny.vdos_exponent),
-                             "analytic limit 1/2 (Eq. (A27)); absolute", s))
-            rows.append(_row("vdos prefactor_ratio", method, {**par, "value": r.prefactor_ratio},
+                             f"analytic limit {p}{eq}; absolute", s))
+            rows.append(_row(f"{prefix} prefactor_ratio", method, {**par, "value": r.prefactor_ratio},
                              abs(r.prefactor_ratio - 1),
-                             f"analytic limit 1: D / C omega^(1/2), C = {ny.vdos_C:.6g} exact at h; absolute", s))
+                             f"analytic limit 1: D / C omega^{p}, C = {ny.vdos_C:.6g} exact at h; absolute", s))
     return rows
 
 
@@ -297,6 +305,13 @@ def work_precision(quick=False, h=0.05, progress=None, series_orders=None):
     ladders = ({"histogram": (250, 500, 1000), "triangle": (250, 500)} if quick
                else {"histogram": (250, 500, 1000, 2000, 4000), "triangle": (250, 500, 1000, 2000)})
     rows += _vdos_rows(model, 1e-8, ladders)
+    say("vdos3d")
+    from yieldphonon.model import Model
+
+    fcc = Model("fcc", "hertz", h=h, orientation="x=[1-10],y=[111]")
+    ladders3 = ({"histogram": (32, 64), "tetrahedron": (32, 64)} if quick
+                else {"histogram": (32, 64, 128, 256), "tetrahedron": (32, 64, 128, 192)})
+    rows += _vdos_rows(fcc, 1e-8, ladders3, prefix="vdos3d")
     say("dispersion")
     rows += _dispersion_rows(model, (1e-6, 1e-8, 1e-12) if quick else (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12),
                              n_x=12 if quick else 30)
