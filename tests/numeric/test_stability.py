@@ -89,3 +89,19 @@ def test_finite_k_instability_is_found_where_it_exists():
     assert w_below > 0  # nothing away from k = 0 is soft before it
     above = np.linalg.eigvalsh(ref.dynmat(ref.primitive_lab("triangular", m.spacing, g * (1 + 1e-3)), pot, k))[0]
     assert above < 0
+
+
+@pytest.mark.slow
+def test_small_h_fcc_zone_boundary_softens_with_the_long_waves():
+    """fcc x || [11-2], negative sense, h = 1e-6: the bond that opens softens the long waves and the L point at once.
+
+    The finite-k search must not drift to a reciprocal lattice vector (a k = 0 in disguise), and two criteria
+    that fail at the same strain to rounding are reported together, not ranked by noise.
+    """
+    m = Model("fcc", "hertz", h=1e-6, orientation="x=[11-2],y=[111]", sense="negative")
+    r = stability(m)
+    lw, fk = r.long_wave.gamma, r.finite_k.gamma
+    assert fk is not None and abs(fk / lw - 1) < 1e-11, (lw, fk)
+    x = np.array(r.finite_k.detail["k_reduced"])
+    assert np.allclose(np.abs(x), 0.5, atol=1e-6) and r.finite_k.detail["k_over_bmin"] > 0.5  # the L point, not Gamma
+    assert set(r.simultaneous) >= {"long-wave", "finite-k"} and r.instability == "long-wave" and r.gamma_c == lw

@@ -66,7 +66,9 @@ def run(args):
                      f"{np.round(r.at_rest['polarisation'], 6).tolist()}")
     lines += ["  " + "  ".join(x[i].ljust(w[i]) for i in range(3)) for x in rows]
     if r.first:
-        lines.append(f"  first to fail: {r.first}; the crystal yields by the {r.instability or 'no'} instability"
+        lines.append(f"  first to fail: {r.first}" + (f" (together with {', '.join(x for x in r.simultaneous if x != r.first)},"
+                                                     " to 1e-11)" if r.simultaneous else "")
+                     + f"; the crystal yields by the {r.instability or 'no'} instability"
                      + (f" at gamma_c = {r.gamma_c:.12g}" if r.gamma_c is not None else ""))
     if ny is not None:
         lines.append(f"  near yield: A = {ny.A:.6g}, B = {ny.B:.6g}, curvatures {np.round(ny.curvatures, 6).tolist()}; "

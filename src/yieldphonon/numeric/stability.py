@@ -42,6 +42,9 @@ __all__ = ["Criterion", "StabilityReport", "stability", "first_instability", "fi
            "criteria_curves", "KEEP_OUT"]
 
 KEEP_OUT = 0.15
+TIE_RTOL = 1e-11
+"""Criteria whose failure strains agree to this relative tolerance fail together (``simultaneous``): the finite-k
+and Born strains are float64 roots, good to about 1e-12 relative (the long-wave one is refined with mpmath)."""
 """The finite-k scan leaves out |k| < KEEP_OUT |b|_min (the long-wave criterion's domain)."""
 
 
@@ -100,13 +103,20 @@ def _polish_k(model, gamma, x0, kappa):
     """Local minimum of lambda_min(Lambda(k))/|k|^2 near reduced x0, kept at |k| >= kappa; (value, x, on_edge)."""
     from scipy.optimize import minimize
 
+    import itertools
+
     st = state(bond_arrays(model), gamma)
     n = model.bonds.n
     b = model.reciprocal_vectors(gamma)
+    shifts = np.array(list(itertools.product((-1, 0, 1), repeat=model.dim)), dtype=float)
+
+    def k_norm(x):
+        """|k| of the shortest equivalent of x (Lambda is periodic: every reciprocal lattice vector is a k = 0)."""
+        y = x - np.round(x)
+        return float(np.min(np.linalg.norm((y + shifts) @ b, axis=1)))
 
     def fun(x):
-        k = x @ b
-        kk = float(np.linalg.norm(k))
+        kk = k_norm(x)
         if kk < kappa:
             return np.inf
         f = 4 * np.sin(np.pi * (n @ x)) ** 2
@@ -114,7 +124,7 @@ def _polish_k(model, gamma, x0, kappa):
 
     res = minimize(fun, x0, method="Nelder-Mead", options={"xatol": 1e-12, "fatol": 1e-16, "maxiter": 3000})
     x = res.x
-    edge = float(np.linalg.norm(x @ b)) < 1.02 * kappa
+    edge = k_norm(x) < 1.02 * kappa
     return float(res.fun), x, edge
 
 
@@ -163,6 +173,11 @@ def finite_k_yield(model, M=None) -> Criterion:
     from scipy.optimize import brentq
 
     try:
+        j = i - 1  # the polished minimum can be below the grid's: step back to a strain where it is positive
+        while j > 0 and f(s * grid[j]) <= 0:
+            j -= 1
+        lo = s * grid[j]
+        hi = s * grid[j + 1] if j + 1 < i else hi
         if f(lo) <= 0:
             return Criterion("finite-k", None, {"grid": M, "note": "the soft grid minimum could not be bracketed"})
         g = brentq(f, lo, hi, xtol=1e-300, rtol=1e-13, maxiter=100)
@@ -231,6 +246,7 @@ class StabilityReport:
     gamma_c: float | None
     first: str | None
     seconds: float
+    simultaneous: tuple = ()
 
     def summary(self) -> dict:
         """JSON-ready."""
@@ -238,7 +254,7 @@ class StabilityReport:
             return {"gamma": c.gamma, **c.detail}
 
         return {"stable_at_rest": self.stable_at_rest, "at_rest": self.at_rest, "instability": self.instability,
-                "gamma_c": self.gamma_c, "first": self.first,
+                "gamma_c": self.gamma_c, "first": self.first, "simultaneous": list(self.simultaneous),
                 "criteria": {"long-wave": crit(self.long_wave), "finite-k": crit(self.finite_k), "born": crit(self.born)}}
 
 
@@ -278,14 +294,20 @@ def stability(model, M=None) -> StabilityReport:
         if fk.gamma == 0.0 and lw_stable:
             at_rest["finite_k_mode"] = fk.detail
         return StabilityReport(model, False, at_rest, lw, fk, born, None, None, None, time.perf_counter() - t0)
-    cands = [(abs(c.gamma), c.name) for c in (lw, fk) if c.gamma is not None]
+    # strains that agree to TIE_RTOL fail together (e.g. fcc at small h, where the opening of one bond softens
+    # the long waves and a zone-boundary phonon at once): then the precisely computed one is reported
+    order = {"long-wave": 0, "finite-k": 1, "born": 2}
+    allc = sorted(((abs(c.gamma), order[c.name], c.name) for c in (lw, fk, born) if c.gamma is not None))
+    ties = tuple(n for a, _, n in allc if allc and a <= allc[0][0] * (1 + TIE_RTOL))
+    dyn = [(a, o, n) for a, o, n in allc if n != "born"]
     inst, gc = (None, None)
-    if cands:
-        a, name = min(cands)
-        inst, gc = name, (lw if name == "long-wave" else fk).gamma
-    allc = cands + ([(abs(born.gamma), "born")] if born.gamma is not None else [])
-    first = min(allc)[1] if allc else None
-    return StabilityReport(model, True, at_rest, lw, fk, born, inst, gc, first, time.perf_counter() - t0)
+    if dyn:
+        dyn_ties = [x for x in dyn if x[0] <= dyn[0][0] * (1 + TIE_RTOL)]
+        inst = min(dyn_ties, key=lambda x: x[1])[2]
+        gc = (lw if inst == "long-wave" else fk).gamma
+    first = min((x for x in allc if x[2] in ties), key=lambda x: x[1])[2] if allc else None
+    return StabilityReport(model, True, at_rest, lw, fk, born, inst, gc, first, time.perf_counter() - t0,
+                           ties if len(ties) > 1 else ())
 
 
 def first_instability(model) -> float:
