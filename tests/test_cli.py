@@ -217,3 +217,15 @@ def test_pure_user_contact_gets_the_exact_power_law_series(tmp_path):
     user, _ = jrun("series", "--potential", str(f), "--order", "1", env=env)
     ref, _ = jrun("series", "--potential", "powerlaw:2", "--order", "1", env=env)
     assert user["series"] == ref["series"] and user["series"]["gamma_c"]["terms"][0]["value"] > 0
+
+
+def test_main_in_process_leaves_the_callers_logging_alone(capsys):
+    import logging
+
+    from yieldphonon.cli import main
+
+    log = logging.getLogger("yieldphonon")
+    before = (log.handlers[:], log.level, log.propagate)
+    assert main(["series", "--order", "1", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["potential"]
+    assert (log.handlers[:], log.level, log.propagate) == before

@@ -158,3 +158,16 @@ def test_custom_lattice_is_rescaled_to_unit_nearest_neighbour():
     assert min(m.bonds.norm) == 1.0 and m.lattice.gram is not None
     with pytest.raises(ParameterError):
         Model([[1, 0], [2, 0]], "hertz", h=0.05)
+
+
+def test_h_as_float_and_as_decimal_are_different_models_for_the_caches():
+    """h = 0.05 (binary) and h = "0.05" (exact decimal) differ at 20 digits: a cache must not mix them."""
+    import mpmath as mp
+
+    from yieldphonon.numeric.geometry import bond_arrays_mp
+
+    a, b = Model("triangular", "hertz", h=0.05), Model("triangular", "hertz", h="0.05")
+    assert a != b and a == Model("triangular", "hertz", h=0.05)
+    with mp.workdps(35):
+        assert bond_arrays_mp(b, 35).deficit == mp.mpf("0.05") != bond_arrays_mp(a, 35).deficit
+        assert bond_arrays_mp(a, 35).deficit == mp.mpf(0.05)

@@ -42,7 +42,8 @@ def test_finite_size_gamma_c_converges_with_N(rows):
 def test_continuum_solvers_against_the_root(rows):
     for q in ("gamma_c continuum", "theta_c continuum"):
         assert _sel(rows, q, "float64")[0]["error"] < 1e-14
-        assert all(r["error"] < 1e-19 for r in _sel(rows, q, "mpmath"))
+        errs = [(r["parameters"], r["error"]) for r in _sel(rows, q, "mpmath")]
+        assert errs and all(e < 1e-19 for _, e in errs), (q, errs)
 
 
 def test_series_error_falls_with_order_at_small_h(rows):

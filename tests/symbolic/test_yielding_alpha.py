@@ -48,3 +48,12 @@ def test_matches_numeric_alpha_series(symbolic, a):
     t1 = [t for t in ys.series["theta_c"] if t.power == 1][0]
     assert sp.simplify(symbolic["theta_c"][1].coefficient.subs(alpha, a) - t1.coefficient) == 0
 
+
+
+def test_text_is_refused_not_evaluated(tmp_path):
+    from yieldphonon.errors import ParameterError
+
+    marker = tmp_path / "PWNED"
+    with pytest.raises(ParameterError, match="alpha"):
+        leading_terms(f"__import__('pathlib').Path({str(marker)!r}).touch()")
+    assert not marker.exists()

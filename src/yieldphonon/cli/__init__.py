@@ -70,14 +70,28 @@ def _guard_short_h(argv):
 
 
 def _setup_logging(args):
+    """Route the package's log to stderr for this command; returns the state to restore.
+
+    ``main`` called from Python (a notebook, a test) must not leave the
+    ``yieldphonon`` logger rewired: the caller's logging set-up is restored.
+    """
     level = logging.DEBUG if args.verbose else logging.WARNING if args.quiet else logging.INFO
     log = logging.getLogger("yieldphonon")
-    log.handlers[:] = []
+    saved = (log.handlers[:], log.level, log.propagate)
     h = logging.StreamHandler(sys.stderr)
     h.setFormatter(logging.Formatter("yieldphonon: %(message)s"))
-    log.addHandler(h)
+    log.handlers[:] = [h]
     log.setLevel(level)
     log.propagate = False
+    return saved
+
+
+def _restore_logging(saved):
+    if saved is not None:
+        log = logging.getLogger("yieldphonon")
+        log.handlers[:] = saved[0]
+        log.setLevel(saved[1])
+        log.propagate = saved[2]
 
 
 def main(argv=None) -> int:
@@ -88,10 +102,11 @@ def main(argv=None) -> int:
         print(f"yieldphonon: error: {bad}", file=sys.stderr)
         return 2
     cmd = "?"
+    saved = None
     try:  # a Ctrl-C during start-up (imports, parsing) is an interruption too, not a traceback
         parser = build_parser()
         args = parser.parse_args(argv)
-        _setup_logging(args)
+        saved = _setup_logging(args)
         cmd = args.command
         return int(args.func(args) or 0)
     except ParameterError as exc:
@@ -116,6 +131,8 @@ def main(argv=None) -> int:
             print(f"yieldphonon {cmd}: interrupted (no partial output written)", file=sys.stderr)
             return 130
         raise
+    finally:
+        _restore_logging(saved)
 
 
 def _interrupted(exc):

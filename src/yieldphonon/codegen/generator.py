@@ -138,18 +138,18 @@ class Generator:
         allowed = set(spec.args)
         for stage in spec.stages:
             if isinstance(stage, Call):
-                missing = set().union(*(sp.sympify(a).free_symbols for a in stage.args)) - allowed
+                missing = set().union(*(sp.sympify(a, strict=True).free_symbols for a in stage.args)) - allowed
                 if missing:
                     raise ValueError(f"kernel {spec.name}: call {stage.func} depends on {sorted(map(str, missing))}")
                 allowed |= set(stage.outputs)
                 continue
             for sym, expr in stage:
-                missing = sp.sympify(expr).free_symbols - allowed
+                missing = sp.sympify(expr, strict=True).free_symbols - allowed
                 if missing:
                     raise ValueError(f"kernel {spec.name}: stage {sym} depends on {sorted(map(str, missing))}")
             allowed |= {sym for sym, _ in stage}
         for name, expr in spec.outputs:
-            missing = sp.sympify(expr).free_symbols - allowed
+            missing = sp.sympify(expr, strict=True).free_symbols - allowed
             if missing:
                 raise ValueError(f"kernel {spec.name}: output {name} depends on {sorted(map(str, missing))}, not arguments")
 
@@ -178,9 +178,9 @@ class Generator:
                 outs = ", ".join(p._print(s) for s in stage.outputs)
                 body.append(f"{outs}, = {stage.func}({', '.join(p._print(a) for a in stage.args)})")
                 continue
-            body += self._block([p._print(sym) for sym, _ in stage], [sp.sympify(e) for _, e in stage], numbered)
+            body += self._block([p._print(sym) for sym, _ in stage], [sp.sympify(e, strict=True) for _, e in stage], numbered)
         outnames = [n for n, _ in spec.outputs]
-        body += self._block(outnames, [sp.sympify(e) for _, e in spec.outputs], numbered)
+        body += self._block(outnames, [sp.sympify(e, strict=True) for _, e in spec.outputs], numbered)
         if self.backend == "numpy":
             lines.append('    with numpy.errstate(invalid="ignore", divide="ignore", over="ignore"):')
             lines += ["        " + b for b in body]

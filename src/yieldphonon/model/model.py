@@ -181,7 +181,11 @@ class Model:
     def key(self) -> tuple:
         """A hashable identity (caches)."""
         lat = (self.lattice.name, tuple(tuple(x.text for x in r) for r in self.lattice.vectors))
-        return (lat, self.potential.definition(), self.h, self.spacing, self.orientation.label,
+        # how the spacing was given matters on the mpmath path: h = 0.05 (a binary float) and h = "0.05" (the
+        # decimal, exactly) are different crystals at 20 digits
+        kind, val = self.spacing_source
+        source = (kind, type(val).__name__, repr(val) if isinstance(val, (str, float)) else str(val))
+        return (lat, self.potential.definition(), self.h, self.spacing, source, self.orientation.label,
                 tuple(tuple(x.text for x in r) for r in self.loading.G_exact), self.loading.sense, self.gamma_max)
 
     def __eq__(self, other):

@@ -129,7 +129,7 @@ def _series_terms(order):
     from yieldphonon.symbolic.symbols import UNITS
 
     ys = cached_yield_series("hertz", order)
-    return {name: [(float(t.power), float(sp.N(sp.sympify(t.coefficient).subs(UNITS), 30))) for t in ys.series[name]]
+    return {name: [(float(t.power), float(sp.N(sp.sympify(t.coefficient, strict=True).subs(UNITS), 30))) for t in ys.series[name]]
             for name in ("gamma_c", "theta_c")}
 
 

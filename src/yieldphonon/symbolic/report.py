@@ -19,7 +19,7 @@ _LABELS = {
 
 
 def _render(expr):
-    return sp.powsimp(sp.sympify(expr).subs(UNITS))
+    return sp.powsimp(sp.sympify(expr, strict=True).subs(UNITS))
 
 
 def series_json(ys) -> dict:

@@ -24,7 +24,7 @@ class ExprDomain:
     """Coefficients are SymPy expressions, expanded after every operation."""
 
     def conv(self, x):
-        return sp.expand(sp.sympify(x))
+        return sp.expand(sp.sympify(x, strict=True))
 
     zero = sp.Integer(0)
     one = sp.Integer(1)
@@ -76,7 +76,7 @@ class RingDomain:
     def conv(self, x):
         if isinstance(x, type(self.R.zero)):
             return x
-        return self.R(sp.sympify(x))
+        return self.R(sp.sympify(x, strict=True))
 
     def is_zero(self, x):
         return not x
@@ -195,7 +195,7 @@ class TSeries:
 
     def __truediv__(self, other):
         if not isinstance(other, TSeries):
-            return self * (1 / sp.sympify(other))
+            return self * (1 / sp.sympify(other, strict=True))
         return self * other.inv()
 
     def __rtruediv__(self, other):
@@ -231,7 +231,7 @@ class TSeries:
         Uses the J.C.P. Miller recurrence for (c0 + ...)^p. ``c0_power`` may
         supply c0**p in a preferred exact form.
         """
-        p = sp.sympify(p)
+        p = sp.sympify(p, strict=True)
         if p.is_Integer and p >= 0:
             out = TSeries.const(1, self.N, self.dom)
             for _ in range(int(p)):
@@ -280,7 +280,7 @@ class TSeries:
         if self.dom is EXPR:
             return self._new([x.subs(mapping) for x in self.c], self.N)
         dom = self.dom
-        pairs = [(dom.sym[k], dom.K.from_sympy(sp.sympify(v))) for k, v in mapping.items() if k in dom.sym]
+        pairs = [(dom.sym[k], dom.K.from_sympy(sp.sympify(v, strict=True))) for k, v in mapping.items() if k in dom.sym]
         return self._new([x.subs(pairs) if pairs else x for x in self.c], self.N)
 
     def diff(self, sym):

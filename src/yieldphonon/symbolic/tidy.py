@@ -13,7 +13,7 @@ def tidy(expr, units=False):
     :func:`~yieldphonon.symbolic.yielding.yield_series` already stores tidied
     coefficients, so rendering only substitutes the units.
     """
-    e = sp.sympify(expr)
+    e = sp.sympify(expr, strict=True)
     if not units:
         e = e.subs(UNITS)
     e = sp.powsimp(sp.radsimp(sp.together(e)))

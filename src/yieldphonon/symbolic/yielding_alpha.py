@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import sympy as sp
 
+from yieldphonon.errors import ParameterError
+
 from yieldphonon.symbolic.series import EXPR, Term, TSeries
 from yieldphonon.symbolic.symbols import alpha as alpha_sym
 from yieldphonon.symbolic.symbols import d, kappa, m
@@ -44,7 +46,10 @@ def leading_terms(alpha=alpha_sym) -> dict:
         ``dtheta2_Omega2``: lists of :class:`~yieldphonon.symbolic.series.Term`
         (units kappa, d, m kept).
     """
-    alpha = sp.sympify(alpha)
+    try:  # never parse text: a string is refused, not evaluated
+        alpha = sp.sympify(alpha, strict=True)
+    except sp.SympifyError:
+        raise ParameterError("alpha", f"must be a SymPy number or symbol, got {alpha!r}") from None
     beta = 1 / (alpha - 1)
     N = 4
     u0, t1 = sp.symbols("u0 t1")
