@@ -100,6 +100,12 @@ def test_bad_miller(bad):
         parse_orientation(bad, 3)
 
 
+def test_miller_text_on_a_2d_lattice_says_what_a_2d_orientation_is():
+    with pytest.raises(ParameterError, match="angle in degrees.*3D lattices"):
+        parse_orientation("x=[1-10],y=[111]", 2)
+    assert parse_orientation("30deg", 2).angle == 30
+
+
 def _brute_bonds(lattice, spacing, rc, gmax, Q=None):
     """All lattice vectors that come inside rc for some |gamma| <= gmax (fine scan), one per +-pair."""
     found = set()

@@ -150,6 +150,9 @@ def parse_orientation(spec, dim, name="orientation") -> Orientation:
     if dim == 2:
         if isinstance(spec, str) and spec.strip().endswith(("deg", "°")):
             spec = spec.strip().rstrip("deg°").strip()
+        if isinstance(spec, str) and "[" in spec:
+            raise ParameterError(name, f"a 2D orientation is an angle in degrees (e.g. 30); Miller indices such as "
+                                       f"{spec!r} are for 3D lattices (sc, bcc, fcc)")
         deg = parse_number(spec, name)
         if abs(deg) > 3600:
             raise ParameterError(name, f"2D orientation is an angle in degrees (|angle| <= 3600), got {spec!r}")
