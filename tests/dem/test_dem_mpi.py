@@ -149,3 +149,54 @@ def test_an_error_inside_the_worker_comes_back(tmp_path):
     job["restitution"] = 5.0  # LAMMPS rejects it: a LAMMPS error on every rank
     with pytest.raises(MpiError, match="worker"):
         run_job(job, 2)
+
+
+_SLOW_RANK0 = """
+import os, time
+if os.environ.get("PMI_RANK") == "0":
+    import yieldphonon._io as io
+    _write = io.atomic_write
+    def _late(*args, **kwargs):
+        time.sleep(3.0)
+        return _write(*args, **kwargs)
+    io.atomic_write = _late
+"""
+
+
+def test_an_error_comes_back_when_rank_0_is_killed_before_it_writes(tmp_path, monkeypatch):
+    # The CI failure: every rank fails on a damaged job, rank 1 exits first, mpiexec kills rank 0 before it has
+    # written error.json, and the user got "exited with code 1 and no result". Rank 0 is made late on purpose
+    # here (a sitecustomize on the workers' PYTHONPATH delays its write by 3 s).
+    from yieldphonon.dem.md import make_job
+    from yieldphonon.dem.mpi import run_job
+
+    site = tmp_path / "site"
+    site.mkdir()
+    (site / "sitecustomize.py").write_text(_SLOW_RANK0)
+    monkeypatch.setenv("PYTHONPATH", str(site))
+    jobdir = tmp_path / "job"
+    jobdir.mkdir()
+    job = make_job(PAPER, build_cell(PAPER), gamma_start=0.1, gamma_end=0.10001, rate=1e-6)
+    job["basis"] = [[0, 0], [0, 0]]
+    with pytest.raises(ParameterError) as exc:
+        run_job(job, 2, jobdir=str(jobdir))
+    assert exc.value.name == "cells"
+    assert not (jobdir / "error.json").exists()  # rank 0 really was killed first: the record is rank 1's
+    assert json.loads((jobdir / "error.rank1.json").read_text())["rank"] == 1
+
+
+def test_collect_reports_the_lowest_failing_rank_and_the_launchers_output(tmp_path):
+    from yieldphonon.dem.mpi import MpiError, _collect
+
+    err = tmp_path / "stderr.txt"
+    err.write_text("")
+    with pytest.raises(MpiError, match="code 9 and no result(.|\n)*BAD TERMINATION"):
+        _collect(str(tmp_path), 9, 3, str(err), ["= BAD TERMINATION OF ONE OF YOUR APPLICATION PROCESSES"])
+    (tmp_path / "error.rank2.json").write_text(json.dumps({"type": "RuntimeError", "message": "two", "rank": 2}))
+    (tmp_path / "error.rank1.json").write_text(json.dumps({"type": "RuntimeError", "message": "one", "rank": 1}))
+    with pytest.raises(MpiError, match=r"failed \(rank 1\): RuntimeError: one"):
+        _collect(str(tmp_path), 1, 3, str(err))
+    (tmp_path / "error.json").write_text(json.dumps({"type": "ParameterError", "name": "h", "message": "h: bad"}))
+    with pytest.raises(ParameterError) as exc:
+        _collect(str(tmp_path), 1, 3, str(err))
+    assert exc.value.name == "h"

@@ -115,12 +115,12 @@ def run_job(job, np, monitor=None, jobdir=None, start_timeout=120.0):
             from yieldphonon.dem.worker import PREFIX
 
             try:
-                _relay(proc, q, monitor, jobdir, PREFIX, start_timeout)
+                other = _relay(proc, q, monitor, jobdir, PREFIX, start_timeout)
             except BaseException:
                 _kill(proc)
                 raise
             rc = proc.wait()
-        return _collect(jobdir, rc, np, errpath)
+        return _collect(jobdir, rc, np, errpath, other)
     finally:
         if own:
             shutil.rmtree(jobdir, ignore_errors=True)
@@ -145,10 +145,13 @@ def _kill(proc):
 def _relay(proc, q, monitor, jobdir, prefix, start_timeout):
     """Relay progress lines to ``monitor`` until the worker's stdout closes; turn ``monitor.stop`` into DIR/stop.
 
+    Returns the last 20 other stdout lines (e.g. mpiexec's "BAD TERMINATION" notice), for error messages.
     Raises MpiError if the ranks have not announced themselves within ``start_timeout`` seconds.
     """
+    import collections
     import time
 
+    other = collections.deque(maxlen=20)
     stop_sent = started = False
     t0 = time.monotonic()
     while True:
@@ -165,8 +168,10 @@ def _relay(proc, q, monitor, jobdir, prefix, start_timeout):
                                f"{tail or '(empty)'}") from None
             continue
         if line is None:
-            return
-        if line.startswith(prefix):
+            return list(other)
+        if not line.startswith(prefix):
+            other.append(line.rstrip("\n"))
+        else:
             info = json.loads(line[len(prefix):])
             if "started" in info:
                 started = True
@@ -178,17 +183,32 @@ def _relay(proc, q, monitor, jobdir, prefix, start_timeout):
                 monitor.update(info["done"], gamma=info["gamma"], sigma_xy=info["sigma_xy"])
 
 
-def _collect(jobdir, rc, np, errpath):
-    res, errf = os.path.join(jobdir, "result.json"), os.path.join(jobdir, "error.json")
-    if os.path.exists(errf):
-        with open(errf) as fh:
-            err = json.load(fh)
+def _error_record(jobdir, np):
+    """The lowest rank's error record in ``jobdir`` (rank 0's ``error.json`` first), or None."""
+    from yieldphonon.dem.worker import error_file
+
+    for rank in range(int(np)):
+        path = os.path.join(jobdir, error_file(rank))
+        if os.path.exists(path):
+            with open(path) as fh:
+                return json.load(fh)
+    return None
+
+
+def _collect(jobdir, rc, np, errpath, stdout_tail=()):
+    """Rank 0's result, or the error a rank recorded, or an MpiError with the exit code and the ends of the output."""
+    res = os.path.join(jobdir, "result.json")
+    err = _error_record(jobdir, np)
+    if err is not None:
         if err.get("type") in ("ParameterError", "NoYieldError") and err.get("name"):
             raise ParameterError(err["name"], err["message"].split(": ", 1)[-1])
-        raise MpiError(f"the MPI worker (np={np}) failed: {err['type']}: {err['message']}")
+        where = f" (rank {err['rank']})" if err.get("rank") else ""
+        raise MpiError(f"the MPI worker (np={np}) failed{where}: {err['type']}: {err['message']}")
     if rc != 0 or not os.path.exists(res):
         with open(errpath) as fh:
             tail = fh.read()[-2000:].strip()
-        raise MpiError(f"mpiexec -n {np} exited with code {rc} and no result; stderr ends with:\n{tail or '(empty)'}")
+        out = "\n".join(stdout_tail).strip()
+        raise MpiError(f"mpiexec -n {np} exited with code {rc} and no result; stderr ends with:\n{tail or '(empty)'}"
+                       + (f"\nstdout ends with:\n{out}" if out else ""))
     with open(res) as fh:
         return json.load(fh)

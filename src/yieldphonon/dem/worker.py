@@ -8,7 +8,10 @@ stdout as lines ``YPDEM {"done": ..., "gamma": ..., "sigma_xy": ...}``,
 stops at the next chunk once ``JOBDIR/stop`` exists (the launcher's SIGINT
 request) and finally writes ``JOBDIR/result.json`` (the curve as JSON
 numbers, which round-trip doubles exactly) or ``JOBDIR/error.json``
-atomically. The other ranks ignore SIGINT: the launcher decides.
+atomically. A failing rank r > 0 writes ``JOBDIR/error.rank<r>.json`` before
+it exits: when one rank exits non-zero, ``mpiexec`` kills the others, so
+rank 0 may never get to write its own record (seen in CI on a loaded
+machine). The other ranks ignore SIGINT: the launcher decides.
 """
 
 from __future__ import annotations
@@ -22,6 +25,11 @@ import traceback
 from yieldphonon._io import atomic_write
 
 PREFIX = "YPDEM "
+
+
+def error_file(rank: int) -> str:
+    """The name of rank ``rank``'s error record in JOBDIR: ``error.json`` for rank 0, ``error.rank<r>.json`` else."""
+    return "error.json" if rank == 0 else f"error.rank{int(rank)}.json"
 
 
 class _LineMonitor:
@@ -73,11 +81,10 @@ def main(argv=None) -> int:
 
         out = drive(job, monitor=monitor, stop_file=os.path.join(jobdir, "stop"), workdir=jobdir)
     except BaseException as exc:  # noqa: BLE001 - reported to the launcher
-        if rank == 0:
-            err = {"type": type(exc).__name__, "message": str(exc), "traceback": traceback.format_exc()}
-            if hasattr(exc, "name"):
-                err["name"] = exc.name
-            atomic_write(os.path.join(jobdir, "error.json"), json.dumps(err))
+        err = {"type": type(exc).__name__, "message": str(exc), "traceback": traceback.format_exc(), "rank": rank}
+        if hasattr(exc, "name"):
+            err["name"] = exc.name
+        atomic_write(os.path.join(jobdir, error_file(rank)), json.dumps(err))
         return 1
     if rank == 0:
         atomic_write(os.path.join(jobdir, "result.json"), json.dumps(out))
