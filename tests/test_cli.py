@@ -179,7 +179,7 @@ def test_bad_input_one_line_exit_2_naming_the_flag(argv, flag, tmp_path):
     ("vdos", "--lattice", "fcc", "--h", "0.05", "--gamma", "0", "--N", "900", "--backend", "numba"),
     ("yield", "--h", "0.05", "--N", "20000"),
 ], ids=["vdos-numpy", "vdos-numba-3d", "yield-lattice"])
-def test_ctrl_c_stops_within_a_second_and_writes_nothing(argv, tmp_path):
+def test_ctrl_c_stops_at_the_next_block_and_writes_nothing(argv, tmp_path):
     f = tmp_path / "v.npz"
     out = ("--out", str(f)) if argv[0] == "vdos" else ()
     p = subprocess.Popen([*PY, *argv, *out], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
@@ -189,7 +189,9 @@ def test_ctrl_c_stops_within_a_second_and_writes_nothing(argv, tmp_path):
     t = time.perf_counter()
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=30)
-    assert time.perf_counter() - t < 1.5 and p.returncode == 130 and "interrupted" in err, (p.returncode, err[-500:])
+    # the runs have >= 13 s of work left here (vdos 16.5 s in all, yield minutes): 5 s tells "stops at the next
+    # block" (measured 0.1-0.3 s) from "runs to the end" without failing on a loaded CI machine
+    assert time.perf_counter() - t < 5.0 and p.returncode == 130 and "interrupted" in err, (p.returncode, err[-500:])
     assert not f.exists() and not list(tmp_path.glob("v.npz*"))
 
 
