@@ -156,33 +156,50 @@ import os, time
 if os.environ.get("PMI_RANK") == "0":
     import yieldphonon._io as io
     _write = io.atomic_write
-    def _late(*args, **kwargs):
-        time.sleep(3.0)
-        return _write(*args, **kwargs)
+    def _late(path, *args, **kwargs):
+        if os.path.basename(path) in ("result.json", "error.json"):  # not the checkpoints along the run
+            time.sleep(3.0)
+        return _write(path, *args, **kwargs)
     io.atomic_write = _late
 """
 
 
-def test_an_error_comes_back_when_rank_0_is_killed_before_it_writes(tmp_path, monkeypatch):
-    # The CI failure: every rank fails on a damaged job, rank 1 exits first, mpiexec kills rank 0 before it has
-    # written error.json, and the user got "exited with code 1 and no result". Rank 0 is made late on purpose
-    # here (a sitecustomize on the workers' PYTHONPATH delays its write by 3 s).
-    from yieldphonon.dem.md import make_job
-    from yieldphonon.dem.mpi import run_job
-
+@pytest.fixture
+def slow_rank_0(tmp_path, monkeypatch):
+    """Workers whose rank 0 writes its record 3 s late (a sitecustomize on their PYTHONPATH)."""
     site = tmp_path / "site"
     site.mkdir()
     (site / "sitecustomize.py").write_text(_SLOW_RANK0)
     monkeypatch.setenv("PYTHONPATH", str(site))
     jobdir = tmp_path / "job"
     jobdir.mkdir()
+    return jobdir
+
+
+def test_an_error_comes_back_when_rank_0_is_killed_before_it_writes(slow_rank_0):
+    # The CI failure: every rank fails on a damaged job, rank 1 exits first, mpiexec kills rank 0 before it has
+    # written error.json, and the user got "exited with code 1 and no result".
+    from yieldphonon.dem.md import make_job
+    from yieldphonon.dem.mpi import run_job
+
     job = make_job(PAPER, build_cell(PAPER), gamma_start=0.1, gamma_end=0.10001, rate=1e-6)
     job["basis"] = [[0, 0], [0, 0]]
     with pytest.raises(ParameterError) as exc:
-        run_job(job, 2, jobdir=str(jobdir))
+        run_job(job, 2, jobdir=str(slow_rank_0))
     assert exc.value.name == "cells"
-    assert not (jobdir / "error.json").exists()  # rank 0 really was killed first: the record is rank 1's
-    assert json.loads((jobdir / "error.rank1.json").read_text())["rank"] == 1
+    assert not (slow_rank_0 / "error.json").exists()  # rank 0 really was killed first: the record is rank 1's
+    assert json.loads((slow_rank_0 / "error.rank1.json").read_text())["rank"] == 1
+
+
+def test_a_result_comes_back_when_rank_0_writes_last(slow_rank_0):
+    # The same race on success: rank 1 exiting (code 0) made mpiexec end rank 0 before it wrote result.json
+    # ("exited with code 0 and no result"); now the other ranks wait for rank 0's record.
+    from yieldphonon.dem.md import make_job
+    from yieldphonon.dem.mpi import run_job
+
+    job = make_job(PAPER, build_cell(PAPER), gamma_start=0.1, gamma_end=0.10001, rate=1e-6)
+    out = run_job(job, 2, jobdir=str(slow_rank_0))
+    assert out["complete"] and len(out["curve"]["gamma"]) > 1
 
 
 def test_collect_reports_the_lowest_failing_rank_and_the_launchers_output(tmp_path):

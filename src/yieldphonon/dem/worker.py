@@ -11,7 +11,8 @@ numbers, which round-trip doubles exactly) or ``JOBDIR/error.json``
 atomically. A failing rank r > 0 writes ``JOBDIR/error.rank<r>.json`` before
 it exits: when one rank exits non-zero, ``mpiexec`` kills the others, so
 rank 0 may never get to write its own record (seen in CI on a loaded
-machine). The other ranks ignore SIGINT: the launcher decides.
+machine). On success a rank r > 0 waits for rank 0's record before it
+exits, for the same reason. The other ranks ignore SIGINT: the launcher decides.
 """
 
 from __future__ import annotations
@@ -87,8 +88,35 @@ def main(argv=None) -> int:
         atomic_write(os.path.join(jobdir, error_file(rank)), json.dumps(err))
         return 1
     if rank == 0:
-        atomic_write(os.path.join(jobdir, "result.json"), json.dumps(out))
-    return 0
+        try:
+            atomic_write(os.path.join(jobdir, "result.json"), json.dumps(out))
+        except BaseException as exc:  # noqa: BLE001 - e.g. a full disk: the other ranks are waiting for a record
+            atomic_write(os.path.join(jobdir, "error.json"),
+                         json.dumps({"type": type(exc).__name__, "message": str(exc), "rank": 0}))
+            return 1
+        return 0
+    return 0 if _wait_for_rank_0(jobdir) else 1
+
+
+def _wait_for_rank_0(jobdir, timeout=600.0, poll=0.05) -> bool:
+    """Keep a rank r > 0 alive until rank 0 has written its result (or error) record.
+
+    When any rank exits, even with code 0, mpiexec ends the others (no rank calls
+    MPI_Finalize), so a rank that finished first would kill rank 0 before its
+    write. Measured: with rank 0's write delayed by 3 s the launcher returned
+    0 and no result. If rank 0 dies, mpiexec ends this rank too; ``timeout``
+    only bounds a rank 0 that hangs.
+    """
+    import time
+
+    names = [os.path.join(jobdir, n) for n in ("result.json", "error.json")]
+    t0 = time.monotonic()
+    while not any(os.path.exists(n) for n in names):
+        if time.monotonic() - t0 > timeout:
+            sys.stderr.write(f"yieldphonon.dem.worker: rank 0 wrote no record within {timeout:g} s\n")
+            return False
+        time.sleep(poll)
+    return True
 
 
 if __name__ == "__main__":
