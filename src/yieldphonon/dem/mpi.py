@@ -197,7 +197,9 @@ def _error_record(jobdir, np):
 
 def _collect(jobdir, rc, np, errpath, stdout_tail=()):
     """Rank 0's result, or the error a rank recorded, or an MpiError with the exit code and the ends of the output."""
-    res = os.path.join(jobdir, "result.json")
+    from yieldphonon.dem.worker import RESULT_FILE
+
+    res = os.path.join(jobdir, RESULT_FILE)
     err = _error_record(jobdir, np)
     if err is not None:
         if err.get("type") in ("ParameterError", "NoYieldError") and err.get("name"):

@@ -26,6 +26,7 @@ import traceback
 from yieldphonon._io import atomic_write
 
 PREFIX = "YPDEM "
+RESULT_FILE = "result.json"
 
 
 def error_file(rank: int) -> str:
@@ -81,21 +82,15 @@ def main(argv=None) -> int:
         from yieldphonon.dem.md import drive
 
         out = drive(job, monitor=monitor, stop_file=os.path.join(jobdir, "stop"), workdir=jobdir)
+        if rank == 0:  # a failing write (a full disk) is an error record like any other: the ranks wait for one
+            atomic_write(os.path.join(jobdir, RESULT_FILE), json.dumps(out))
     except BaseException as exc:  # noqa: BLE001 - reported to the launcher
         err = {"type": type(exc).__name__, "message": str(exc), "traceback": traceback.format_exc(), "rank": rank}
         if hasattr(exc, "name"):
             err["name"] = exc.name
         atomic_write(os.path.join(jobdir, error_file(rank)), json.dumps(err))
         return 1
-    if rank == 0:
-        try:
-            atomic_write(os.path.join(jobdir, "result.json"), json.dumps(out))
-        except BaseException as exc:  # noqa: BLE001 - e.g. a full disk: the other ranks are waiting for a record
-            atomic_write(os.path.join(jobdir, "error.json"),
-                         json.dumps({"type": type(exc).__name__, "message": str(exc), "rank": 0}))
-            return 1
-        return 0
-    return 0 if _wait_for_rank_0(jobdir) else 1
+    return 0 if rank == 0 or _wait_for_rank_0(jobdir) else 1
 
 
 def _wait_for_rank_0(jobdir, timeout=600.0, poll=0.05) -> bool:
@@ -109,7 +104,7 @@ def _wait_for_rank_0(jobdir, timeout=600.0, poll=0.05) -> bool:
     """
     import time
 
-    names = [os.path.join(jobdir, n) for n in ("result.json", "error.json")]
+    names = [os.path.join(jobdir, n) for n in (RESULT_FILE, error_file(0))]
     t0 = time.monotonic()
     while not any(os.path.exists(n) for n in names):
         if time.monotonic() - t0 > timeout:
