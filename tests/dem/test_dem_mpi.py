@@ -144,7 +144,9 @@ def test_an_error_inside_the_worker_comes_back(tmp_path):
     with pytest.raises(ParameterError) as exc:
         run_job(job, 2, jobdir=str(tmp_path))
     assert exc.value.name == "cells"
-    assert json.loads((tmp_path / "error.json").read_text())["type"] == "ParameterError"
+    # whichever rank got there first left the record (rank 1 can exit before rank 0 writes: seen in CI)
+    records = sorted(tmp_path.glob("error*.json"))
+    assert records and all(json.loads(f.read_text())["type"] == "ParameterError" for f in records)
     job = make_job(PAPER, build_cell(PAPER), gamma_start=0.1, gamma_end=0.10001, rate=1e-6)
     job["restitution"] = 5.0  # LAMMPS rejects it: a LAMMPS error on every rank
     with pytest.raises(MpiError, match="worker"):
