@@ -1,0 +1,159 @@
+"""One point of a sweep, as a pure task: a model spec and changes in, a small dict of values out.
+
+:func:`evaluate_batch` is what runs on a worker. It builds each model exactly as
+``base.with_(**changes)`` would (so the values are the single-model calls' own floats),
+calls the quantity's function and keeps the variables of :mod:`.variables`. A point that
+raises (any exception: a :class:`~yieldphonon.errors.YieldphononError`, or a bug) becomes
+``{"error": "Type: message"}``; the batch always returns.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from yieldphonon.errors import ParameterError
+
+__all__ = ["evaluate_batch", "evaluate", "point_model", "OPTIONS", "check_options", "QUANTITY_HELP"]
+
+OPTIONS = {"stability": {}, "continuum": {"rtol": 1e-12}, "lattice": {"cells": 6},
+           "vdos_exponent": {"cells": None, "dgamma": 1e-8, "method": "histogram", "bins": 200}}
+"""Quantity -> its options and their defaults."""
+QUANTITY_HELP = {
+    "stability": "yp.stability: the three criteria, the first dynamical instability (gamma_c) and the first to fail",
+    "continuum": "yp.continuum_yield(model, rtol=): gamma_c, u_c, theta_c, error bound",
+    "lattice": "yp.lattice_yield(model, cells): the periodic crystal's gamma_c and a soft k",
+    "vdos_exponent": "yp.vdos at gamma_c - s dgamma (cells, method, bins): the low-omega exponent",
+}
+
+
+def check_options(quantity, options, dim) -> dict:
+    """The options of ``quantity`` with defaults filled in, checked (ParameterError naming the option)."""
+    from yieldphonon.sweep.variables import QUANTITIES
+
+    if quantity not in QUANTITIES:
+        raise ParameterError("quantity", f"must be one of {', '.join(QUANTITIES)}, got {quantity!r:.80}")
+    allowed = OPTIONS[quantity]
+    bad = [k for k in options if k not in allowed]
+    if bad:
+        extra = f"; {quantity} takes {', '.join(allowed)}" if allowed else f"; {quantity} takes none"
+        raise ParameterError(bad[0], f"is not an option of the quantity {quantity!r}{extra}")
+    out = {**allowed, **options}
+    if "rtol" in out:
+        r = out["rtol"]
+        if isinstance(r, bool) or not isinstance(r, (int, float)) or not (math.isfinite(r) and 0 < r < 1):
+            raise ParameterError("rtol", f"must be a number in (0, 1), got {r!r:.80}")
+        out["rtol"] = float(r)
+    if out.get("cells") is not None:
+        from yieldphonon.numeric.lattice import parse_cells
+
+        parse_cells(out["cells"], dim)
+        if isinstance(out["cells"], np.ndarray):
+            out["cells"] = out["cells"].tolist()
+    if "dgamma" in out:
+        d = out["dgamma"]
+        if isinstance(d, bool) or not isinstance(d, (int, float)) or not (math.isfinite(d) and 0 < d < 1):
+            raise ParameterError("dgamma", f"must be a number in (0, 1), got {d!r:.80}")
+        out["dgamma"] = float(d)
+    if "method" in out:
+        from yieldphonon.numeric.vdos import METHODS
+
+        if out["method"] not in METHODS:
+            raise ParameterError("method", f"must be one of {', '.join(METHODS)}, got {out['method']!r:.80}")
+    if "bins" in out:
+        b = out["bins"]
+        if isinstance(b, bool) or not isinstance(b, (int, np.integer)) or not 2 <= b <= 10**6:
+            raise ParameterError("bins", f"must be an integer in [2, 1e6], got {b!r:.80}")
+        out["bins"] = int(b)
+    return out
+
+
+def point_model(spec, changes):
+    """The model ``Model(**spec).with_(**changes)``: ``h`` / ``spacing`` set to None are left to the model's rules."""
+    from yieldphonon.resolve import Model
+
+    kw = {**spec, **changes}
+    for k in ("h", "spacing"):
+        if kw.get(k) is None:
+            kw.pop(k, None)
+    return Model(**kw)
+
+
+def _g(c):
+    return math.nan if c.gamma is None else float(c.gamma)
+
+
+def _vec(v, n):
+    out = np.full(n, np.nan)
+    if v is not None:
+        a = np.asarray(v, dtype=float).reshape(-1)[:n]
+        out[: a.size] = a
+    return out
+
+
+def _stability(model, n):
+    from yieldphonon.numeric.stability import stability
+
+    r = stability(model)
+    lw, fk = r.long_wave.detail, r.finite_k.detail
+    return {"gamma_c": math.nan if r.gamma_c is None else float(r.gamma_c), "gamma_long_wave": _g(r.long_wave),
+            "gamma_finite_k": _g(r.finite_k), "gamma_born": _g(r.born), "first": r.first or "",
+            "instability": r.instability or "", "simultaneous": ",".join(r.simultaneous),
+            "stable_at_rest": bool(r.stable_at_rest), "u_c": _vec(lw.get("soft_direction"), n),
+            "k_soft": _vec(fk.get("k"), n), "relative_error": float(lw.get("relative_error", math.nan))}
+
+
+def _continuum(model, n, rtol):
+    from yieldphonon.numeric.yielding import continuum_yield
+
+    c = continuum_yield(model, rtol=rtol)
+    return {"gamma_c": float(c.gamma_c), "u_c": _vec(c.u_c, n),
+            "theta_c": math.nan if c.theta_c is None else float(c.theta_c), "relative_error": float(c.error)}
+
+
+def _lattice(model, n, cells):
+    from yieldphonon.numeric.lattice import lattice_yield
+
+    ly = lattice_yield(model, cells)
+    return {"gamma_c": float(ly.gamma_c), "k_soft": _vec(ly.k_soft[0] if len(ly.k_soft) else None, n),
+            "n_soft": int(len(ly.k_soft))}
+
+
+def _vdos_exponent(model, n, cells, dgamma, method, bins):
+    from yieldphonon.numeric.strain import resolve_strain
+    from yieldphonon.numeric.vdos import vdos
+
+    st = resolve_strain(model, dgamma=dgamma)
+    v = vdos(model, st.gamma, cells=cells, method=method, bins=bins)
+    p = v.low_omega_exponent
+    return {"low_omega_exponent": math.nan if p is None else float(p), "gamma": float(st.gamma),
+            "negative_modes": int(v.negative_modes)}
+
+
+_FUNCTIONS = {"stability": _stability, "continuum": _continuum, "lattice": _lattice, "vdos_exponent": _vdos_exponent}
+
+
+def evaluate(spec, changes, quantity, options, n_xyz) -> dict:
+    """The values of one point (``error`` set, the rest missing, where it failed), with its ``seconds``."""
+    t0 = time.perf_counter()
+    try:
+        values = _FUNCTIONS[quantity](point_model(spec, changes), n_xyz, **options)
+        values["error"] = ""
+    except Exception as exc:  # every failure is data: the sweep goes on
+        values = {"error": error_text(exc)}
+    values["seconds"] = time.perf_counter() - t0
+    return values
+
+
+def error_text(exc) -> str:
+    """``"Type: message"`` of an exception, on one line, at most 2000 characters."""
+    msg = " ".join(str(exc).split())
+    text = f"{type(exc).__name__}: {msg}" if msg else type(exc).__name__
+    return text[:2000]
+
+
+def evaluate_batch(spec, quantity, options, n_xyz, points) -> list:
+    """[(flat index, values)] of ``points`` = [(flat index, changes)] (the task a worker runs)."""
+    return [(flat, evaluate(spec, changes, quantity, options, n_xyz)) for flat, changes in points]
