@@ -41,7 +41,9 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
-    shape = numpy.broadcast_shapes(*(numpy.shape(a) for a in args))
+    shape = numpy.shape(args[0]) if len(args) == 1 else numpy.broadcast_shapes(*(numpy.shape(a) for a in args))
+    if shape and all(numpy.shape(o) == shape for o in outs):
+        return tuple(outs)
     res = []
     for o in outs:
         if shape == ():

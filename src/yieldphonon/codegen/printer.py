@@ -33,6 +33,22 @@ class KernelNumPyPrinter(NumPyPrinter):
     def _print_Maximum(self, expr):
         return f"numpy.maximum({self._print(expr.args[0])}, {self._print(expr.args[1])})"
 
+    def _print_Piecewise(self, expr):
+        """Nested ``numpy.where`` (``numpy.select`` costs ~100 us per call on small arrays: 9x a Hertz pair kernel).
+
+        Same values: every branch is evaluated either way, the first true condition wins, and a Piecewise
+        without a final ``True`` branch gives NaN where no condition holds.
+        """
+        args = list(expr.args)
+        if args[-1].cond == True:  # noqa: E712 (SymPy's true)
+            out = self._print(args[-1].expr)
+            args = args[:-1]
+        else:
+            out = "numpy.nan"
+        for e, c in reversed(args):
+            out = f"numpy.where({self._print(c)}, {self._print(e)}, {out})"
+        return out
+
 
 class KernelMpmathPrinter(MpmathPrinter):
     """mpmath printer that knows the functions of :mod:`.functions` (scalar arguments)."""

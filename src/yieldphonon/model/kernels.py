@@ -22,7 +22,7 @@ from yieldphonon.errors import ParameterError
 
 __all__ = ["PairKernel", "pair_kernel", "register", "user_module_name", "GENERATOR_VERSION", "BUILTIN_KERNELS"]
 
-GENERATOR_VERSION = 2
+GENERATOR_VERSION = 3
 """Bumped whenever the generated code changes meaning (keys the user-kernel cache)."""
 BUILTIN_KERNELS = ("hertz", "hooke", "wca", "powerlaw", "lj")
 
