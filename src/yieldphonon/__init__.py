@@ -31,6 +31,9 @@ Stress
     :func:`stress` (virial, eqmain:stress with sigma = -P), :func:`born_matrix`.
 DEM
     :func:`run_dem` (quasistatic engine or LAMMPS, 2D and 3D, MPI ranks).
+Maps
+    :func:`sweep` (any quantity over model parameters on dask.distributed, into an
+    xarray Dataset written incrementally to zarr; :mod:`yieldphonon.sweep`).
 Figures and reports
     :mod:`yieldphonon.scenes` (one function per figure, returning matplotlib Figures),
     :func:`reproduce`, ``yieldphonon report precision``.
@@ -58,7 +61,7 @@ _LAZY = {
     "resolve_strain": "yieldphonon.numeric.strain", "vdos": "yieldphonon.numeric.vdos",
     "stress": "yieldphonon.numeric.elastic", "born_matrix": "yieldphonon.numeric.elastic",
     "eigenmode": "yieldphonon.numeric.eigenmode", "run_dem": "yieldphonon.dem",
-    "reproduce": "yieldphonon.scenes:run",
+    "reproduce": "yieldphonon.scenes:run", "sweep": "yieldphonon.sweep.run",
 }
 
 __all__ = ["__version__", "ConvergenceError", "NoYieldError", "ParameterError", "YieldphononError", *sorted(_LAZY)]

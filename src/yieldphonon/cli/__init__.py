@@ -19,7 +19,7 @@ import sys
 from yieldphonon.cli.args import Parser
 from yieldphonon.errors import ConvergenceError, ParameterError, YieldphononError
 
-SUBCOMMANDS = ("series", "yield", "crystal", "dispersion", "vdos", "dem", "reproduce", "report", "codegen")
+SUBCOMMANDS = ("series", "yield", "crystal", "dispersion", "vdos", "dem", "sweep", "reproduce", "report", "codegen")
 _MODULE = {"yield": "yielding"}
 
 DESCRIPTION = """Phonons of sheared athermal crystals near yielding.
@@ -31,6 +31,7 @@ subcommands:
   dispersion  omega_-(k): map, angle, line (along the soft direction), collapse
   vdos        vibrational density of states of a periodic crystal
   dem         stress-strain run of a DEM engine (quasistatic, or LAMMPS on MPI ranks)
+  sweep       a map of one quantity over model parameters on dask.distributed (zarr, resumable)
   reproduce   the paper's figures (and the 3D fcc scenes) with report.md
   report      reports: `report precision` (error against run time)
   codegen     regenerate the generated kernels (--check: test they are current)
