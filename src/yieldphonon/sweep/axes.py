@@ -273,7 +273,8 @@ _COORD_ATTRS = {"h": {"long_name": "overlap h (spacing (1 - h) d)", "units": "1"
                 "gamma_max": {"long_name": "|gamma| range of the path", "units": "1"},
                 "orientation": {"long_name": "orientation as given (2D: degrees; 3D: Miller directions)"},
                 "potential": {"long_name": "pair potential as given"}, "sense": {"long_name": "loading sense"},
-                "loading": {"long_name": "loading path F = I + gamma G"}, "lattice": {"long_name": "lattice"}}
+                "loading": {"long_name": "loading path F = I + gamma G"}, "lattice": {"long_name": "lattice"},
+                "normal": {"long_name": "index of the shear-plane normal (normal_vector, normal_label)"}}
 
 
 def make_grid(base, axes) -> Grid:

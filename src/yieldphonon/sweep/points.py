@@ -154,6 +154,20 @@ def error_text(exc) -> str:
     return text[:2000]
 
 
+_MODULES = {"stability": ("yieldphonon.numeric.stability", "yieldphonon.numeric.yielding"),
+            "continuum": ("yieldphonon.numeric.yielding",), "lattice": ("yieldphonon.numeric.lattice",),
+            "vdos_exponent": ("yieldphonon.numeric.strain", "yieldphonon.numeric.vdos")}
+
+
+def warm(quantity):
+    """Import what ``quantity`` needs (once per worker process), so that a point's ``seconds`` is its own."""
+    import importlib
+
+    for mod in ("yieldphonon.resolve", *_MODULES[quantity], "scipy.optimize"):
+        importlib.import_module(mod)
+
+
 def evaluate_batch(spec, quantity, options, n_xyz, points) -> list:
     """[(flat index, values)] of ``points`` = [(flat index, changes)] (the task a worker runs)."""
+    warm(quantity)
     return [(flat, evaluate(spec, changes, quantity, options, n_xyz)) for flat, changes in points]

@@ -89,10 +89,12 @@ def sweep(model, quantity="stability", *, client=None, store=None, resume=True, 
 
     Examples
     --------
-    >>> import yieldphonon as yp                                              # doctest: +SKIP
-    >>> ds = yp.sweep(yp.Model("triangular", "hertz", h=0.05), h=[0.02, 0.05], sense=["positive", "negative"])
-    >>> ds.gamma_c.sel(h=0.05, sense="positive").item()                       # doctest: +SKIP
-    0.11140673261145544
+    A local cluster takes a few seconds to start, so this example is not run as a doctest
+    (``tests/sweep`` runs the same)::
+
+        import yieldphonon as yp
+        ds = yp.sweep(yp.Model("triangular", "hertz", h=0.05), h=[0.02, 0.05], sense=["positive", "negative"])
+        ds.gamma_c.sel(h=0.05, sense="positive").item()      # 0.11140673261145544, as yp.stability
     """
     from yieldphonon.model.model import Model
     from yieldphonon.sweep.axes import AXES, Grid
