@@ -21,7 +21,9 @@ Standard library only.
 from __future__ import annotations
 
 import ast
+import decimal
 import math
+import numbers
 import re
 from dataclasses import dataclass
 from fractions import Fraction
@@ -151,12 +153,9 @@ def parse(text, allowed=(), name="expression", functions=()) -> Expr:
         if not text.names <= set(allowed):
             raise ParameterError(name, f"uses names {sorted(text.names - set(allowed))} not allowed here")
         return text
-    if isinstance(text, bool):
-        raise ParameterError(name, f"must be an expression or a number, got {text!r}")
-    if isinstance(text, (int, float, Fraction)):
-        if isinstance(text, float) and not math.isfinite(text):
-            raise ParameterError(name, f"must be finite, got {text!r}")
-        text = repr(text) if not isinstance(text, Fraction) else f"{text.numerator}/{text.denominator}"
+    num = _as_number(text, name)
+    if num is not None:
+        text = num
     if not isinstance(text, str):
         raise ParameterError(name, f"must be a string expression or a number, got {type(text).__name__}")
     if len(text) > MAX_CHARS:
@@ -175,6 +174,34 @@ def parse(text, allowed=(), name="expression", functions=()) -> Expr:
     except RecursionError:
         raise ParameterError(name, f"expression nested deeper than {MAX_DEPTH} levels") from None
     return Expr(text=text.strip(), node=node, names=frozenset(used))
+
+
+def _as_number(value, name):
+    """The text of a number of any numeric type (int, float, Fraction, Decimal, NumPy scalars), else None.
+
+    Integers and fractions exactly (``p/q``); floats by their shortest repr (the
+    decimal that rounds back to them: ``0.1`` is 1/10, as typed). Bools, complex
+    and non-finite numbers are refused.
+    """
+    if isinstance(value, bool):
+        raise ParameterError(name, f"must be an expression or a number, got {value!r}")
+    if isinstance(value, (str, Expr)):
+        return None
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    if isinstance(value, numbers.Rational):
+        return f"{int(value.numerator)}/{int(value.denominator)}"
+    if isinstance(value, (numbers.Real, decimal.Decimal)):
+        try:
+            x = float(value)
+        except (OverflowError, ValueError):
+            x = math.inf
+        if not math.isfinite(x) or (isinstance(value, decimal.Decimal) and not value.is_finite()):
+            raise ParameterError(name, f"must be finite, got {value!r}")
+        return str(value) if isinstance(value, decimal.Decimal) else repr(x)
+    if isinstance(value, numbers.Complex):
+        raise ParameterError(name, f"must be real, got the complex number {value!r}")
+    return None
 
 
 class _Undefined(Exception):
@@ -287,12 +314,15 @@ def parse_number(text, name="value") -> Fraction:
         return text
     if isinstance(text, bool):
         raise ParameterError(name, f"must be a number or a fraction p/q, got {text!r}")
-    if isinstance(text, int):
-        return Fraction(text)
-    if isinstance(text, float):
-        if not math.isfinite(text):
+    if isinstance(text, numbers.Integral):
+        return Fraction(int(text))
+    if isinstance(text, numbers.Rational):
+        return Fraction(int(text.numerator), int(text.denominator))
+    if isinstance(text, numbers.Real):
+        x = float(text)
+        if not math.isfinite(x):
             raise ParameterError(name, f"must be finite, got {text!r}")
-        return Fraction(repr(text)) if "e" not in repr(text) else Fraction(text)
+        return Fraction(repr(x)) if "e" not in repr(x) else Fraction(x)
     if not isinstance(text, str) or len(text) > 64:
         raise ParameterError(name, f"must be a number or a fraction p/q, got {text!r}"[:200])
     m = _NUMBER.match(text)

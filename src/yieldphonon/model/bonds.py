@@ -32,10 +32,12 @@ import numpy as np
 
 from yieldphonon.errors import ParameterError
 
-__all__ = ["BondSet", "enumerate_bonds", "MAX_BONDS"]
+__all__ = ["BondSet", "enumerate_bonds", "MAX_BONDS", "MAX_CUTOFF_RATIO"]
 
 MAX_BONDS = 4000
 """Most bond pairs a model may have (a cutoff of ~6 spacings in 3D)."""
+MAX_CUTOFF_RATIO = 1000.0
+"""Largest cutoff / spacing accepted (beyond, the bond set could not be enumerated)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,20 +109,28 @@ def enumerate_bonds(lattice, Q, G, spacing, cutoff, gamma_max) -> BondSet:
     """
     dim = lattice.dim
     A = lattice.primitive
-    # |F e| >= s_min(F) |e| >= s_min(F) s_min(A) |n|: bound the search box
+    ratio = cutoff / spacing if spacing > 0 else math.inf
+    if not (math.isfinite(ratio) and ratio <= MAX_CUTOFF_RATIO):
+        raise ParameterError("spacing", f"spacing {spacing:g} d is too small for the cutoff {cutoff:g} d (at most "
+                                        f"{MAX_CUTOFF_RATIO:g} spacings: a bond set of at most {MAX_BONDS} pairs)")
+    # |R| = a |F e| >= a s_min(F) |e|: a bond inside the cutoff has |e| < L = r_c / (a min_gamma s_min(F)). s_min
+    # over the whole path: on a grid, less the most it can drop between grid points (Weyl: |d s_min / d gamma| <= |G|)
     gs = np.linspace(-gamma_max, gamma_max, 41)
     smin_F = min(float(np.linalg.svd(np.eye(dim) + g * G, compute_uv=False)[-1]) for g in gs)
-    smin_A = float(np.linalg.svd(Q @ A.T, compute_uv=False)[-1])
+    smin_F -= 0.5 * (gs[1] - gs[0]) * float(np.linalg.norm(G, 2))
     if smin_F <= 1e-6:
         raise ParameterError("gamma_max", f"the loading F(gamma) becomes singular for |gamma| <= {gamma_max:g}")
-    nmax = int(math.ceil(cutoff / (spacing * smin_F * smin_A) * (1 + 1e-9)))
-    est = (2 * nmax + 1) ** dim
-    vol_est = (cutoff / spacing) ** dim * (math.pi if dim == 2 else 4 * math.pi / 3) / abs(np.linalg.det(A)) / smin_F**dim
+    L = cutoff / (spacing * smin_F) * (1 + 1e-9)
+    # e = M n with M = Q A^T, so n_i = (M^-1 e)_i and |n_i| <= |row i of M^-1| |e| < |row i of M^-1| L: the exact
+    # box for any basis, however skewed (a reduced basis, as Lattice.custom gives, keeps it small)
+    Minv = np.linalg.inv(Q @ A.T)
+    nmax_i = [int(math.floor(L * float(np.linalg.norm(Minv[i])) * (1 + 1e-9))) + 1 for i in range(dim)]
+    est = math.prod(2 * n + 1 for n in nmax_i)
+    vol_est = ratio**dim * (math.pi if dim == 2 else 4 * math.pi / 3) / abs(np.linalg.det(A)) / smin_F**dim
     if vol_est / 2 > MAX_BONDS or est > 50 * MAX_BONDS * 8:
         raise ParameterError("potential", f"cutoff {cutoff:g} d at spacing {spacing:g} d gives about {vol_est / 2:.0f} "
                                           f"bond pairs (at most {MAX_BONDS})")
-    rng = range(-nmax, nmax + 1)
-    ns = np.array([n for n in itertools.product(rng, repeat=dim) if any(n)], dtype=np.int64)
+    ns = np.array([n for n in itertools.product(*(range(-m, m + 1) for m in nmax_i)) if any(n)], dtype=np.int64)
     # one of each pair: first nonzero coordinate positive
     first = ns[np.arange(ns.shape[0]), np.argmax(ns != 0, axis=1)]
     ns = ns[first > 0]

@@ -56,6 +56,11 @@ class Lattice:
         return len(self.vectors)
 
     @cached_property
+    def key(self) -> tuple:
+        """The identity: the exact vectors (expression trees), the exact Gram matrix, the cubic flag and the name."""
+        return (self.name, tuple(tuple(x.node for x in r) for r in self.vectors), self.gram, self.cubic)
+
+    @cached_property
     def primitive(self) -> np.ndarray:
         """Primitive vectors as floats, shape (dim, dim), rows a_i."""
         return np.array([[evaluate(x) for x in row] for row in self.vectors])

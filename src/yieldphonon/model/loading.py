@@ -47,6 +47,11 @@ class Loading:
     def dim(self):
         return len(self.G_exact)
 
+    @cached_property
+    def key(self) -> tuple:
+        """The identity: the name, the exact G (expression trees) and the sense."""
+        return (self.name, tuple(tuple(x.node for x in r) for r in self.G_exact), self.sense)
+
     def F(self, gamma) -> np.ndarray:
         """The deformation gradient, shape (..., dim, dim) for ``gamma`` of shape (...)."""
         g = np.asarray(gamma, dtype=float)

@@ -24,6 +24,7 @@ from yieldphonon.model.lattices import Lattice, get_lattice
 from yieldphonon.model.loading import Loading, parse_loading
 from yieldphonon.model.orientation import Orientation, parse_orientation
 from yieldphonon.model.potentials import Potential, get_potential
+from yieldphonon.model.validity import check_potential
 
 __all__ = ["Model", "GAMMA_MAX", "H_MIN"]
 
@@ -80,43 +81,18 @@ class Model:
         self.gamma_max = gmax
         pot = self.potential
         rc = pot.cutoff_value
-        if h is not None and spacing is not None:
-            raise ParameterError("h", "give h or spacing, not both")
-        if h is not None:
-            h_exact = h  # a decimal string keeps all its digits on the mpmath path
-            if isinstance(h, str):
-                from yieldphonon.expressions import parse_number
-
-                h = float(parse_number(h, "h"))
-            h = float(check_finite("h", h))
-            if pot.is_contact:
-                if not H_MIN <= h < 1:
-                    raise ParameterError("h", f"must be in [{H_MIN:g}, 1) for the contact potential {pot.name}, got {h!r}")
-            elif not h < 1:
-                raise ParameterError("h", f"must be < 1 (spacing (1 - h) d > 0), got {h!r}")
-            a = 1.0 - h
-            deficit = h if abs(rc - 1.0) == 0 else rc - a
-            self.spacing_source = ("h", h_exact if isinstance(h_exact, str) else h)
-        elif spacing is not None:
-            a = float(check_finite("spacing", spacing))
-            if not a > 0:
-                raise ParameterError("spacing", f"must be > 0, got {spacing!r}")
-            h = 1.0 - a
-            deficit = rc - a
-            self.spacing_source = ("spacing", a)
-        else:
-            if "h" in pot.spacing.names:
-                raise ParameterError("h", f"is required for the contact potential {pot.name} (0 < h < 1)")
-            a = pot.spacing_value()
-            h = 1.0 - a
-            deficit = rc - a
-            self.spacing_source = ("default", pot.spacing)
+        a, h, deficit, self.spacing_source = _spacing(pot, rc, h, spacing)
         self.h = float(h)
         self.spacing = float(a)
         self.deficit = float(deficit)
-        self.bonds: BondSet = enumerate_bonds(self.lattice, self.orientation.Q, self.loading.G, a, rc, gmax)
+        src = {"h": "h", "spacing": "spacing"}.get(self.spacing_source[0], "potential")
+        try:
+            self.bonds: BondSet = enumerate_bonds(self.lattice, self.orientation.Q, self.loading.G, a, rc, gmax)
+        except ParameterError as exc:
+            raise (exc.renamed(src) if exc.name in ("spacing", "potential") else exc) from None
         if not np.any(self.bonds.norm_minus_one == 0) and pot.is_contact:
             raise ParameterError("lattice", "no nearest-neighbour bond found")
+        check_potential(self)
 
     # ----------------------------------------------------------------- derived
     @property
@@ -136,8 +112,21 @@ class Model:
 
     @cached_property
     def cell_volume(self) -> float:
-        """Volume (area in 2D) per particle, units d^dim (independent of gamma for det F = 1)."""
+        """Volume (area in 2D) per particle at gamma = 0, units d^dim; under load use :meth:`volume`."""
         return float(abs(np.linalg.det(self.lattice.primitive)) * self.spacing**self.dim)
+
+    def volume(self, gamma=0.0):
+        """Volume (area in 2D) per particle of the deformed cell, V(gamma) = V(0) |det F(gamma)|, units d^dim.
+
+        The one place every volume-dependent quantity (stress, elastic constants,
+        the VDOS prefactor) takes its volume from. With the affine loadings
+        F = I + gamma G, det F = 1 for simple shear and 1 - gamma^2 for the
+        package's (linear) pure shear. A float for a scalar ``gamma``, else an
+        array of its shape.
+        """
+        g = np.asarray(self.check_gamma(gamma), dtype=float)
+        v = self.cell_volume * np.abs(np.linalg.det(self.loading.F(g)))
+        return float(v) if v.ndim == 0 else v
 
     def primitive_vectors(self, gamma=0.0) -> np.ndarray:
         """Lab-frame primitive vectors s_i = a F(gamma) Q a_i (rows), shape (dim, dim), units d."""
@@ -171,22 +160,32 @@ class Model:
         """The keyword arguments that rebuild this model."""
         out = {"lattice": self.lattice, "potential": self.potential, "orientation": self.orientation,
                "loading": self.loading, "sense": self.loading.sense_name, "gamma_max": self.gamma_max}
-        if self.potential.is_contact:
-            out["h"] = self.h
-        else:
-            out["spacing"] = self.spacing
+        kind, val = self.spacing_source
+        if kind in ("h", "spacing"):
+            out[kind] = val  # as given (a decimal string stays one)
         return out
 
     @cached_property
     def key(self) -> tuple:
-        """A hashable identity (caches)."""
-        lat = (self.lattice.name, tuple(tuple(x.text for x in r) for r in self.lattice.vectors))
-        # how the spacing was given matters on the mpmath path: h = 0.05 (a binary float) and h = "0.05" (the
-        # decimal, exactly) are different crystals at 20 digits
+        """The identity (equality, hash, caches): exact data only, never a display label.
+
+        The lattice's exact vectors, the potential's definition, the spacing as
+        floats and how it was given (h = 0.05, a binary float, and h = "0.05", the
+        decimal, are different crystals at 20 digits), the exact orientation
+        matrix, the exact loading G and sense, and gamma_max.
+        """
         kind, val = self.spacing_source
-        source = (kind, type(val).__name__, repr(val) if isinstance(val, (str, float)) else str(val))
-        return (lat, self.potential.definition(), self.h, self.spacing, source, self.orientation.label,
-                tuple(tuple(x.text for x in r) for r in self.loading.G_exact), self.loading.sense, self.gamma_max)
+        if isinstance(val, str):
+            from yieldphonon.expressions import parse_number
+
+            source = (kind, "decimal", parse_number(val, kind))
+        elif isinstance(val, float):
+            source = (kind, "float", val)
+        else:
+            source = (kind, "expression", val.node)
+        pot = self.potential
+        return (self.lattice.key, (pot.definition(), pot.kernel, pot.params), self.h, self.spacing, source,
+                self.orientation.key, self.loading.key, self.gamma_max)
 
     def __eq__(self, other):
         return isinstance(other, Model) and self.key == other.key
@@ -230,3 +229,52 @@ class Model:
         ang = self.orientation.angle
         return (self.lattice.name == "triangular" and self.potential.power_law and self.potential.is_contact
                 and self.loading.name == "simple-shear" and ang is not None and ang % 60 == 0)
+
+
+def _spacing(pot, rc, h, spacing):
+    """(a, h, r_c - a, source) from ``h``, ``spacing`` or the potential's default; ParameterError if invalid.
+
+    A contact's spacing is (1 - h) d with H_MIN <= h < 1, however it is given
+    (``spacing=a`` is h = 1 - a). ``h`` of a potential whose default spacing
+    depends on it is that dependence; of any other potential it is refused.
+    """
+    if h is not None and spacing is not None:
+        raise ParameterError("h", "give h or spacing, not both")
+    if h is not None:
+        h_exact = h  # a decimal string keeps all its digits on the mpmath path
+        if isinstance(h, str):
+            from yieldphonon.expressions import parse_number
+
+            hf = float(parse_number(h, "h"))
+        else:
+            hf = float(check_finite("h", h))
+        if pot.is_contact:
+            if not H_MIN <= hf < 1:
+                raise ParameterError("h", f"must be in [{H_MIN:g}, 1) for the contact potential {pot.name}, got {h!r}")
+            a = 1.0 - hf
+            deficit = hf if rc == 1.0 else rc - a
+        elif "h" in pot.spacing.names:
+            a = pot.spacing_value(hf)
+            if not a > 0:
+                raise ParameterError("h", f"the spacing {pot.spacing.text} of {pot.name} must be > 0, got {a:g} d "
+                                          f"at h = {h!r}")
+            deficit = rc - a
+        else:
+            raise ParameterError("h", f"is the overlap of a contact potential (spacing (1 - h) d); {pot.name} is not "
+                                      f"a contact: give spacing instead (its default is {pot.spacing.text})")
+        return a, hf, deficit, ("h", h_exact if isinstance(h_exact, str) else hf)
+    if spacing is not None:
+        a = float(check_finite("spacing", spacing))
+        if not a > 0:
+            raise ParameterError("spacing", f"must be > 0, got {spacing!r}")
+        if pot.is_contact and not H_MIN <= 1.0 - a < 1:
+            raise ParameterError("spacing", f"a contact's spacing is (1 - h) d with {H_MIN:g} <= h < 1, so it must be "
+                                            f"in (0, 1 - {H_MIN:g}] d for {pot.name}, got {spacing!r}")
+        return a, 1.0 - a, rc - a, ("spacing", a)
+    if "h" in pot.spacing.names:
+        raise ParameterError("h", f"is required for the contact potential {pot.name} (0 < h < 1)")
+    a = pot.spacing_value()
+    if not a > 0:
+        raise ParameterError("potential", f"the default spacing {pot.spacing.text} of {pot.name} must be > 0, "
+                                          f"got {a:g} d")
+    return a, 1.0 - a, rc - a, ("default", pot.spacing)

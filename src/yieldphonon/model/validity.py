@@ -1,0 +1,5 @@
+"""Placeholder (filled in below)."""
+
+
+def check_potential(model):
+    return None
