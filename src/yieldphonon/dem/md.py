@@ -69,23 +69,35 @@ _PHYSICS = ("version", "model", "basis", "gamma_start", "gamma_end", "rate", "dt
 
 
 def model_spec(model) -> dict:
-    """A JSON-ready spec that rebuilds ``model`` (:func:`model_from_spec`); simple shear only."""
+    """A JSON-ready spec that rebuilds ``model`` (:func:`model_from_spec`); simple shear only.
+
+    Exact data only: the orientation's label parses back to the same matrix, the
+    spacing is passed as it was given (a decimal string stays one), a custom
+    lattice by its exact vectors and name; ``model_from_spec(model_spec(m)) == m``.
+    """
     from yieldphonon.model import LATTICES
 
     lat = model.lattice
-    lattice = lat.name if LATTICES.get(lat.name) == lat else [[x.text for x in r] for r in lat.vectors]
+    lattice = lat.name if LATTICES.get(lat.name) == lat else {"name": lat.name,
+                                                               "vectors": [[x.text for x in r] for r in lat.vectors]}
     ori = model.orientation.label
-    return {"lattice": lattice, "potential": model.potential.name, "h": model.h,
+    kind, val = model.spacing_source
+    spacing = {kind: val} if kind in ("h", "spacing") else {}
+    return {"lattice": lattice, "potential": model.potential.name, **spacing,
             "orientation": None if ori == "default" else ori, "sense": model.loading.sense_name,
             "gamma_max": model.gamma_max}
 
 
 def model_from_spec(spec):
-    """The Model of :func:`model_spec` (data only: names, numbers, Miller text)."""
-    from yieldphonon.model import Model
+    """The Model of :func:`model_spec` (data only: names, numbers, exact texts)."""
+    from yieldphonon.model import Lattice, Model
 
-    return Model(spec["lattice"], spec["potential"], h=spec["h"], orientation=spec["orientation"],
-                 sense=spec["sense"], gamma_max=spec["gamma_max"])
+    lat = spec["lattice"]
+    if isinstance(lat, dict):
+        lat = Lattice.custom(lat["vectors"], name=lat["name"])
+    spacing = {k: spec[k] for k in ("h", "spacing") if k in spec}
+    return Model(lat, spec["potential"], **spacing, orientation=spec["orientation"], sense=spec["sense"],
+                 gamma_max=spec["gamma_max"])
 
 
 def md_steps(gamma_start, gamma_end, rate, dt) -> int:
