@@ -61,7 +61,7 @@ _LAZY = {
     "resolve_strain": "yieldphonon.numeric.strain", "vdos": "yieldphonon.numeric.vdos",
     "stress": "yieldphonon.numeric.elastic", "born_matrix": "yieldphonon.numeric.elastic",
     "eigenmode": "yieldphonon.numeric.eigenmode", "run_dem": "yieldphonon.dem",
-    "reproduce": "yieldphonon.scenes:run", "sweep": "yieldphonon.sweep.run",
+    "reproduce": "yieldphonon.scenes:run", "sweep": "yieldphonon.sweep:_package",
 }
 
 __all__ = ["__version__", "ConvergenceError", "NoYieldError", "ParameterError", "YieldphononError", *sorted(_LAZY)]

@@ -1,6 +1,8 @@
 r"""Maps: many models through one criterion on dask.distributed, into an xarray Dataset written to zarr.
 
-:func:`sweep` takes a base model and axes (model parameters with lists of values) and
+``yp.sweep(model, quantity="stability", *, client=None, store=None, resume=True, progress=None,
+netcdf=None, scheduler=None, workers=None, **axes)`` is :func:`yieldphonon.sweep.run.sweep` (this
+package is callable: ``yp.sweep`` is the package, calling it calls that function). It takes a base model and axes (model parameters with lists of values) and
 computes one quantity at every point of their grid, each point a pure task on a
 dask.distributed worker; the results go to an :class:`xarray.Dataset` (dims = the axes)
 and, with ``store=``, incrementally to a zarr store that a rerun resumes::
@@ -44,9 +46,24 @@ are NumPy-bound and hold the GIL between kernels.
 
 from __future__ import annotations
 
+import sys
+import types
+
 from yieldphonon.sweep.run import sweep
 from yieldphonon.sweep.store import load
 from yieldphonon.sweep.summary import summarize
 from yieldphonon.sweep.systems import shear_direction, stereographic, triangle_normals
 
 __all__ = ["sweep", "load", "summarize", "triangle_normals", "shear_direction", "stereographic"]
+
+
+class _CallablePackage(types.ModuleType):
+    """``yieldphonon.sweep(...)`` calls :func:`sweep`: the package and the function share the name ``yp.sweep``
+    (importing the subpackage sets the attribute of the parent package to the package itself)."""
+
+    def __call__(self, *args, **kwargs):
+        return sweep(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallablePackage
+_package = sys.modules[__name__]
