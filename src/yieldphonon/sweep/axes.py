@@ -123,9 +123,15 @@ def _plain_axis(name, values, base, lattice_swept):
                 parse_orientation(x, dim)
             _unique(name, xs)
             return np.array(xs), [{"orientation": x} for x in xs], xs
+        if dim == 3 and not lattice_swept and not any(isinstance(v, str) for v in vals):
+            # shear systems {normal, direction} or rotation matrices: held as the model's own label (it parses back)
+            labels = [parse_orientation(v, dim).label for v in vals]
+            _unique(name, labels)
+            return np.array(labels, dtype=object), [{"orientation": v} for v in vals], labels
         texts = [_text(name, v) if not n else None for v, n in zip(vals, nums)]
         if any(t is None for t in texts):
-            raise ParameterError(name, "give every orientation as a number (2D, degrees) or every one as text")
+            raise ParameterError(name, "give every orientation as a number (2D, degrees) or every one as text (3D: "
+                                       "or every one as a {normal, direction} mapping or a rotation matrix)")
         if not lattice_swept:
             for t in texts:
                 parse_orientation(t, dim)

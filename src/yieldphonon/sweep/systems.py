@@ -135,40 +135,10 @@ def normal_label(n) -> str:
     return "[" + " ".join(f"{x:.4f}".replace("-0.0000", "0.0000") for x in np.asarray(n, dtype=float)) + "]"
 
 
-def system_orientation(n, s):
-    """The orientation of the shear system (n, s): what :class:`~yieldphonon.model.Model` takes.
+def system_orientation(n, s) -> dict:
+    """The orientation of the shear system (n, s) as the model takes it: ``{"normal": n, "direction": s}``.
 
-    ``{"normal": n, "direction": s}`` (crystal frame) where the model accepts that
-    mapping; else the same rotation built here (rows: lab x = s, y = n, z = s x n in
-    crystal coordinates, each entry the exact float), labelled by its vectors.
+    Crystal-frame floats (exact data: the model's identity is these numbers); lab x = s,
+    y = n, z = s x n.
     """
-    n = [float(x) for x in n]
-    s = [float(x) for x in s]
-    spec = {"normal": n, "direction": s}
-    if _mapping_supported():
-        return spec
-    from yieldphonon.expressions import parse
-    from yieldphonon.model.orientation import Orientation
-
-    x, y = np.array(s), np.array(n)
-    z = np.cross(x, y)
-    rows = tuple(tuple(parse(repr(float(v))) for v in row) for row in (x, y, z))
-    label = f"normal={[float(v) for v in n]!r},direction={[float(v) for v in s]!r}"
-    return Orientation(label=label, matrix=rows)
-
-
-_SUPPORTED = []
-
-
-def _mapping_supported() -> bool:
-    """Whether :func:`yieldphonon.model.orientation.parse_orientation` takes a {normal, direction} mapping."""
-    if not _SUPPORTED:
-        from yieldphonon.model.orientation import parse_orientation
-
-        try:
-            q = parse_orientation({"normal": [1, 1, 1], "direction": [1, -1, 0]}, 3).Q
-            _SUPPORTED.append(bool(np.allclose(q[0], np.array([1, -1, 0]) / math.sqrt(2))
-                                   and np.allclose(q[1], np.ones(3) / math.sqrt(3))))
-        except (ParameterError, TypeError, ValueError, AttributeError):
-            _SUPPORTED.append(False)
-    return _SUPPORTED[0]
+    return {"normal": [float(x) for x in n], "direction": [float(x) for x in s]}
