@@ -65,7 +65,8 @@ def deferred_interrupt():
 def _diff(old, new, path="definition"):
     """The first difference between two JSON values, as text."""
     if isinstance(old, dict) and isinstance(new, dict):
-        for k in sorted(set(old) | set(new)):
+        first = ("format", "quantity", "options", "axes", "name", "values", "model")
+        for k in sorted(set(old) | set(new), key=lambda k: (first.index(k) if k in first else len(first), k)):
             if k not in old or k not in new or old[k] != new[k]:
                 if k in old and k in new:
                     return _diff(old[k], new[k], f"{path}.{k}")
