@@ -2,6 +2,13 @@
 
 A reader (or a crashed run) never sees a half-written file, and a failed write
 leaves nothing at the target path. Standard library only.
+
+Results are never lost to a failing write (:func:`deliver`): the files of one
+output are written beside the target and renamed; if that fails after the
+work (a directory that vanished, a full disk, a path the up-front check could
+not see through, such as ``/proc`` as root), all of them go to a fallback
+directory under the cache (``<cache>/unsaved/``, else the system's temporary
+directory) and :class:`OutputError` says where.
 """
 
 from __future__ import annotations
@@ -10,8 +17,29 @@ import contextlib
 import os
 import stat
 import tempfile
+import time
 
 from yieldphonon.errors import ParameterError
+
+__all__ = ["check_writable", "atomic_output", "atomic_write", "deliver", "OutputError", "fallback_dir"]
+
+
+class OutputError(ParameterError):
+    """An output could not be written where asked; ``saved_to`` lists where its files went instead.
+
+    A :class:`~yieldphonon.errors.ParameterError` (exit code 2 on the command
+    line, the flag named). ``saved_to`` is empty if even the fallback failed;
+    ``result`` may carry the result object itself (e.g. a DEM run's).
+    """
+
+    def __init__(self, name, message, saved_to=(), result=None):
+        super().__init__(name, message)
+        self.saved_to = list(saved_to)
+        self.result = result
+
+    def renamed(self, name):
+        new = OutputError(name, self.message, self.saved_to, self.result)
+        return new
 
 
 def check_writable(path, name="--out", directory=False):
@@ -31,6 +59,13 @@ def check_writable(path, name="--out", directory=False):
         raise ParameterError(name, f"directory is not writable: {probe!r}")
     if not directory and os.path.isdir(path):
         raise ParameterError(name, f"is a directory, expected a file path: {path!r}")
+    # os.access says yes to root everywhere (/proc, /sys, read-only mounts): create a file there to know
+    try:
+        fd, tmp = tempfile.mkstemp(dir=probe, prefix=".yieldphonon-probe-")
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as exc:
+        raise ParameterError(name, f"cannot create a file in {probe!r}: {exc.strerror or exc}") from None
     return path
 
 
@@ -74,3 +109,70 @@ def atomic_write(path, data, mode=None):
     how = "wb" if isinstance(data, (bytes, bytearray)) else "w"
     with atomic_output(path, mode=mode) as tmp, open(tmp, how) as fh:
         fh.write(data)
+
+
+def fallback_dir() -> str:
+    """A fresh directory for outputs that could not be written where asked: ``<cache>/unsaved/<time>-<pid>``.
+
+    The system's temporary directory is used when the cache cannot be written.
+    """
+    stamp = time.strftime("%Y%m%d-%H%M%S") + f"-{os.getpid()}"
+    try:
+        from yieldphonon._cache import writable_cache_dir
+
+        base = writable_cache_dir("unsaved")
+    except Exception:  # noqa: BLE001 - any trouble with the cache: use the temporary directory
+        base = None
+    for root in ([str(base)] if base is not None else []) + [tempfile.gettempdir()]:
+        try:
+            return tempfile.mkdtemp(prefix=stamp + "-", dir=root)
+        except OSError:
+            continue
+    raise OSError("no writable fallback directory (cache and temporary directory)")
+
+
+def deliver(path, writers, name="--out", result=None):
+    """Write one output, its files ``path + suffix`` for each ``(suffix, write)`` in ``writers``, atomically.
+
+    ``write(tmp)`` writes one file at the temporary path ``tmp``. All files are
+    written beside the target and renamed into place; if any of that fails
+    with an OSError, the ones already renamed are removed again (an output is
+    all its files or none) and every file is written to :func:`fallback_dir`.
+
+    Returns
+    -------
+    list of str
+        The paths written (at the target).
+
+    Raises
+    ------
+    OutputError
+        Named ``name``: the target could not be written; the message and
+        ``saved_to`` say where the files went (``result`` is attached).
+    """
+    path = os.fspath(path)
+    done = []
+    try:
+        for suffix, write in writers:
+            with atomic_output(path + suffix, suffix=os.path.splitext(path + suffix)[1]) as tmp:
+                write(tmp)
+            done.append(path + suffix)
+        return done
+    except OSError as exc:
+        why = f"{exc.strerror or exc}" + (f": {exc.filename!r}" if getattr(exc, "filename", None) else "")
+        for p in done:
+            with contextlib.suppress(OSError):
+                os.unlink(p)
+    try:
+        where = fallback_dir()
+        saved = []
+        for suffix, write in writers:
+            target = os.path.join(where, os.path.basename(path) + suffix)
+            with atomic_output(target, suffix=os.path.splitext(target)[1]) as tmp:
+                write(tmp)
+            saved.append(target)
+    except OSError as exc2:
+        raise OutputError(name, f"cannot write {path} ({why}), nor a copy in a fallback directory "
+                                f"({exc2.strerror or exc2}): the output is lost", (), result) from None
+    files = saved[0] + (f" (and {', '.join(os.path.basename(p) for p in saved[1:])} beside it)" if saved[1:] else "")
+    raise OutputError(name, f"cannot write {path} ({why}); the result was saved to {files} instead", saved, result)

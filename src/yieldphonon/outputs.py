@@ -20,7 +20,10 @@ command line or call, the model and every parameter, and the units:
     :func:`open_table` returns a :class:`pandas.DataFrame` with the
     provenance in ``attrs``.
 
-All writes are atomic (:mod:`yieldphonon._io`).
+All writes are atomic (:mod:`yieldphonon._io`), and an output whose write
+fails after the work is not lost: its files go to a fallback directory and
+:class:`~yieldphonon._io.OutputError` (a ParameterError naming ``--out``) says
+where (:func:`yieldphonon._io.deliver`).
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ import sys
 
 import numpy as np
 
-from yieldphonon._io import atomic_output, atomic_write, check_writable
+from yieldphonon._io import check_writable, deliver
 from yieldphonon.errors import ParameterError
 
 __all__ = ["provenance", "json_safe", "dumps", "write_json", "write_arrays", "write_csv", "open_dataset", "open_table",
@@ -90,12 +93,20 @@ def dumps(obj, **kw) -> str:
     return json.dumps(json_safe(obj), allow_nan=False, **kw)
 
 
-def write_json(path, obj, provenance_=None):
-    """``obj`` (a dict) with its provenance, atomically."""
+def _text(data):
+    def write(tmp):
+        with open(tmp, "w") as fh:
+            fh.write(data)
+
+    return write
+
+
+def write_json(path, obj, provenance_=None, name="--out"):
+    """``obj`` (a dict) with its provenance, atomically (:func:`~yieldphonon._io.deliver`)."""
     data = dict(obj)
     if provenance_ is not None:
         data["provenance"] = provenance_
-    atomic_write(path, dumps(data, indent=1) + "\n")
+    deliver(path, [("", _text(dumps(data, indent=1) + "\n"))], name)
     return path
 
 
@@ -117,27 +128,34 @@ def _sidecar(variables, prov):
                               "long_name": v.long_name, "dtype": str(v.data.dtype)} for k, v in variables.items()}}
 
 
-def write_arrays(path, variables: dict, prov: dict):
-    """Write ``{name: Variable}`` to ``path`` (.npz + sidecar, or .nc via xarray), atomically; returns the paths."""
+def write_arrays(path, variables: dict, prov: dict, name="--out"):
+    """Write ``{name: Variable}`` to ``path`` (.npz + sidecar, or .nc via xarray), atomically; returns the paths.
+
+    Raises :class:`~yieldphonon._io.OutputError` (the files saved elsewhere) if the write fails.
+    """
     path = os.fspath(path)
-    check_writable(path, "--out")
+    check_writable(path, name)
     if path.endswith(".nc"):
         ds = _to_xarray(variables, prov)
-        with atomic_output(path, suffix=".nc") as tmp:
-            ds.to_netcdf(tmp, engine="scipy")
-        return [path]
+        return deliver(path, [("", lambda tmp: ds.to_netcdf(tmp, engine="scipy"))], name)
     if not path.endswith(".npz"):
-        raise ParameterError("--out", f"array outputs end in .npz or .nc, got {path!r}")
-    with atomic_output(path, suffix=".npz") as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, **{k: v.data for k, v in variables.items()})
-    atomic_write(path + ".json", dumps(_sidecar(variables, prov), indent=1) + "\n")
-    return [path, path + ".json"]
+        raise ParameterError(name, f"array outputs end in .npz or .nc, got {path!r}")
+
+    def npz(tmp):
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **{k: v.data for k, v in variables.items()})
+
+    return deliver(path, [("", npz), (".json", _text(dumps(_sidecar(variables, prov), indent=1) + "\n"))], name)
 
 
-def write_csv(path, columns: dict, prov: dict, units: dict | None = None):
-    """A CSV of 1-D ``columns`` (ints stay ints, floats to 17 digits) and its sidecar, atomically."""
+def write_csv(path, columns: dict, prov: dict, units: dict | None = None, name="--out", summary=None):
+    """A CSV of 1-D ``columns`` (ints stay ints, floats to 17 digits) and its sidecar, atomically.
+
+    ``summary`` (a dict) is stored in the sidecar. Raises :class:`~yieldphonon._io.OutputError` (the files
+    saved elsewhere) if the write fails.
+    """
     path = os.fspath(path)
-    check_writable(path, "--out")
+    check_writable(path, name)
     names = list(columns)
     cols = [np.asarray(columns[n]) for n in names]
     n = len(cols[0]) if cols else 0
@@ -148,14 +166,17 @@ def write_csv(path, columns: dict, prov: dict, units: dict | None = None):
         v = float(x)
         return f"{v:.17g}" if math.isfinite(v) else ""
 
-    with atomic_output(path, suffix=".csv") as tmp, open(tmp, "w", newline="") as fh:
-        fh.write(",".join(names) + "\n")
-        for i in range(n):
-            fh.write(",".join(fmt(c[i], c.dtype.kind) for c in cols) + "\n")
+    def table(tmp):
+        with open(tmp, "w", newline="") as fh:
+            fh.write(",".join(names) + "\n")
+            for i in range(n):
+                fh.write(",".join(fmt(c[i], c.dtype.kind) for c in cols) + "\n")
+
     side = {"format": "yieldphonon-table-1", "provenance": prov,
             "columns": {k: {"units": (units or {}).get(k, ""), "dtype": str(np.asarray(columns[k]).dtype)} for k in names}}
-    atomic_write(path + ".json", dumps(side, indent=1) + "\n")
-    return [path, path + ".json"]
+    if summary is not None:
+        side["summary"] = summary
+    return deliver(path, [("", table), (".json", _text(dumps(side, indent=1) + "\n"))], name)
 
 
 def _to_xarray(variables, prov):

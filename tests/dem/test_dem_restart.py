@@ -63,7 +63,7 @@ def test_interrupt_writes_the_curve_and_restart_and_resume_is_bitwise(tmp_path, 
     step = int(part.step[-1])
     assert 12_000 <= step <= 13_000  # stopped at the next chunk boundary
     assert sorted(os.listdir(rdir)) == sorted([f"restart-{step}.lmp", f"snapshot-{step}.npz", f"curve-{step}.csv",
-                                               "state.json"])
+                                               "state.json", ".lock"])
     state = json.loads((rdir / "state.json").read_text())
     assert state["step"] == step and not state["complete"]
     saved = read_curve(out)  # the partial curve, atomically written, integers as integers
@@ -89,15 +89,19 @@ def test_writing_restarts_does_not_change_the_run(tmp_path, uninterrupted):
     assert json.loads((tmp_path / "state.json").read_text())["complete"]
 
 
-def test_resume_refuses_another_run_and_starts_fresh_without_state(tmp_path):
+def test_resume_refuses_another_run_and_a_directory_without_a_restart(tmp_path):
     with pytest.raises(DemInterrupted):
         run_dem(PAPER, "lammps", restart_dir=tmp_path, progress=_stop_at(1000), **KW)
     with pytest.raises(ParameterError, match="another run") as exc:
         run_dem(PAPER, "lammps", restart_dir=tmp_path, resume=True, **{**KW, "rate": 2e-7})
     assert exc.value.name == "resume"
-    fresh = run_dem(PAPER, "lammps", restart_dir=tmp_path / "empty", resume=True,
-                    gamma_start=0.1, gamma_end=0.1 + 2e-5, rate=1e-6)
-    assert fresh.complete and fresh.meta["resumed_from_step"] is None
+    for empty in (tmp_path / "missing", tmp_path / "empty"):  # nothing to resume: refused, not started afresh
+        if empty.name == "empty":
+            empty.mkdir()
+        with pytest.raises(ParameterError, match="nothing to resume") as exc:
+            run_dem(PAPER, "lammps", restart_dir=empty, resume=True, gamma_start=0.1, gamma_end=0.1 + 2e-5, rate=1e-6)
+        assert exc.value.name == "resume" and not (empty / "state.json").exists()
+    assert not (tmp_path / "missing").exists()
 
 
 @pytest.mark.slow

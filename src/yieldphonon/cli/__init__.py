@@ -3,7 +3,13 @@
 Human-readable output by default, ``--json`` for machines. Bad input gives a
 one-line message naming the flag as typed and exit code 2; a numerical method
 that fails on valid input gives exit code 3; Ctrl-C stops within a second with
-exit code 130 and leaves no partial output file. Progress and notes go to
+exit code 130 and leaves no partial output file (``dem`` keeps the curve so far
+and its restart, and says where). Ctrl-C means SIGINT however it is delivered:
+:func:`main` installs Python's KeyboardInterrupt handler for SIGINT at start-up
+(and restores the caller's on return), so a run started from a shell that
+ignores SIGINT in its children (a background job ``cmd &`` of a script, some
+CI runners) still stops cleanly on ``kill -INT`` instead of only dying on
+SIGTERM/SIGKILL, which would lose a DEM restart. Progress and notes go to
 stderr through :mod:`logging` (``--verbose``, ``--quiet``). Each subcommand
 lives in its own module and imports only what it needs (the numeric ones
 never import SymPy).
@@ -14,7 +20,9 @@ from __future__ import annotations
 import importlib
 import logging
 import re
+import signal
 import sys
+import threading
 
 from yieldphonon.cli.args import Parser
 from yieldphonon.errors import ConvergenceError, ParameterError, YieldphononError
@@ -104,6 +112,7 @@ def main(argv=None) -> int:
         return 2
     cmd = "?"
     saved = None
+    old_sigint = _own_sigint()
     try:  # a Ctrl-C during start-up (imports, parsing) is an interruption too, not a traceback
         parser = build_parser()
         args = parser.parse_args(argv)
@@ -134,6 +143,25 @@ def main(argv=None) -> int:
         raise
     finally:
         _restore_logging(saved)
+        if old_sigint is not _NOT_SET:
+            signal.signal(signal.SIGINT, signal.SIG_DFL if old_sigint is None else old_sigint)
+
+
+def _own_sigint():
+    """Make SIGINT raise KeyboardInterrupt for this command, whatever the parent set (SIG_IGN in a background job).
+
+    Returns the previous handler (to restore; None if it was not set from Python), or ``_NOT_SET`` when not in
+    the main thread (signals cannot be set there).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return _NOT_SET
+    try:
+        return signal.signal(signal.SIGINT, signal.default_int_handler)
+    except (ValueError, OSError):  # pragma: no cover - no signals here (embedded interpreter)
+        return _NOT_SET
+
+
+_NOT_SET = object()
 
 
 def _interrupted(exc):

@@ -11,12 +11,27 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
+import re
 import sys
 
 from yieldphonon.errors import ParameterError
 
-__all__ = ["Parser", "Formatter", "finite_float", "integer", "float_list", "add_model_args", "model_from_args",
-           "add_strain_args", "add_output_args", "flags", "emit", "say"]
+__all__ = ["Parser", "Formatter", "finite_float", "integer", "float_list", "cells_flag", "add_model_args",
+           "model_from_args", "add_strain_args", "add_output_args", "flags", "emit", "say", "ascii_int"]
+
+# ASCII only: ``str.isdigit``, ``int`` and ``float`` also accept superscripts, other scripts' digits, "_" separators
+# and "infinity"; a flag's number is exactly what these patterns allow.
+_INT = re.compile(r"[+-]?[0-9]+")
+_FLOAT = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
+_NONFINITE = re.compile(r"[+-]?(inf|infinity|nan)", re.IGNORECASE)
+
+
+def ascii_int(text, max_digits=12):
+    """``int(text)`` if ``text`` (stripped of ASCII spaces) is an optionally signed run of ASCII digits, else None."""
+    t = text.strip(" \t")
+    if not _INT.fullmatch(t) or len(t.lstrip("+-")) > max_digits:
+        return None
+    return int(t)
 
 
 class Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
@@ -38,10 +53,12 @@ class Parser(argparse.ArgumentParser):
 def finite_float(flag, lo=None, hi=None, open_lo=False):
     """An argparse type: a finite float, optionally in [lo, hi] (or (lo, hi])."""
     def conv(text):
-        try:
-            x = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{flag} must be a number, got {text!r}") from None
+        t = text.strip(" \t")
+        if _NONFINITE.fullmatch(t):
+            raise argparse.ArgumentTypeError(f"{flag} must be finite, got {text!r}")
+        if not _FLOAT.fullmatch(t):
+            raise argparse.ArgumentTypeError(f"{flag} must be a number (ASCII digits), got {text!r}")
+        x = float(t)
         if not math.isfinite(x):
             raise argparse.ArgumentTypeError(f"{flag} must be finite, got {text!r}")
         if lo is not None and (x < lo or (open_lo and x == lo)):
@@ -54,16 +71,18 @@ def finite_float(flag, lo=None, hi=None, open_lo=False):
     return conv
 
 
-def integer(flag, lo=None, hi=None):
-    """An argparse type: an integer (digits only; ``1e9`` and ``10**21`` are refused), optionally in [lo, hi]."""
+def integer(flag, lo=None, hi=None, why=""):
+    """An argparse type: an integer (ASCII digits only; ``1e9``, ``10**21``, ``²`` and ``٣`` are refused) in [lo, hi].
+
+    ``why`` is appended to the range in the message (e.g. where the upper limit comes from).
+    """
     def conv(text):
-        t = text.strip()
-        if not (t.isdigit() or (t[:1] in "+-" and t[1:].isdigit())) or len(t) > 12:
-            raise argparse.ArgumentTypeError(f"{flag} must be an integer, got {text!r}")
-        x = int(t)
+        x = ascii_int(text)
+        if x is None:
+            raise argparse.ArgumentTypeError(f"{flag} must be an integer (ASCII digits, at most 12), got {text!r}")
         if (lo is not None and x < lo) or (hi is not None and x > hi):
             rng = f"in [{lo}, {hi}]" if hi is not None else f">= {lo}"
-            raise argparse.ArgumentTypeError(f"{flag} must be an integer {rng}, got {text!r}")
+            raise argparse.ArgumentTypeError(f"{flag} must be an integer {rng}{why}, got {text!r}")
         return x
 
     conv.__name__ = flag
@@ -84,6 +103,41 @@ def float_list(flag, lo=None, hi=None, max_len=100):
     return conv
 
 
+def cells_flag(text, dim, flag="--cells", max_digits=9):
+    """The value of a ``--cells`` flag: ``dim`` counts ``"6,4"`` (a tuple) or a supercell matrix ``"a,b;c,d"``.
+
+    Counts are positive ASCII integers; a matrix has ``dim`` rows of ``dim`` ASCII integers separated by ``;``
+    (rows: supercell vectors in the primitive basis, :func:`yieldphonon.numeric.lattice.parse_cells`), returned
+    as a list of lists. Anything else (an empty string, Unicode digits, signs on counts) is a ParameterError
+    naming ``flag``.
+    """
+    from yieldphonon.errors import ParameterError
+
+    want = (f"needs {dim} comma-separated positive integers (e.g. {','.join(['4'] * dim)}) or a {dim} x {dim} "
+            f"integer matrix with rows separated by ';' (e.g. {';'.join(','.join('4' if i == j else '0' for j in range(dim)) for i in range(dim))})")
+    if not isinstance(text, str) or len(text) > 400:
+        raise ParameterError(flag, f"{want}, got {text!r}")
+    if ";" in text:
+        rows = text.split(";")
+        vals = [[ascii_int(t, max_digits) for t in r.split(",")] for r in rows]
+        if len(vals) != dim or any(len(r) != dim or None in r for r in vals):
+            raise ParameterError(flag, f"{want}, got {text!r}")
+        return vals
+    parts = text.split(",")
+    vals = [ascii_int(t, max_digits) for t in parts]
+    if len(vals) != dim or any(v is None or v < 1 for v in vals):
+        raise ParameterError(flag, f"{want}, got {text!r}")
+    return tuple(vals)
+
+
+def cells_arg(args, dim):
+    """``--N`` (an int), ``--cells`` (:func:`cells_flag`) or None; an empty ``--cells ''`` is refused, not ignored."""
+    if getattr(args, "N", None) is not None:
+        return args.N
+    text = getattr(args, "cells", None)
+    return None if text is None else cells_flag(text, dim)
+
+
 def add_model_args(p, default_h=None):
     """--lattice --potential --h/--overlap --spacing --orientation --loading --sense --gamma-max."""
     g = p.add_argument_group("model")
@@ -93,16 +147,20 @@ def add_model_args(p, default_h=None):
                    help="hertz, hooke, wca, powerlaw:ALPHA (1 <= ALPHA <= 6, a number or p/q), lj:RC (1 < RC <= 5), "
                         "or a TOML file with name, energy, cutoff[, spacing, exponent]")
     g.add_argument("--h", "--overlap", dest="h", type=finite_float("--h"), default=default_h,
-                   help="overlap: nearest-neighbour spacing (1 - h) d; required for contacts (1e-12 <= h < 1); "
-                        "-h is help, so the short form is not accepted")
+                   help="overlap of a contact: nearest-neighbour spacing (1 - h) d; required for contacts "
+                        "(1e-12 <= h < 1), refused for other potentials; -h is help, so the short form is not accepted")
     g.add_argument("--spacing", type=finite_float("--spacing", 0, open_lo=True), default=None,
                    help="nearest-neighbour spacing in d, instead of --h (default: the potential's, e.g. "
-                        "2^(1/6) - 0.1 for wca and lj)")
+                        "2^(1/6) - 0.1 for wca and lj); for a contact it is h = 1 - spacing, with the bounds of --h")
     g.add_argument("--orientation", default=None,
                    help="crystal axes in the lab: 2D an angle in degrees, 3D Miller directions such as "
-                        "'x=[1-10],y=[111]' (right-handed; default: crystal axes = lab axes)")
+                        "'x=[1-10],y=[111]' (right-handed; indices beyond one digit separated: 'x=[1,10,1],y=[1,1,-11]'), "
+                        "or a shear system 'n=[1,1,1],d=[1,-1,0]' (plane normal, shear direction, crystal frame) or a "
+                        "rotation 'Q=[[...],...]' (default: crystal axes = lab axes)")
     g.add_argument("--loading", default="simple-shear", choices=("simple-shear", "pure-shear"),
-                   help="F = I + gamma G: simple shear x -> x + gamma y (the paper's) or pure shear")
+                   help="F = I + gamma G: simple shear x -> x + gamma y (the paper's, det F = 1) or the linear pure "
+                        "shear x -> (1 + gamma) x, y -> (1 - gamma) y (det F = 1 - gamma^2, not the area-preserving "
+                        "1/(1 + gamma); volumes are taken at the deformed cell)")
     g.add_argument("--sense", default="positive", choices=("positive", "negative"),
                    help="loading sense; yield strains are signed")
     g.add_argument("--gamma-max", dest="gamma_max", type=finite_float("--gamma-max", 0, 2, open_lo=True),

@@ -12,12 +12,19 @@ strain of exactly that crystal (same box, same k-set: see gamma_c_hessian and ce
           P MPI ranks through the mpich wheel's mpiexec
 
 Long LAMMPS runs write restart files (--restart-dir, or the cache for runs over a few minutes);
---resume continues from them; Ctrl-C stops at the next chunk, writes the curve so far and keeps
-the restart. Limits: --rate in [1e-12, 1e-2]; at most 1e9 MD steps and 1e12 particle-steps
-(raise with the Python API); aqs at most 5e4 particles, lammps 2e6.
+--resume continues from them after checking the restart as a whole (a damaged, edited or other
+run's restart is refused, exit 2); a run without --resume never replaces a restart, and a
+directory in use by another job is refused. Ctrl-C stops at the next chunk, writes the curve so
+far (--out) and keeps the restart (exit 130). An --out that cannot be written after the run is
+saved in the cache instead (the message says where; exit 2). Limits: --rate in [1e-12, 1e-2]; at
+most 1e9 MD steps and 1e12 particle-steps (raise with the Python API); aqs at most 5e4
+particles, lammps 2e6 (refused before anything is built); --np at most 4 x the cores.
+
+--cells takes counts (6,6 or 2,1,1) or a supercell matrix in the primitive basis, rows
+separated by ';' (e.g. '4,0;2,4').
 
 JSON keys: engine, complete, particles, ranks, gamma_drop, sigma_before_drop, gamma_c_hessian,
-drop_minus_gamma_c, samples, steps, seconds, cell, hessian, warnings, provenance.
+drop_minus_gamma_c, samples, steps, seconds, cell, hessian, meta, warnings, provenance.
 --out FILE.csv (+ FILE.csv.json): gamma, sigma_xy, energy, contacts, ...
 
 examples:
@@ -36,14 +43,18 @@ def register(sub):
     g = p.add_mutually_exclusive_group()
     g.add_argument("--N", type=integer("--N", 1, 10**6), default=None,
                    help="repeats per direction (2D default 6: the paper's 6 x 6)")
-    g.add_argument("--cells", default=None, help="repeats per direction, e.g. 6,6 or 2,1,1")
+    g.add_argument("--cells", default=None, help="repeats per direction, e.g. 6,6 or 2,1,1, or a supercell "
+                                                 "matrix with rows separated by ';', e.g. '4,0;2,4'")
     p.add_argument("--gamma-start", dest="gamma_start", type=finite_float("--gamma-start", -2, 2), default=None,
                    help="initial strain (default 0; the affinely sheared perfect crystal)")
     p.add_argument("--gamma-end", dest="gamma_end", type=finite_float("--gamma-end", -2, 2), default=None,
                    help="final strain (default 1.25 gamma_c of the same crystal)")
     p.add_argument("--rate", type=finite_float("--rate", 1e-12, 1e-2), default=None,
                    help="shear rate, lammps only (default 1e-8, the paper's)")
-    p.add_argument("--np", type=integer("--np", 1, 4096), default=1, help="MPI ranks (lammps)")
+    from yieldphonon.dem.mpi import max_ranks
+
+    p.add_argument("--np", type=integer("--np", 1, max_ranks(), why=f" (4 x the {max_ranks() // 4} cores)"),
+                   default=1, help="MPI ranks (lammps)")
     p.add_argument("--resume", action="store_true", help="continue from the restart directory (lammps)")
     p.add_argument("--restart-dir", dest="restart_dir", default=None, help="where restarts go (lammps)")
     p.add_argument("--seed", type=integer("--seed", 0, 2**62), default=0, help="seed of the 1e-8 d displacements")
@@ -54,8 +65,9 @@ def register(sub):
 
 
 def run(args):
-    from yieldphonon.cli.args import check_out, emit, flags, model_from_args
-    from yieldphonon.cli.yielding import parse_cells_flag
+    import sys
+
+    from yieldphonon.cli.args import cells_arg, check_out, emit, flags, model_from_args
 
     check_out(args, (".csv",))
     if args.h is None and args.spacing is None:
@@ -65,23 +77,33 @@ def run(args):
             if "h" in get_potential(args.potential).spacing.names:
                 args.h = 0.05  # the paper's
     model = model_from_args(args)
-    cells = args.N if args.N is not None else (parse_cells_flag(args.cells, model.dim) if args.cells else None)
+    cells = cells_arg(args, model.dim)
     from yieldphonon.dem import run_dem
     from yieldphonon.dem.result import DemInterrupted
 
     kw = dict(engine=args.engine, cells=cells, gamma_start=args.gamma_start, gamma_end=args.gamma_end,
-              rate=args.rate, np=args.np, resume=args.resume, restart_dir=args.restart_dir, out=args.out,
+              rate=args.rate, np=args.np, resume=args.resume, restart_dir=args.restart_dir,
               progress=not (args.quiet or args.json), seed=args.seed)
-    params = {k: v for k, v in kw.items() if k not in ("progress", "out")}
+    params = {k: v for k, v in kw.items() if k != "progress"}
     with flags({"cells": "--N" if args.cells is None else "--cells", "gamma_start": "--gamma-start",
-                "gamma_end": "--gamma-end", "restart_dir": "--restart-dir", "np": "--np", "model": "--potential"}):
+                "gamma_end": "--gamma-end", "restart_dir": "--restart-dir", "np": "--np", "model": "--potential",
+                "resume": "--resume", "loading": "--loading", "orientation": "--orientation"}):
         try:
-            res = run_dem(model, **kw)
+            res = run_dem(model, **kw)  # no out=: the curve and its sidecar are written below, as one output
         except DemInterrupted as exc:
-            _sidecar(args.out, model, params, exc.result.summary())
-            raise
+            part = exc.result
+            s = part.summary()
+            where = _write(args.out, part, model, params, s)
+            g = part.gamma[-1] if part.gamma.size else float("nan")
+            work = "minimisations" if part.engine == "aqs" else "MD steps"
+            msg = f"interrupted at gamma = {g:.10g} after {part.steps} {work}"
+            msg += f"; wrote the curve so far to {where}" if where else "; no curve written (no --out)"
+            if exc.restart_dir:
+                msg += f"; resume with --resume --restart-dir {exc.restart_dir}"
+            print(f"yieldphonon dem: {msg}", file=sys.stderr)
+            return 130
     s = res.summary()
-    _sidecar(args.out, model, params, s)
+    where = _write(args.out, res, model, params, s)
     s.setdefault("warnings", [])
     gd, gc = s["gamma_drop"], s["gamma_c_hessian"]
     work = "minimisations" if res.engine == "aqs" else "MD steps"
@@ -90,21 +112,24 @@ def run(args):
             f"{'none' if gc is None else f'{gc:.10g}'}"
             + (f" (drop - gamma_c = {s['drop_minus_gamma_c']:.3g})" if s["drop_minus_gamma_c"] is not None else "")
             + f"; {s['steps']} {work} in {s['seconds']:.2f} s")
-    if args.out:
-        text += f"\nwrote {args.out} and {args.out}.json"
+    if where:
+        text += f"\nwrote {where} and {where}.json"
     emit(args, s, text, model=model, parameters=params)
     return 0
 
 
-def _sidecar(path, model, params, summary):
-    """The provenance sidecar of a DEM curve (also for an interrupted run)."""
+def _write(path, res, model, params, summary):
+    """The curve and its provenance sidecar, as one output (:func:`yieldphonon.outputs.write_csv`); its path.
+
+    A failing write saves both in the cache and raises OutputError (exit 2) saying where.
+    """
     if path is None:
-        return
-    from yieldphonon._io import atomic_write
-    from yieldphonon.outputs import dumps, provenance
-
+        return None
     from yieldphonon.dem.result import CSV_COLUMNS
+    from yieldphonon.outputs import provenance, write_csv
 
-    atomic_write(path + ".json", dumps({"format": "yieldphonon-table-1", "provenance": provenance(model, params),
-                                        "columns": {c: {"units": ""} for c in CSV_COLUMNS}, "summary": summary},
-                                       indent=1) + "\n")
+    units = {"gamma": "", "sigma_xy": "kappa d^(alpha-2)", "energy": "kappa d^(alpha+1)", "contacts": "pairs",
+             "step": "MD steps (lammps) or minimisations (aqs)"}
+    write_csv(path, {c: getattr(res, c) for c in CSV_COLUMNS}, provenance(model, params), units, name="--out",
+              summary=summary)
+    return path

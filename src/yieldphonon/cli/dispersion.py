@@ -117,7 +117,15 @@ def run(args):
             hs = args.hs
             dgs = args.dgammas or (COLLAPSE_DGAMMAS if hs and all(h in COLLAPSE_DGAMMAS for h in hs)
                                    else (1e-8, 1e-9, 1e-10))
-            c = D.collapse(model, hs=hs, dgammas=dgs)
+            try:
+                c = D.collapse(model, hs=hs, dgammas=dgs)
+            except ParameterError as exc:
+                if args.dgammas is not None or exc.name not in ("dgamma", "dgammas"):
+                    raise
+                # the Delta_gamma were not typed: the defaults do not fit the h that was (--hs or --h)
+                raise ParameterError("--hs" if args.hs else "--h",
+                                     f"the default Delta_gamma {list(dgs)} do not fit this h ({exc.message}): give "
+                                     "--dgammas") from None
             var = c.variables()
             summary = {"what": what, "h": c.h.tolist(), "dgamma": c.dgamma.tolist(), "l_c": c.l_c.tolist(),
                        "powers": list(c.powers), "deviation": {k_: v.tolist() for k_, v in c.deviation.items()},

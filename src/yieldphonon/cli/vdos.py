@@ -34,7 +34,8 @@ def register(sub):
     g = p.add_mutually_exclusive_group()
     g.add_argument("--N", type=integer("--N", 1, 10**9), default=None,
                    help="cells per primitive direction (default 4000 in 2D, 128 in 3D)")
-    g.add_argument("--cells", default=None, help="cells per direction, e.g. 4000,2000 or 64,64,128")
+    g.add_argument("--cells", default=None, help="cells per direction, e.g. 4000,2000 or 64,64,128, or a supercell "
+                                                 "matrix with rows separated by ';', e.g. '64,0,0;32,64,0;0,0,64'")
     p.add_argument("--method", choices=("histogram", "triangle", "tetrahedron"), default="histogram",
                    help="histogram (any d), triangle (2D), tetrahedron (3D)")
     p.add_argument("--bins", type=integer("--bins", 2, 10**6), default=200, help="logarithmic bins")
@@ -48,16 +49,15 @@ def register(sub):
 
 
 def run(args):
-    from yieldphonon.cli.args import check_out, emit, flags, model_from_args
+    from yieldphonon.cli.args import cells_arg, check_out, emit, flags, model_from_args
     from yieldphonon.cli.progress import bar
-    from yieldphonon.cli.yielding import parse_cells_flag
     from yieldphonon.numeric.strain import resolve_strain
     from yieldphonon.numeric.vdos import vdos
     from yieldphonon.outputs import Variable, provenance, write_arrays
 
     check_out(args, (".npz", ".nc"))
     model = model_from_args(args)
-    cells = args.N if args.N is not None else (parse_cells_flag(args.cells, model.dim) if args.cells else None)
+    cells = cells_arg(args, model.dim)
     with flags({"cells": "--N" if args.cells is None else "--cells", "N": "--N"}):
         st = resolve_strain(model, args.gamma, args.dgamma, args.reference, cells if cells is not None else 6,
                             names=("--gamma", "--dgamma"))

@@ -38,12 +38,10 @@ def register(sub):
 
 
 def parse_cells_flag(text, dim):
-    from yieldphonon.errors import ParameterError
+    """``--cells``: counts or a supercell matrix, ASCII digits only (:func:`yieldphonon.cli.args.cells_flag`)."""
+    from yieldphonon.cli.args import cells_flag
 
-    parts = [t.strip() for t in text.split(",")]
-    if len(parts) != dim or not all(t.isdigit() and len(t) < 10 for t in parts):
-        raise ParameterError("--cells", f"needs {dim} comma-separated positive integers, got {text!r}")
-    return tuple(int(t) for t in parts)
+    return cells_flag(text, dim)
 
 
 def run(args):
@@ -52,17 +50,33 @@ def run(args):
     from yieldphonon.cli.args import emit, flags, model_from_args, say
 
     model = model_from_args(args)
-    cells = args.N if args.N is not None else (parse_cells_flag(args.cells, model.dim) if args.cells else None)
+    cells = args.N if args.N is not None else (parse_cells_flag(args.cells, model.dim) if args.cells is not None
+                                               else None)
     with flags({"N": "--N" if args.N is not None else "--cells"}):
         if cells is not None:
-            from yieldphonon.numeric.lattice import lattice_yield, parse_cells
+            from yieldphonon.errors import NoYieldError
+            from yieldphonon.numeric.lattice import PhaseTable, lattice_yield, min_eigenvalue, parse_cells
 
             S = parse_cells(cells, model.dim)
             if abs(round(np.linalg.det(S))) > 4 * 10**6:
                 say(f"scanning {abs(round(np.linalg.det(S))):.3g} wave vectors ...")
-            y = lattice_yield(model, S)
+            size = (" x ".join(str(int(x)) for x in np.diag(S)) if np.count_nonzero(S - np.diag(np.diag(S))) == 0
+                    else f"supercell {S.tolist()}")
+            try:
+                y = lattice_yield(model, S)
+            except NoYieldError as exc:
+                if exc.name != "lattice":  # no yield on the path: exit 2 as before
+                    raise
+                # unstable at rest: reported, exit 0, gamma_c null (as without --N)
+                lam = float(min_eigenvalue(model, S, [0.0])[0][0])
+                note = (f"the {size} crystal of {model.label} is unstable at rest: min_k lambda_min = {lam:.4g}; "
+                        "no yield strain")
+                out = {"gamma_c": None, "stable_at_rest": False, "instability": None, "theta_c": None,
+                       "k_soft": [], "unstable_mode": {"lambda_min": lam}, **PhaseTable(model.bonds.n, S).describe(),
+                       "warnings": [note]}
+                emit(args, out, note, model=model, parameters={"cells": S.tolist()})
+                return 0
             out = {"gamma_c": y.gamma_c, **y.summary(), "stable_at_rest": True, "warnings": []}
-            size = " x ".join(str(int(x)) for x in np.diag(S))
             text = f"{size} crystal ({model.label}): gamma_c = {y.gamma_c:.15g}; {len(y.k_soft)} soft wave vectors"
             if out.get("theta_c") is not None:
                 text += f" along theta = {out['theta_c'] / np.pi:.12g} pi"

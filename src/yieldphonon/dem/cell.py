@@ -38,6 +38,7 @@ them towards 0: for the paper's 6 x 6 box xy_0 = -3a under positive shear,
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from fractions import Fraction
 
@@ -77,7 +78,9 @@ class Cell:
     unit : ndarray of int or None
         The orthogonal unit cell's rows (primitive basis) before repetition.
     sites : ndarray of int, shape (n, dim)
-        Lattice sites in the primitive basis, one per particle.
+        Lattice sites in the primitive basis, one per particle (enumerated
+        when first used: a Cell's size is known, and checked, before any
+        memory is spent on it).
     """
 
     model: object
@@ -86,7 +89,6 @@ class Cell:
     kind: str
     repeats: tuple
     unit: np.ndarray | None
-    sites: np.ndarray
 
     @property
     def dim(self) -> int:
@@ -94,7 +96,12 @@ class Cell:
 
     @property
     def particles(self) -> int:
-        return int(self.sites.shape[0])
+        """|det S|, the number of lattice sites (known without enumerating them)."""
+        return abs(_int_det(self.supercell))
+
+    @functools.cached_property
+    def sites(self) -> np.ndarray:
+        return _sites(self.basis)
 
     @property
     def frac_sites(self) -> np.ndarray:
@@ -220,12 +227,20 @@ def orthogonal_supercell(model):
 
 def _reps(cells, dim, name):
     if np.ndim(cells) == 0:
-        n = check_int(name, cells, minimum=1)
+        n = check_int(name, cells, minimum=1, maximum=MAX_PARTICLES)
         return (n,) * dim
     vals = list(np.asarray(cells, dtype=object).ravel()) if np.ndim(cells) == 1 else None
     if vals is None or len(vals) != dim:
         raise ParameterError(name, f"must be an int, {dim} ints or a {dim} x {dim} integer matrix S, got {cells!r}")
-    return tuple(check_int(name, v, minimum=1) for v in vals)
+    return tuple(check_int(name, v, minimum=1, maximum=MAX_PARTICLES) for v in vals)
+
+
+def _int_det(S) -> int:
+    """Exact determinant of a small integer matrix (Python integers, Laplace expansion)."""
+    M = [[int(x) for x in row] for row in S]
+    if len(M) == 1:
+        return M[0][0]
+    return sum((-1) ** j * M[0][j] * _int_det([r[:j] + r[j + 1:] for r in M[1:]]) for j in range(len(M)))
 
 
 def _reduce(basis, P0, sense):
@@ -277,7 +292,7 @@ def _sites(S):
     return m[order]
 
 
-def build_cell(model, cells=None, name="cells") -> Cell:
+def build_cell(model, cells=None, name="cells", max_particles=MAX_PARTICLES, limit_note="") -> Cell:
     """The periodic box of ``model`` for a DEM run (module docstring).
 
     Parameters
@@ -292,15 +307,21 @@ def build_cell(model, cells=None, name="cells") -> Cell:
         triclinic fallback.
     name : str
         Public name of ``cells`` in error messages.
+    max_particles : int
+        Refuse a box of more particles (at most :data:`MAX_PARTICLES`); the
+        count is |det S|, known before anything is built.
+    limit_note : str
+        Appended to the refusal (e.g. which engine's limit it is).
 
     Returns
     -------
     Cell
+        Its sites are enumerated when first used.
 
     Raises
     ------
     ParameterError
-        Malformed ``cells``, a singular S, or more than :data:`MAX_PARTICLES`.
+        Malformed ``cells``, a singular S, or more than ``max_particles``.
     """
     dim = model.dim
     A = model.lattice.primitive
@@ -340,15 +361,16 @@ def build_cell(model, cells=None, name="cells") -> Cell:
             repeats = _reps((DEFAULT_CELLS_2D if dim == 2 else 3) if cells is None else cells, dim, name)
             S = np.diag(repeats).astype(np.int64)
             kind = "triclinic"
-    det = round(float(np.linalg.det(S.astype(float))))
+    det = _int_det(S)
     if det == 0:
         raise ParameterError(name, f"the supercell matrix {S.tolist()} is singular")
     if det < 0:
         raise ParameterError(name, f"the supercell matrix {S.tolist()} is left-handed (det < 0): reverse one row")
     if det < 2:
         raise ParameterError(name, "the box needs at least 2 particles")
-    if det > MAX_PARTICLES:
-        raise ParameterError(name, f"{det:.3g} particles exceeds the limit {MAX_PARTICLES:.0e}")
+    limit = min(int(max_particles), MAX_PARTICLES)
+    if det > limit:
+        raise ParameterError(name, f"{det:.4g} particles ({' x '.join(map(str, repeats)) + ' repeats, ' if repeats else ''}"
+                                   f"|det S| = {det}) exceeds max_particles = {limit}{limit_note}")
     basis = _reduce(S, model.primitive_vectors(0.0), model.sense)
-    return Cell(model=model, supercell=S, basis=basis, kind=kind, repeats=tuple(int(r) for r in repeats), unit=unit,
-                sites=_sites(basis))
+    return Cell(model=model, supercell=S, basis=basis, kind=kind, repeats=tuple(int(r) for r in repeats), unit=unit)

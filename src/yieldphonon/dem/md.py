@@ -24,22 +24,29 @@ LAMMPS compensates the version factor measured on two particles.
 Chunks, restarts and interruption
 ---------------------------------
 Each sample interval is one ``run k`` (with LAMMPS's setup: ``fix deform``
-starts from the current box), so a run is a sequence of identical chunks and
-With a restart directory, every ``restart_every`` seconds, on interruption
-and at the end the state is written crash-safely: ``write_restart`` to
+starts from the current box), so a run is a sequence of identical chunks.
+With a restart directory (claimed for the run by
+:func:`yieldphonon.dem.restart.claim`), every ``restart_every`` seconds, on
+interruption and at the end a restart *set* is written
+(:class:`~yieldphonon.dem.restart.RestartWriter`): ``write_restart`` to
 ``restart-STEP.lmp``, the exact positions, velocities, spins and image flags
 by atom ID to ``snapshot-STEP.npz`` (``write_restart``/``read_restart`` pass
 positions through LAMMPS's fractional coordinates, which moves them in the
 last bit; the snapshot is put back after writing and after reading, see
 :func:`~yieldphonon.dem.lammps.restore`), the curve so far to
-``curve-STEP.csv``, then ``state.json`` pointing at the three (all atomic);
-older files are removed. ``resume=True`` continues from ``state.json`` if its
-job key (the hash of the physics of the job) matches. Writing a restart does
-not change the run, and a resumed run continues it bit for bit on the same
-number of ranks (to rounding on another number). Decisions that depend on the clock or on a
-stop request are taken by rank 0 and broadcast through a LAMMPS ``file``
-variable (read by rank 0, broadcast to all), so every rank stops at the same
-chunk.
+``curve-STEP.csv``, then ``state.json`` with the three files' hashes (all
+atomic); the run's previous set is removed, nothing else. ``resume=True``
+continues from a set only after :func:`~yieldphonon.dem.restart.verify` has
+checked it as a whole, and after reading the LAMMPS restart its step, atom
+count, positions and velocities are compared with the snapshot. A restart
+that cannot be written (the directory vanished, a full disk) is reported in
+``meta["restart_error"]`` and the run goes on without restarts: the curve is
+not lost. Writing a restart does not change the run, and a resumed run
+continues it bit for bit on the same number of ranks (to rounding on another
+number). Decisions that depend on the clock, on a stop request or on whether a
+restart can be written are taken by rank 0 and broadcast through a LAMMPS
+``file`` variable (read by rank 0, broadcast to all), so every rank stops, and
+writes, at the same chunk.
 """
 
 from __future__ import annotations
@@ -52,16 +59,17 @@ import time
 
 import numpy as np
 
-from yieldphonon._io import atomic_output, atomic_write
+from yieldphonon._io import atomic_write
 from yieldphonon.dem.cell import build_cell
 from yieldphonon.dem.contact import KN, restitution_for, version_factor
 from yieldphonon.dem.lammps import box_commands, create_atoms, gather, granular_commands, new_instance, \
     probe_contact_law, restore, snapshot
 from yieldphonon.dem.pairs import PairSystem
-from yieldphonon.dem.result import CSV_COLUMNS, DROP_REL, read_curve, write_curve
+from yieldphonon.dem.result import CSV_COLUMNS, DROP_REL, read_curve
 from yieldphonon.errors import ParameterError
 
-__all__ = ["make_job", "drive", "job_key", "model_spec", "model_from_spec", "md_steps", "load_state", "JOB_VERSION"]
+__all__ = ["make_job", "drive", "job_key", "model_spec", "model_from_spec", "md_steps", "load_state", "physics",
+           "model_sense", "JOB_VERSION"]
 
 JOB_VERSION = 1
 _PHYSICS = ("version", "model", "basis", "gamma_start", "gamma_end", "rate", "dt", "restitution", "noise", "seed",
@@ -119,36 +127,35 @@ def make_job(model, cell, *, gamma_start, gamma_end, rate, dt=0.1, restitution=0
             "restart_every": float(restart_every), "resume": bool(resume)}
 
 
+def physics(job) -> dict:
+    """The part of ``job`` a restart must agree on (not ranks, paths or timing)."""
+    return {k: job[k] for k in _PHYSICS}
+
+
 def job_key(job) -> str:
     """sha256 of the job's physics (what a restart must agree on; not ranks, paths or timing)."""
-    text = json.dumps({k: job[k] for k in _PHYSICS}, sort_keys=True)
+    text = json.dumps(physics(job), sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
-def load_state(restart_dir, job):
-    """The saved state of ``restart_dir`` for ``job`` (None if there is none).
+def model_sense(job) -> int:
+    """The loading sense (+1 or -1) of ``job``'s model."""
+    return -1 if job["model"]["sense"] == "negative" else 1
+
+
+def load_state(restart_dir, job, model=None):
+    """The verified restart set of ``restart_dir`` for ``job`` (:func:`yieldphonon.dem.restart.verify`), or None.
 
     Raises
     ------
     ParameterError
-        ``resume``: the directory holds a different run (another job key) or a
-        damaged state.
+        ``resume``: the directory holds a different run, or a damaged, edited or inconsistent set.
     """
-    path = os.path.join(restart_dir, "state.json")
-    if not os.path.exists(path):
+    from yieldphonon.dem.restart import STATE, verify
+
+    if not os.path.lexists(os.path.join(restart_dir, STATE)):
         return None
-    try:
-        with open(path) as fh:
-            state = json.load(fh)
-    except (OSError, ValueError) as exc:
-        raise ParameterError("resume", f"cannot read {path}: {exc}") from None
-    if state.get("job_key") != job_key(job):
-        raise ParameterError("resume", f"{restart_dir} holds another run (different model, box, strains, rate or "
-                                       "seed); use another restart_dir or resume=False")
-    for f in ("restart", "snapshot", "curve"):
-        if state.get(f) and not os.path.exists(os.path.join(restart_dir, state[f])):
-            raise ParameterError("resume", f"{restart_dir}: {state[f]} is missing")
-    return state
+    return verify(restart_dir, job, model=model)
 
 
 class _Control:
@@ -170,6 +177,45 @@ class _Control:
         text = str(self.lmp.extract_variable(name)).strip()
         self.lmp.command(f"variable {name} delete")
         return tuple(x == "1" for x in text.split(","))
+
+
+def _read_restart(lmp, path, e_used, step, snap, cell, rdir):
+    """``read_restart`` of a verified set, then its step, atoms, positions and velocities against the snapshot."""
+    lammps_error = Exception  # the lammps module raises plain Exceptions (MPIAbortException is one) on an error
+    try:
+        lmp.commands_string(f"atom_modify map array sort 0 0.0\nread_restart {path}\natom_modify sort 0 0.0\n"
+                            "comm_modify vel yes\n" + granular_commands(KN, e_used))
+    except lammps_error as exc:
+        msg = str(exc).strip().splitlines()[-1:] or [type(exc).__name__]
+        raise ParameterError("resume", f"LAMMPS cannot read the restart {path} ({msg[0]}); nothing was run: remove "
+                                       f"{rdir} to start again, or choose another restart directory") from None
+    n = int(lmp.get_natoms())
+    x = gather(lmp, "x", 3) if n == cell.particles else None
+    v = gather(lmp, "v", 3) if n == cell.particles else None
+    at = int(lmp.extract_global("ntimestep"))
+    problem = None
+    if at != step:
+        problem = f"it is at step {at}, state.json says {step}"
+    elif x is None:
+        problem = f"it has {n} atoms, the box {cell.particles}"
+    else:
+        # write/read_restart round positions through fractional coordinates (last bits), and may wrap a particle
+        # on a face to the other side: compare modulo the box
+        box = lmp.extract_box()
+        lo, hi, xy, yz, xz = np.array(box[0]), np.array(box[1]), box[2], box[3], box[4]
+        L = hi - lo
+        Hl = np.array([[L[0], 0, 0], [xy, L[1], 0], [xz, yz, L[2]]])
+        d = np.linalg.solve(Hl.T, (x - snap["x"]).T).T
+        d -= np.round(d)
+        dx = np.abs(d @ Hl).max()
+        dv = np.abs(v - snap["v"]).max()
+        scale = float(np.abs(L).max())
+        if not (dx <= 1e-10 * scale and dv <= 1e-10 * max(float(np.abs(snap["v"]).max()), 1e-300) + 1e-300):
+            problem = f"its positions or velocities differ from the snapshot's by {max(dx, dv):.3g}"
+    if problem is not None:
+        raise ParameterError("resume", f"the restart in {rdir} is damaged (the LAMMPS restart does not match the "
+                                       f"snapshot: {problem}); nothing was run: remove the directory to start again, "
+                                       "or choose another restart directory (restart_dir, --restart-dir)")
 
 
 def _fixes(cell, box, rate, dt, sense):
@@ -215,20 +261,27 @@ def drive(job, monitor=None, stop_file=None, workdir=None):
     factor = version_factor(probe["eta_ratio"])
     e_used = restitution_for(job["restitution"], factor)
     rdir = job["restart_dir"]
-    state = load_state(rdir, job) if (job["resume"] and rdir) else None
+    state = load_state(rdir, job, model) if (job["resume"] and rdir) else None
+    if job["resume"] and rdir and state is None:
+        raise ParameterError("resume", f"{rdir} holds no restart (no state.json): nothing to resume")
     meta = {"lammps_version": probe["version"], "probe": probe, "tsuji_factor": factor, "restitution_passed": e_used,
             "sample_every": every, "resumed_from_step": None if state is None else int(state["step"]),
-            "job_key": job_key(job)}
-    if state is not None and state.get("complete"):  # nothing left to run
-        saved = read_curve(os.path.join(rdir, state["curve"]))
+            "job_key": job_key(job), "restart_error": None}
+    files = None if state is None else {k: os.path.join(rdir, f["name"]) for k, f in state["files"].items()}
+    if state is not None and state["complete"]:  # nothing left to run
+        saved = read_curve(files["curve"])
         return {"curve": {k: saved[k].tolist() for k in CSV_COLUMNS}, "steps": int(state["step"]), "total_steps": total,
-                "complete": True, "seconds": float(state.get("seconds", 0.0)), "ranks": int(state.get("ranks", 1)),
-                "meta": meta}
+                "complete": True, "seconds": float(state["seconds"]), "ranks": int(state["ranks"]), "meta": meta}
     lmp = new_instance()
     nprocs, me = int(lmp.extract_setting("world_size")), int(lmp.extract_setting("world_rank"))
     control = _Control(lmp, nprocs, me, workdir or rdir or ".")
     curve = {k: [] for k in CSV_COLUMNS}
     seconds_before = 0.0
+    writer = None
+    if rdir is not None:
+        from yieldphonon.dem.restart import RestartWriter
+
+        writer = RestartWriter(rdir, job, previous=state)
     try:
         if state is None:
             lmp.commands_string(box_commands(cell.lammps_box(g0), dim))
@@ -240,17 +293,14 @@ def drive(job, monitor=None, stop_file=None, workdir=None):
                                     "velocity all set v_yp_vx 0.0 0.0 units box\nvariable yp_vx delete\n")
             step = 0
         else:
-            lmp.commands_string(f"atom_modify map array sort 0 0.0\nread_restart {os.path.join(rdir, state['restart'])}\n"
-                                "atom_modify sort 0 0.0\ncomm_modify vel yes\n" + granular_commands(KN, e_used))
-            with np.load(os.path.join(rdir, state["snapshot"]), allow_pickle=False) as z:
-                restore(lmp, {k: z[k] for k in ("x", "v", "omega", "image")})
-            saved = read_curve(os.path.join(rdir, state["curve"]))
-            curve = {k: saved[k].tolist() for k in CSV_COLUMNS}
             step = int(state["step"])
-            seconds_before = float(state.get("seconds", 0.0))
-            if int(lmp.extract_global("ntimestep")) != step:
-                raise ParameterError("resume", f"{rdir}: the restart file is at step "
-                                               f"{lmp.extract_global('ntimestep')}, state.json says {step}")
+            with np.load(files["snapshot"], allow_pickle=False) as z:
+                snap = {k: z[k] for k in ("x", "v", "omega", "image")}
+            _read_restart(lmp, files["restart"], e_used, step, snap, cell, rdir)
+            restore(lmp, snap)
+            saved = read_curve(files["curve"])
+            curve = {k: saved[k].tolist() for k in CSV_COLUMNS}
+            seconds_before = float(state["seconds"])
             if monitor is not None:
                 monitor.resume(step)
         lmp.commands_string(_fixes(cell, cell.lammps_box(g0), rate, dt, sense))
@@ -281,30 +331,17 @@ def drive(job, monitor=None, stop_file=None, workdir=None):
         interrupted = False
         finished = [False]
 
-        def save():
-            if rdir is None:
+        def save(ok):
+            """Write a restart set (collective; ``ok``: rank 0 found the directory writable, broadcast)."""
+            if writer is None or not ok:
                 return
-            if me == 0:
-                os.makedirs(rdir, exist_ok=True)
             name = f"restart-{step}.lmp"
             snap = snapshot(lmp)
             lmp.command(f"write_restart {os.path.join(rdir, name + '.new')}")
             restore(lmp, snap)
             if me == 0:
-                os.replace(os.path.join(rdir, name + ".new"), os.path.join(rdir, name))
-                with atomic_output(os.path.join(rdir, f"snapshot-{step}.npz")) as tmp, open(tmp, "wb") as fh:
-                    np.savez(fh, **snap)
-                write_curve(os.path.join(rdir, f"curve-{step}.csv"), curve)
-                st = {"job_key": job_key(job), "step": step, "total_steps": total, "restart": name,
-                      "snapshot": f"snapshot-{step}.npz", "curve": f"curve-{step}.csv",
-                      "samples": len(curve["gamma"]), "ranks": nprocs,
-                      "seconds": seconds_before + time.perf_counter() - t_start, "complete": finished[0],
-                      "job": {k: job[k] for k in _PHYSICS}}
-                atomic_write(os.path.join(rdir, "state.json"), json.dumps(st, indent=1) + "\n")
-                keep = {name, st["snapshot"], st["curve"]}
-                for f in os.listdir(rdir):
-                    if f.startswith(("restart-", "snapshot-", "curve-")) and f not in keep:
-                        os.unlink(os.path.join(rdir, f))
+                writer.commit(step, total, snap, curve, nprocs, seconds_before + time.perf_counter() - t_start,
+                              finished[0])
 
         while step < total:
             k = min(every, total - step)
@@ -318,13 +355,14 @@ def drive(job, monitor=None, stop_file=None, workdir=None):
             if monitor is not None:
                 monitor.update(step, gamma=curve["gamma"][-1], sigma_xy=curve["sigma_xy"][-1])
             stop = (monitor is not None and monitor.stop) or bool(stop_file and os.path.exists(stop_file))
-            due = rdir is not None and time.perf_counter() - last_restart >= job["restart_every"]
-            stop, due = control.decide(stop, due)
+            due = writer is not None and time.perf_counter() - last_restart >= job["restart_every"]
             done = bool(step >= total or (job["stop_after_drop"] is not None and drop_at is not None
                                           and sense * (curve["gamma"][-1] - drop_at) >= job["stop_after_drop"]))
+            stop, due = control.decide(stop, due)
             finished[0] = done
-            if (stop and not done) or due or (done and rdir is not None):
-                save()
+            if writer is not None and ((stop and not done) or due or done):
+                (ok,) = control.decide(me == 0 and writer.ready())  # every rank writes, or none
+                save(ok)
                 last_restart = time.perf_counter()
             if done:
                 break
@@ -335,5 +373,6 @@ def drive(job, monitor=None, stop_file=None, workdir=None):
         lmp.close()
     if me != 0:
         return None
+    meta["restart_error"] = None if writer is None else writer.error
     return {"curve": curve, "steps": step, "total_steps": total, "complete": not interrupted,
             "seconds": seconds_before + time.perf_counter() - t_start, "ranks": nprocs, "meta": meta}

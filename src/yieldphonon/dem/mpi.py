@@ -33,9 +33,14 @@ import threading
 
 from yieldphonon.errors import ParameterError
 
-__all__ = ["mpiexec_path", "run_job", "MpiError", "worker_env"]
+__all__ = ["mpiexec_path", "run_job", "MpiError", "worker_env", "max_ranks"]
 
 _DROP = ("PMI_", "PMIX_", "HYDRA_", "MPIR_", "MPI_LOCAL", "OMPI_", "I_MPI_")
+
+
+def max_ranks() -> int:
+    """The most MPI ranks a run may ask for: 4 x ``os.cpu_count()`` (oversubscription beyond that only thrashes)."""
+    return 4 * (os.cpu_count() or 1)
 
 
 class MpiError(RuntimeError):

@@ -32,6 +32,11 @@ exact for any cutoff, also beyond half the box (self-images and several
 images of one neighbour), e.g. ``lj:2.5`` in a small box. :class:`PairSystem`
 keeps a Verlet list with a skin and rebuilds it when a particle has moved by
 more than half the skin.
+
+Every sum checks that the positions and the pair kernel's phi, phi', phi'' are
+finite: a potential that is NaN or infinite at a distance the particles reach
+stops the run at once with a ParameterError naming ``potential`` (a minimiser
+fed NaN energies never converges and never stops).
 """
 
 from __future__ import annotations
@@ -43,6 +48,7 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from yieldphonon.dem.cell import wrap
+from yieldphonon.errors import ConvergenceError, ParameterError
 
 __all__ = ["find_pairs", "PairSystem", "SKIN"]
 
@@ -145,12 +151,24 @@ class PairSystem:
     def _geometry(self, pos):
         """Interacting pairs at ``pos``: i, j (P,), r_ij (P, dim), r (P,), and the kernel (phi, phi', phi'')."""
         pos = np.asarray(pos, dtype=float)
+        if not np.all(np.isfinite(pos)):
+            raise ConvergenceError("DEM pair sums", "the positions became non-finite (a minimiser or integrator "
+                                                   "diverged)")
         i, j, img = self.pairs(pos)
         rij = pos[i] - pos[j] - img @ self.H
         r = np.sqrt(np.einsum("pa,pa->p", rij, rij))
         sel = r < self.cutoff
         i, j, rij, r = i[sel], j[sel], rij[sel], r[sel]
-        phi, dphi, ddphi, _ = (np.asarray(x, dtype=float) for x in self.model.kernel.pair(self.cutoff - r))
+        with np.errstate(all="ignore"):
+            phi, dphi, ddphi, _ = (np.broadcast_to(np.asarray(x, dtype=float), r.shape)
+                                   for x in self.model.kernel.pair(self.cutoff - r))
+        ok = np.isfinite(phi) & np.isfinite(dphi) & np.isfinite(ddphi)
+        if not np.all(ok):
+            b = int(np.flatnonzero(~ok)[0])
+            vals = ", ".join(f"{n} = {float(v[b])!r}" for n, v in (("phi", phi), ("phi'", dphi), ("phi''", ddphi)))
+            raise ParameterError("potential", f"{self.model.potential.name} is not finite at r = {float(r[b]):.9g} d "
+                                              f"({vals}; particles {int(i[b])} and {int(j[b])}), a distance the run "
+                                              "reaches: a DEM potential must be finite wherever particles can be")
         return i, j, rij, r, phi, dphi, ddphi
 
     # ---------------------------------------------------------------- sums

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from yieldphonon._io import atomic_output
+from yieldphonon._io import atomic_output, deliver
 
 __all__ = ["DemResult", "DemInterrupted", "detect_drop", "read_curve", "write_curve", "CSV_COLUMNS", "DROP_REL", "DROP_ONSET"]
 
@@ -179,7 +179,8 @@ class DemResult:
 
         Keys: engine, complete, particles, ranks, gamma_drop, sigma_before_drop,
         gamma_c_hessian (number), drop_minus_gamma_c, samples, steps, seconds,
-        cell, hessian (the k-set description), model, meta.
+        cell, hessian (the k-set description), model, meta, warnings (a restart or an output that could not be
+        written, from ``meta``).
         """
         gc = self.gamma_c
         return _json_safe({
@@ -188,19 +189,34 @@ class DemResult:
             "gamma_c_hessian": _f(gc), "drop_minus_gamma_c": _f(self.gamma_drop - gc),
             "samples": int(self.gamma.size), "steps": int(self.steps), "seconds": float(self.seconds),
             "cell": self.cell, "hessian": self.gamma_c_hessian, "model": self.model, "meta": self.meta,
+            "warnings": [str(self.meta[k]) for k in ("restart_error", "out_error") if self.meta.get(k)],
         })
 
-    def to_csv(self, path) -> None:
-        """Write the columns :data:`CSV_COLUMNS` atomically (floats to 17 digits, integers as integers)."""
-        write_curve(path, {k: getattr(self, k) for k in CSV_COLUMNS})
+    def to_csv(self, path, name="out") -> list:
+        """Write the columns :data:`CSV_COLUMNS` atomically (floats to 17 digits, integers as integers).
+
+        Returns the path written. If the write fails, the curve goes to a fallback directory and
+        :class:`~yieldphonon._io.OutputError` (named ``name``, with this result attached) says where.
+        """
+        curve = {k: getattr(self, k) for k in CSV_COLUMNS}
+        return deliver(path, [("", lambda tmp: _write_rows(tmp, curve))], name, result=self)
 
 
-def write_curve(path, curve) -> None:
-    """Write a dict of equal-length columns :data:`CSV_COLUMNS` to ``path`` as CSV, atomically."""
-    with atomic_output(path, suffix=".csv") as tmp, open(tmp, "w", newline="") as fh:
+def _write_rows(path, curve):
+    with open(path, "w", newline="") as fh:
         fh.write(",".join(CSV_COLUMNS) + "\n")
         for g, s, e, c, n in zip(*(curve[k] for k in CSV_COLUMNS)):
             fh.write(f"{float(g):.17g},{float(s):.17g},{float(e):.17g},{int(c)},{int(n)}\n")
+
+
+def write_curve(path, curve) -> None:
+    """Write a dict of equal-length columns :data:`CSV_COLUMNS` to ``path`` as CSV, atomically (OSError if not)."""
+    with atomic_output(path, suffix=".csv") as tmp:
+        _write_rows(tmp, curve)
+
+
+MAX_CURVE_BYTES = 1 << 31
+"""Largest curve file :func:`read_curve` reads (the paper's protocol writes about 15 MB)."""
 
 
 def read_curve(path) -> dict:
@@ -209,20 +225,41 @@ def read_curve(path) -> dict:
     Raises
     ------
     ValueError
-        If the header is not :data:`CSV_COLUMNS`.
+        If the file is not such a curve: another header, a row with another number of fields, a field that is not
+        a number of its column's type (integers as ASCII digits), or a file that is not UTF-8 text.
     """
-    with open(path, newline="") as fh:
-        rows = list(csv.reader(fh))
+    import os
+    import re
+
+    if os.path.getsize(path) > MAX_CURVE_BYTES:
+        raise ValueError(f"{path}: larger than {MAX_CURVE_BYTES} bytes, not a DEM curve")
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise ValueError(f"{path}: not a DEM curve ({type(exc).__name__})") from None
     if not rows or tuple(rows[0]) != CSV_COLUMNS:
-        raise ValueError(f"{path}: not a DEM curve (header {rows[0] if rows else None!r})")
+        raise ValueError(f"{path}: not a DEM curve (header {rows[0][:8] if rows else None!r})")
     body = rows[1:]
-    out = {}
-    for k, name in enumerate(CSV_COLUMNS):
-        if name in ("contacts", "step"):
-            out[name] = np.array([int(r[k]) for r in body], dtype=np.int64)
-        else:
-            out[name] = np.array([float(r[k]) for r in body], dtype=float)
-    return out
+    integer = re.compile(r"[+-]?[0-9]{1,18}")  # int64
+    out = {name: [] for name in CSV_COLUMNS}
+    for line, r in enumerate(body, start=2):
+        if len(r) != len(CSV_COLUMNS):
+            raise ValueError(f"{path}, line {line}: {len(r)} fields, expected {len(CSV_COLUMNS)}")
+        for k, name in enumerate(CSV_COLUMNS):
+            t = r[k]
+            try:
+                if name in ("contacts", "step"):
+                    if not integer.fullmatch(t):
+                        raise ValueError
+                    out[name].append(int(t))
+                else:
+                    if not t.isascii():
+                        raise ValueError
+                    out[name].append(float(t))
+            except ValueError:
+                raise ValueError(f"{path}, line {line}: {name} = {t[:40]!r} is not a number") from None
+    return {name: np.array(v, dtype=np.int64 if name in ("contacts", "step") else float) for name, v in out.items()}
 
 
 class DemInterrupted(KeyboardInterrupt):

@@ -10,9 +10,9 @@ raises the limit; so is a box beyond ``max_particles``.
 from __future__ import annotations
 
 import math
-import os
 
 from yieldphonon.dem.cell import build_cell
+from yieldphonon.dem.mpi import max_ranks
 from yieldphonon.dem.progress import Monitor
 from yieldphonon.dem.result import DemInterrupted, DemResult
 from yieldphonon.errors import NoYieldError, ParameterError, check_finite, check_int, check_positive
@@ -90,14 +90,23 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
         MPI ranks of LAMMPS (1: in-process; P > 1: the mpich wheel's mpiexec,
         :mod:`.mpi`); at most ``4 os.cpu_count()``; AQS: 1.
     resume : bool
-        Continue from the restart directory if it holds this run (LAMMPS).
+        Continue from the restart in the restart directory (LAMMPS), which must
+        hold one of this run, verified as a whole first
+        (:func:`yieldphonon.dem.restart.verify`); a missing, empty, damaged or
+        other run's restart is refused (ParameterError ``resume``).
     restart_dir : path, optional
         Where restarts go (LAMMPS): written every ``restart_every`` seconds,
         on interruption and at the end. None: no restarts, except runs over
         :data:`AUTO_RESTART_WORK` particle-steps (or ``resume=True``), which use
-        ``<cache>/dem-runs/<job key>``.
+        ``<cache>/dem-runs/<job key>``. The run holds the directory for its
+        duration (:func:`yieldphonon.dem.restart.claim`): a directory in use by
+        another job, or holding a restart while ``resume`` is False, is refused
+        (ParameterError ``restart_dir``), never overwritten.
     out : path, optional
-        Write the curve there (CSV, atomic), also the partial one on interruption.
+        Write the curve there (CSV, atomic), also the partial one on
+        interruption. If that write fails after the run, the curve goes to a
+        fallback directory and :class:`~yieldphonon._io.OutputError` (with
+        ``.result``) says where.
     progress : None, bool or callable
         tqdm bar on stderr (True) or ``progress(info)`` per chunk
         (:class:`~yieldphonon.dem.progress.Monitor`).
@@ -125,7 +134,10 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
     Raises
     ------
     ParameterError
-        Any invalid argument, named; ``engine="lammps"`` without LAMMPS.
+        Any invalid argument, named; ``engine="lammps"`` without LAMMPS; a
+        potential that is not finite where the particles go (``potential``).
+    OutputError
+        ``out`` could not be written (a ParameterError; the curve was saved elsewhere).
     DemInterrupted
         SIGINT (or a KeyboardInterrupt from ``progress``): the run stopped at a
         chunk boundary; ``.result`` is the curve so far, ``.restart_dir`` where to resume.
@@ -134,7 +146,7 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
     if engine not in ENGINES:
         raise ParameterError("engine", f"must be one of {', '.join(ENGINES)}, got {engine!r}")
     lmp = engine == "lammps"
-    np_ = check_int("np", np, minimum=1, maximum=4 * (os.cpu_count() or 1))
+    np_ = check_int("np", np, minimum=1, maximum=max_ranks())
     seed = check_int("seed", seed, minimum=0, maximum=2**63 - 1)
     if not (progress is None or isinstance(progress, bool) or callable(progress)):
         raise ParameterError("progress", f"must be None, a bool or a callable, got {type(progress).__name__}")
@@ -149,8 +161,8 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
 
         check_potential(model)
         if model.loading.name != "simple-shear":
-            raise ParameterError("model", f"the lammps engine shears by box tilt (simple shear), the model's loading "
-                                          f"is {model.loading.name}: use engine='aqs'")
+            raise ParameterError("loading", f"the lammps engine shears by box tilt (simple shear), the model's "
+                                            f"loading is {model.loading.name}: use engine='aqs'")
     else:
         if np_ != 1:
             raise ParameterError("np", "the aqs engine runs in-process: np must be 1")
@@ -158,12 +170,13 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
             raise ParameterError("rate", "only for engine='lammps' (AQS is rate-free)")
         if resume or restart_dir is not None:
             raise ParameterError("resume" if resume else "restart_dir", "restarts are for engine='lammps' only")
-    cell = build_cell(model, cells)
-    if cell.particles > limit:
-        raise ParameterError("cells", f"{cell.particles} particles exceeds max_particles = {limit} for {engine}")
+    cell = build_cell(model, cells, max_particles=limit, limit_note=f" ({engine} engine)")  # sites: built when used
     if lmp and not cell.lammps_compatible:
-        raise ParameterError("cells", "LAMMPS needs a box with its first edge along x and its second in the xy "
-                                      "plane; this orientation has no such lattice box: use engine='aqs'")
+        given = cell.kind == "given"
+        raise ParameterError("cells" if given else "orientation",
+                             "LAMMPS needs a box with its first edge along x and its second in the xy plane; "
+                             + ("this supercell matrix does not give one" if given else
+                                "this orientation has no such lattice box") + ": use engine='aqs'")
     if out is not None:
         from yieldphonon._io import check_writable
 
@@ -243,25 +256,36 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
     job = make_job(model, cell, gamma_start=g0, gamma_end=g1, rate=rate, dt=dt, restitution=restitution, noise=noise,
                    seed=seed, sample_dgamma=sample_dgamma, stop_after_drop=stop_after_drop,
                    affine_velocity=affine_velocity, restart_every=restart_every, resume=resume)
-    if restart_dir is None and (resume or steps * cell.particles > AUTO_RESTART_WORK):
+    default_dir = restart_dir is None and (resume or steps * cell.particles > AUTO_RESTART_WORK)
+    if default_dir:
         from yieldphonon._cache import writable_cache_dir
 
         base = writable_cache_dir("dem-runs")
+        if base is None and resume:
+            raise ParameterError("resume", "no restart directory to resume from: the cache is not writable; pass "
+                                           "restart_dir (--restart-dir)")
         restart_dir = None if base is None else base / job_key(job)
+    held = None
     if restart_dir is not None:
         from yieldphonon._io import check_writable
+        from yieldphonon.dem.restart import claim
 
         restart_dir = check_writable(restart_dir, "restart_dir", directory=True)
         job["restart_dir"] = restart_dir
-    with Monitor(progress, steps, engine="lammps", unit="step") as mon:
-        if np_ == 1:
-            from yieldphonon.dem.md import drive
+        held, _ = claim(restart_dir, job, resume, model=model, default=default_dir)  # checks the set if resuming
+    try:
+        with Monitor(progress, steps, engine="lammps", unit="step") as mon:
+            if np_ == 1:
+                from yieldphonon.dem.md import drive
 
-            raw = drive(job, monitor=mon)
-        else:
-            from yieldphonon.dem.mpi import run_job
+                raw = drive(job, monitor=mon)
+            else:
+                from yieldphonon.dem.mpi import run_job
 
-            raw = run_job(job, np_, monitor=mon)
+                raw = run_job(job, np_, monitor=mon)
+    finally:
+        if held is not None:
+            held.release()
     res = DemResult(**{k: raw["curve"][k] for k in raw["curve"]}, engine="lammps", steps=raw["steps"],
                     seconds=raw["seconds"], particles=cell.particles, ranks=raw["ranks"], cell=cell.describe(),
                     gamma_c_hessian=hess, model=model.describe(), complete=raw["complete"], sense=int(model.sense),
@@ -272,8 +296,16 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
 
 
 def _finish(res, out, restart_dir):
+    """Write ``out`` (a failing write keeps the curve: see :meth:`DemResult.to_csv`), then return or raise."""
     if out is not None:
-        res.to_csv(out)
+        from yieldphonon._io import OutputError
+
+        try:
+            res.to_csv(out)
+        except OutputError as exc:
+            if res.complete:
+                raise
+            res.meta["out_error"] = str(exc)  # interrupted: the interruption is what the caller must see
     if not res.complete:
         raise DemInterrupted(res, restart_dir)
     return res
