@@ -208,11 +208,12 @@ def _terminate_on_signals():
 
 
 def _stop(procs):
-    for p in procs:
+    """SIGTERM each process group (workers first), SIGKILL what is left after 3 s; always reaped."""
+    for p in reversed(procs):
         if p.poll() is None:
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(p.pid, signal.SIGTERM)
-    deadline = time.monotonic() + 10
+    deadline = time.monotonic() + 3
     for p in procs:
         try:
             p.wait(timeout=max(0.1, deadline - time.monotonic()))
