@@ -266,6 +266,8 @@ def from_toml(path, name="--potential") -> Potential:
         raise ParameterError(name, f"cannot read {path!r}: {exc.strerror or exc}") from None
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(name, f"{path}: not valid TOML ({exc})") from None
+    except UnicodeDecodeError as exc:  # tomllib decodes the bytes first: not UTF-8 is not TOML
+        raise ParameterError(name, f"{path}: not UTF-8 text (byte {exc.start}), so not TOML") from None
     allowed = {"name", "energy", "cutoff", "spacing", "exponent", "description"}
     extra = set(data) - allowed
     if extra:
