@@ -116,10 +116,18 @@ def test_an_unexpected_exception_is_recorded_with_its_type(monkeypatch):
     assert out[0][1]["error"] == "RuntimeError: boom second line" and out[0][1]["seconds"] >= 0
 
 
+FCC = yp.Model("fcc", "hertz", h=0.05)
+
+
+@pytest.fixture(scope="module")
+def fcc_map(client):
+    """The map form over the triangle's corners and three shear angles (9 fcc systems)."""
+    return yp.sweep(FCC, client=client, normal=["[001]", "[101]", "[111]"], shear_angle=[0, 90, 270])
+
+
 @pytest.mark.slow
-def test_fcc_readme_table_is_a_slice_of_the_sweep(client):
-    fcc = yp.Model("fcc", "hertz", h=0.05)
-    ds = yp.sweep(fcc, client=client, orientation=[A, B], sense=["positive", "negative"])
+def test_fcc_readme_table_is_a_slice_of_the_sweep(client, fcc_map):
+    ds = yp.sweep(FCC, client=client, orientation=[A, B], sense=["positive", "negative"])
     assert list(ds.orientation.values) == [A, B]  # the coordinate holds the strings as given
     table = {(A, "positive"): (0.114732279016, 0.116856504878), (B, "positive"): (0.102084960202, 0.103543507883),
              (B, "negative"): (-0.155931531003, -0.169124409822)}
@@ -128,13 +136,41 @@ def test_fcc_readme_table_is_a_slice_of_the_sweep(client):
         assert round(p.gamma_long_wave.item(), 12) == lw and round(p.gamma_born.item(), 12) == born
         assert p.first.item() == "long-wave" and p.instability.item() == "long-wave" and p.gamma_c == p.gamma_long_wave
         assert math.isnan(p.gamma_finite_k.item())
-    _check_stability_point(ds, {"orientation": B, "sense": "negative"}, fcc.with_(orientation=B, sense="negative"))
+    _check_stability_point(ds, {"orientation": B, "sense": "negative"}, FCC.with_(orientation=B, sense="negative"))
     # the map form: on the (111) plane psi = 0, 90, 270 are A, B and B in the negative sense
-    m = yp.sweep(fcc, client=client, normal=["[111]"], shear_angle=[0, 90, 270])
-    assert m.gamma_c.dims == ("normal", "shear_angle") and m.normal_label.values.tolist() == ["[111]"]
+    m = fcc_map
+    assert m.gamma_c.dims == ("normal", "shear_angle") and m.normal_label.values.tolist() == ["[001]", "[101]", "[111]"]
     for psi, (o, s) in zip((0, 90, 270), ((A, "positive"), (B, "positive"), (B, "negative"))):
-        assert math.isclose(m.gamma_c.sel(normal=0, shear_angle=psi).item(), abs(ds.gamma_c.sel(orientation=o, sense=s)),
-                            rel_tol=1e-11)
+        got = m.gamma_c.sel(normal=2, shear_angle=psi).item()
+        assert math.isclose(got, abs(ds.gamma_c.sel(orientation=o, sense=s).item()), rel_tol=1e-11), (psi, got)
+    # a point of the map is the single call on its shear system
+    n = m.normal_vector.values[2]
+    from yieldphonon.sweep.systems import shear_direction
+
+    one = FCC.with_(orientation={"normal": list(n), "direction": list(shear_direction(n, 90.0))})
+    _check_stability_point(m, {"normal": 2, "shear_angle": 90}, one)
+
+
+@pytest.mark.slow
+def test_fcc_surface_scene_draws_the_map(fcc_map, tmp_path):
+    pytest.importorskip("matplotlib")
+    from yieldphonon.reports.report import SECTIONS
+    from yieldphonon.scenes import SCENES, get, save
+    from yieldphonon.scenes._base import json_metrics
+
+    assert "fcc_surface" in SCENES and "fcc_surface" in SECTIONS
+    r = get("fcc_surface")(quick=True, dataset=fcc_map)
+    g = np.abs(fcc_map.gamma_c.values)
+    w = r.metrics["weakest"]
+    assert w["gamma_c"] == fcc_map.gamma_c.values.flat[int(np.nanargmin(g))] and abs(w["gamma_c"]) == np.nanmin(g)
+    assert r.metrics["marked"]["A"] == fcc_map.gamma_c.sel(normal=2, shear_angle=0).item()
+    assert r.metrics["marked"]["cube axes"] is None  # psi = 45 is not on this grid
+    assert sum(r.metrics["first_counts"].values()) == 3 and r.metrics["systems"] == 9
+    assert np.array_equal(r.data["gamma_c_min"].data, np.nanmin(g, axis=1))
+    files = save(r, tmp_path)
+    assert (tmp_path / "fcc_surface.png").stat().st_size > 10_000 and len(files) >= 3
+    text = "\n".join(SECTIONS["fcc_surface"][1]({"metrics": json_metrics(r.metrics), "timings": r.timings}))
+    assert "weakest shear system" in text and "9 shear systems" in text
 
 
 # --------------------------------------------------------------------------- #

@@ -242,6 +242,23 @@ def _fcc_collapse(e):
     return lines
 
 
+def _fcc_surface(e):
+    m = e["metrics"]
+    w = m.get("weakest") or {}
+    rows = [["weakest shear system: normal (crystal), shear direction s", f"{w.get('normal_label', '—')}, "
+             f"s = ({', '.join(md.fmt(x, 4) for x in w.get('direction', []))}) at psi = {md.fmt(w.get('shear_angle'))}",
+             _sec(e, "weakest")],
+            ["its gamma_c (first dynamical instability); which fails first", f"{md.fmt(w.get('gamma_c'), 10)}; "
+             f"{w.get('instability', '—')}, first of all: {w.get('first', '—')}", ""],
+            ["min over directions of |gamma_c|, range over the planes",
+             " to ".join(md.fmt(x, 6) for x in m["gamma_c_min_range"]), ""]]
+    rows += [[f"gamma_c of {k} (README orientation, on the grid)", md.fmt(v, 10), ""] for k, v in m["marked"].items()]
+    rows += [[f"planes whose weakest system fails first by {k}", str(v), ""] for k, v in m["first_counts"].items()]
+    return (md.table(["quantity", "value", "seconds"], rows, "lll")
+            + ["", f"{m['systems']} shear systems ({m['normals']} plane normals x {m['directions']} directions, both "
+               f"senses), {m['failed']} failed points; computed by `yp.sweep` in {_sec(e, 'sweep')}.", ""])
+
+
 SECTIONS = {
     "fig2a": ("Fig. 2(a): minimum eigenvalue of the 6 x 6 crystal", _fig2a),
     "fig2b": ("Fig. 2(b): stress and the DEM stress drop", _fig2b),
@@ -256,6 +273,7 @@ SECTIONS = {
     "fcc_line": ("fcc: dispersion along u_c (3c)", _fcc_line),
     "fcc_vdos": ("fcc: VDOS (3d)", _fcc_vdos),
     "fcc_collapse": ("fcc: collapse with exact-at-h coefficients (4)", _fcc_collapse),
+    "fcc_surface": ("fcc: the yield surface over shear systems (pole figure)", _fcc_surface),
 }
 
 

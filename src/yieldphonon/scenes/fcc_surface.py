@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from yieldphonon.scenes._base import SceneResult, Timer, new_figure, style
-from yieldphonon.scenes._draw import note, panel_label, stamp
+from yieldphonon.scenes._draw import panel_label, stamp
 
 __all__ = ["fcc_surface", "SIZES", "surface"]
 
@@ -267,6 +267,5 @@ def _draw(xy, s, colours, model, quick, ds):
     ax2.legend(loc="upper left", bbox_to_anchor=(0.0, 0.93), title="fails first", handletextpad=0.3, borderaxespad=0.2)
     panel_label(ax2, "(b)")
     n, k = ds.sizes["normal"], ds.sizes["shear_angle"]
-    note(ax2, f"{n} normals x {k} directions\n(both senses)", x=0.98, y=0.02)
-    stamp(fig, quick, f"{model.label}; {n * k} shear systems")
+    stamp(fig, quick, f"{model.label}: {n} plane normals x {k} directions = {n * k} shear systems (both senses)")
     return fig

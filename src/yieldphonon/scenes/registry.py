@@ -20,6 +20,7 @@ SCENES = {
     "fcc_line": ("fcc", "fcc: omega_- along u_c (3c)"),
     "fcc_vdos": ("fcc_vdos", "fcc: VDOS, Debye omega^2 and omega^(3/2) near yield (3d)"),
     "fcc_collapse": ("fcc", "fcc: collapse with exact-at-h coefficients (4)"),
+    "fcc_surface": ("fcc_surface", "fcc: the yield surface, weakest shear system per plane (pole figure)"),
 }
 """Scene name -> (module under ``yieldphonon.scenes``, title), in figure order."""
 
