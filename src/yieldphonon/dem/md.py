@@ -186,9 +186,12 @@ def _read_restart(lmp, path, e_used, step, snap, cell, rdir):
         lmp.commands_string(f"atom_modify map array sort 0 0.0\nread_restart {path}\natom_modify sort 0 0.0\n"
                             "comm_modify vel yes\n" + granular_commands(KN, e_used))
     except lammps_error as exc:
-        msg = str(exc).strip().splitlines()[-1:] or [type(exc).__name__]
-        raise ParameterError("resume", f"LAMMPS cannot read the restart {path} ({msg[0]}); nothing was run: remove "
-                                       f"{rdir} to start again, or choose another restart directory") from None
+        lines = [x for x in str(exc).splitlines() if x.strip()]
+        msg = next((x for x in lines if "ERROR" in x), lines[0] if lines else type(exc).__name__)
+        msg = msg.split(" (src/")[0].replace("ERROR: ", "")
+        raise ParameterError("resume", f"the restart in {rdir} is damaged (LAMMPS cannot read {os.path.basename(path)}:"
+                                       f" {msg}); nothing was run: remove the directory to start again, or choose "
+                                       "another restart directory (restart_dir, --restart-dir)") from None
     n = int(lmp.get_natoms())
     x = gather(lmp, "x", 3) if n == cell.particles else None
     v = gather(lmp, "v", 3) if n == cell.particles else None
@@ -210,7 +213,8 @@ def _read_restart(lmp, path, e_used, step, snap, cell, rdir):
         dx = np.abs(d @ Hl).max()
         dv = np.abs(v - snap["v"]).max()
         scale = float(np.abs(L).max())
-        if not (dx <= 1e-10 * scale and dv <= 1e-10 * max(float(np.abs(snap["v"]).max()), 1e-300) + 1e-300):
+        # measured: positions differ by <= 1 ulp of the box (8.9e-16 in a 5 d box), velocities not at all
+        if not (dx <= 1e-13 * scale and dv <= 1e-14 * float(np.abs(snap["v"]).max()) + 1e-300):
             problem = f"its positions or velocities differ from the snapshot's by {max(dx, dv):.3g}"
     if problem is not None:
         raise ParameterError("resume", f"the restart in {rdir} is damaged (the LAMMPS restart does not match the "
