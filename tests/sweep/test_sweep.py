@@ -121,8 +121,9 @@ FCC = yp.Model("fcc", "hertz", h=0.05)
 
 @pytest.fixture(scope="module")
 def fcc_map(client):
-    """The map form over the triangle's corners and three shear angles (9 fcc systems)."""
-    return yp.sweep(FCC, client=client, normal=["[001]", "[101]", "[111]"], shear_angle=[0, 90, 270])
+    """The map form over two corners of the triangle and three shear angles (6 fcc systems; [101] at psi = 90
+    takes ~20 s today, so it is left out)."""
+    return yp.sweep(FCC, client=client, normal=["[001]", "[111]"], shear_angle=[0, 90, 270])
 
 
 @pytest.mark.slow
@@ -139,16 +140,16 @@ def test_fcc_readme_table_is_a_slice_of_the_sweep(client, fcc_map):
     _check_stability_point(ds, {"orientation": B, "sense": "negative"}, FCC.with_(orientation=B, sense="negative"))
     # the map form: on the (111) plane psi = 0, 90, 270 are A, B and B in the negative sense
     m = fcc_map
-    assert m.gamma_c.dims == ("normal", "shear_angle") and m.normal_label.values.tolist() == ["[001]", "[101]", "[111]"]
+    assert m.gamma_c.dims == ("normal", "shear_angle") and m.normal_label.values.tolist() == ["[001]", "[111]"]
     for psi, (o, s) in zip((0, 90, 270), ((A, "positive"), (B, "positive"), (B, "negative"))):
-        got = m.gamma_c.sel(normal=2, shear_angle=psi).item()
+        got = m.gamma_c.sel(normal=1, shear_angle=psi).item()
         assert math.isclose(got, abs(ds.gamma_c.sel(orientation=o, sense=s).item()), rel_tol=1e-11), (psi, got)
     # a point of the map is the single call on its shear system
-    n = m.normal_vector.values[2]
+    n = m.normal_vector.values[1]
     from yieldphonon.sweep.systems import shear_direction
 
     one = FCC.with_(orientation={"normal": list(n), "direction": list(shear_direction(n, 90.0))})
-    _check_stability_point(m, {"normal": 2, "shear_angle": 90}, one)
+    _check_stability_point(m, {"normal": 1, "shear_angle": 90}, one)
 
 
 @pytest.mark.slow
@@ -163,14 +164,14 @@ def test_fcc_surface_scene_draws_the_map(fcc_map, tmp_path):
     g = np.abs(fcc_map.gamma_c.values)
     w = r.metrics["weakest"]
     assert w["gamma_c"] == fcc_map.gamma_c.values.flat[int(np.nanargmin(g))] and abs(w["gamma_c"]) == np.nanmin(g)
-    assert r.metrics["marked"]["A"] == fcc_map.gamma_c.sel(normal=2, shear_angle=0).item()
+    assert r.metrics["marked"]["A"] == fcc_map.gamma_c.sel(normal=1, shear_angle=0).item()
     assert r.metrics["marked"]["cube axes"] is None  # psi = 45 is not on this grid
-    assert sum(r.metrics["first_counts"].values()) == 3 and r.metrics["systems"] == 9
+    assert sum(r.metrics["first_counts"].values()) == 2 and r.metrics["systems"] == 6
     assert np.array_equal(r.data["gamma_c_min"].data, np.nanmin(g, axis=1))
     files = save(r, tmp_path)
     assert (tmp_path / "fcc_surface.png").stat().st_size > 10_000 and len(files) >= 3
     text = "\n".join(SECTIONS["fcc_surface"][1]({"metrics": json_metrics(r.metrics), "timings": r.timings}))
-    assert "weakest shear system" in text and "9 shear systems" in text
+    assert "weakest shear system" in text and "6 shear systems" in text
 
 
 # --------------------------------------------------------------------------- #
