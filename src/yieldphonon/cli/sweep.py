@@ -103,6 +103,7 @@ def register(sub):
     r.add_argument("--out", default=None, metavar="MAP.zarr", help="zarr store written as results arrive (resumable)")
     r.add_argument("--netcdf", default=None, metavar="MAP.nc", help="also write the dataset as netCDF at the end")
     r.add_argument("--no-resume", dest="resume", action="store_false", help="overwrite --out instead of resuming")
+    r.add_argument("--progress", action="store_true", help="a progress bar on stderr even when it is not a terminal")
     r.add_argument("--json", action="store_true", help="one JSON object on stdout (the summary)")
     p.set_defaults(func=run)
     return p
@@ -184,6 +185,8 @@ def run(args):
             if args.quantity not in quantities:
                 raise ParameterError(flag, f"is for --quantity {' or '.join(quantities)}")
             opts[key] = value
+    if args.scheduler is not None and args.workers is not None:
+        raise ParameterError("--workers", "sizes the local cluster; a --scheduler's cluster has its own workers")
     if args.out is not None:
         from yieldphonon.sweep.store import check_store_path
 
@@ -210,7 +213,7 @@ def run(args):
     quiet = getattr(args, "quiet", False)
     with flags(_FLAGS):
         try:
-            ds = sweep(model, args.quantity, store=args.out, resume=args.resume, progress=False if quiet else None,
+            ds = sweep(model, args.quantity, store=args.out, resume=args.resume, progress=False if quiet else (True if args.progress else None),
                        netcdf=args.netcdf, scheduler=args.scheduler, workers=args.workers, **opts, **axes)
         except KeyboardInterrupt:
             import sys

@@ -74,7 +74,7 @@ def open_client(client=None, scheduler=None, workers=None):
     if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 4 * (os.cpu_count() or 1):
         raise ParameterError("workers", f"must be an integer in [1, {4 * (os.cpu_count() or 1)}] (4 x the cores), "
                                         f"got {workers!r:.80}")
-    cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                                        silence_logs=logging.ERROR)
     try:
         c = distributed.Client(cluster)
