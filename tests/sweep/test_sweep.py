@@ -409,7 +409,8 @@ def _cli(args, tmp_path, timeout=300):
 
 @pytest.mark.slow
 def test_cli_sweep_json_and_its_store(tmp_path):
-    r = _cli(["--quantity", "continuum", "--h", "0.05,0.1,1.5", "--workers", "2", "--out", "m.zarr", "--json"], tmp_path)
+    r = _cli(["--quantity", "continuum", "--h", "0.05,0.1,1.5", "--workers", "2", "--out", "m.zarr", "--json"],
+             tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     out = json.loads(r.stdout)
     assert out["points"] == 3 and out["done"] == 3 and out["failed"] == 1 and out["dims"] == {"h": 3}

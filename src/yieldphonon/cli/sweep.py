@@ -90,7 +90,8 @@ def register(sub):
     c.add_argument("--N", type=integer("--N", 1, 10**5), default=None,
                    help="lattice, vdos_exponent: N cells per primitive direction")
     c.add_argument("--cells", default=None, help="lattice, vdos_exponent: cells per direction, e.g. 6,4")
-    q.add_argument("--rtol", type=finite_float("--rtol", 1e-15, 0.1), default=None, help="continuum: relative tolerance")
+    q.add_argument("--rtol", type=finite_float("--rtol", 1e-15, 0.1), default=None,
+                   help="continuum: relative tolerance")
     q.add_argument("--dgamma", type=finite_float("--dgamma", 1e-15, 0.5), default=None,
                    help="vdos_exponent: distance below gamma_c (default 1e-8)")
     q.add_argument("--method", choices=("histogram", "triangle", "tetrahedron"), default=None,
@@ -213,7 +214,8 @@ def run(args):
     quiet = getattr(args, "quiet", False)
     with flags(_FLAGS):
         try:
-            ds = sweep(model, args.quantity, store=args.out, resume=args.resume, progress=False if quiet else (True if args.progress else None),
+            bar = False if quiet else (True if args.progress else None)
+            ds = sweep(model, args.quantity, store=args.out, resume=args.resume, progress=bar,
                        netcdf=args.netcdf, scheduler=args.scheduler, workers=args.workers, **opts, **axes)
         except KeyboardInterrupt:
             import sys

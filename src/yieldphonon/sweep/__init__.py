@@ -2,7 +2,8 @@ r"""Maps: many models through one criterion on dask.distributed, into an xarray 
 
 ``yp.sweep(model, quantity="stability", *, client=None, store=None, resume=True, progress=None,
 netcdf=None, scheduler=None, workers=None, **axes)`` is :func:`yieldphonon.sweep.run.sweep` (this
-package is callable: ``yp.sweep`` is the package, calling it calls that function). It takes a base model and axes (model parameters with lists of values) and
+package is callable: ``yp.sweep`` is the package, calling it calls that function). It takes a
+base model and axes (model parameters with lists of values) and
 computes one quantity at every point of their grid, each point a pure task on a
 dask.distributed worker; the results go to an :class:`xarray.Dataset` (dims = the axes)
 and, with ``store=``, incrementally to a zarr store that a rerun resumes::

@@ -180,7 +180,8 @@ def _map_axes(normals, angles, base):
                "normal_label": (("normal",), np.array(labels, dtype=object), {"long_name": "the normal as given"}),
                "stereo_x": (("normal",), st[:, 0], {"long_name": "stereographic x of n (pole [001])", "units": "1"}),
                "stereo_y": (("normal",), st[:, 1], {"long_name": "stereographic y of n (pole [001])", "units": "1"}),
-               "hkl": (("hkl",), np.array(["h", "k", "l"], dtype=object), {"long_name": "crystal axes [100] [010] [001]"})})
+               "hkl": (("hkl",), np.array(["h", "k", "l"], dtype=object),
+                       {"long_name": "crystal axes [100] [010] [001]"})})
     sa = Axis("shear_angle", np.array(psi), [{"_psi": p} for p in psi], psi, {},
               {"long_name": "shear angle psi in the plane from r0, the projection of [1-10]", "units": "degree"})
     return na, sa

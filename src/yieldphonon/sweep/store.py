@@ -183,7 +183,10 @@ class Results:
             if name == "done":
                 continue
             v = VARIABLES[name]
-            arr[idx] = values.get(name, v.fill) if not v.dims else np.asarray(values.get(name, np.full(self.n_xyz, v.fill)))
+            if v.dims:
+                arr[idx] = np.asarray(values.get(name, np.full(self.n_xyz, v.fill)))
+            else:
+                arr[idx] = values.get(name, v.fill)
         self.arrays["done"][idx] = bool(done)
         self._dirty.add(idx[0])
 
