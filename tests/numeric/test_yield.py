@@ -96,10 +96,36 @@ def test_square_hertz_mode_is_transverse_along_an_axis():
     assert abs(u @ p) < 1e-9  # shear wave: its stiffness is the (negative) pre-stress alone
 
 
+def _opening_2d(h, sense):
+    """|gamma| at which the triangular bond a_2 = (1/2, sqrt3/2) (1 - h) reaches r = d, at 50 digits (its quadratic)."""
+    import mpmath as mp
+
+    with mp.workdps(50):
+        a = 1 - mp.mpf(h)
+        ex, ey = mp.mpf(1) / 2, mp.sqrt(3) / 2
+        A, B, C = ey**2, 2 * sense * ex * ey, 1 - 1 / a**2  # |F e|^2 = 1/a^2 with x -> x + s gamma y
+        return (-B + mp.sqrt(B * B - 4 * A * C)) / (2 * A)
+
+
 @pytest.mark.parametrize("pot", ["hooke", "powerlaw:1"])
-def test_hooke_does_not_soften(pot):
-    with pytest.raises(NoYieldError, match="does not soften"):
-        continuum_yield(Model("triangular", pot, h=0.05))
+@pytest.mark.parametrize("sense", [1, -1])
+def test_hooke_yields_by_a_stiffness_jump_where_the_contact_opens(pot, sense):
+    """alpha = 1: E does not soften, it jumps below 0 where the bond opens; that is the yield point (a periodic
+    crystal and the quasistatic engine yield there too), reported with its kind and bond, in either sense."""
+    m = Model("triangular", pot, h=0.05, sense="positive" if sense > 0 else "negative")
+    c = continuum_yield(m)
+    gb = _opening_2d(0.05, sense) if sense > 0 else None
+    assert c.kind == "stiffness-jump" and c.jump > 0 and math.copysign(1, c.gamma_c) == sense
+    if gb is not None:
+        assert c.bond == (0, 1) and abs(c.gamma_c / float(gb) - 1) < 1e-14
+    below = ellipticity(m, [c.gamma_c * (1 - 1e-9)], polish=True)[0]
+    above = ellipticity(m, [c.gamma_c * (1 + 1e-9)], polish=True)[0]
+    assert below > 0.1 * c.jump and above < 0  # a jump of a finite size, not a softening
+    y6 = lattice_yield(m, 6)  # the finite crystal yields at the same strain (its k-set sees the same jump)
+    assert abs(y6.gamma_c / c.gamma_c - 1) < 1e-12
+    p = continuum_yield(m, precise=True, digits=40)
+    if gb is not None:
+        assert abs(p.precise[0] / gb - 1) < 1e-38
 
 
 def test_lattice_yield_paper_value_and_convergence():
@@ -146,8 +172,8 @@ def test_property_right_root_over_the_whole_range(logh, alpha, sense):
     if c.method == "float64":
         above = ellipticity(m, [c.gamma_c * (1 + 1e-6)], polish=True)[0]
         assert above < 0 or h < 1e-4
-    if h < 1e-3 and alpha == "hertz":  # the series is accurate there: 4/sqrt3 h (1 - h/2 - ...)
-        assert abs(c.gamma_c / (s * 4 / math.sqrt(3) * h * (1 - h / 2)) - 1) < 10 * h**2
+    if h < 1e-3 and alpha == "hertz":  # the series is accurate there: 4/sqrt3 h (1 - h/2 - ...), to the stated error
+        assert abs(c.gamma_c / (s * 4 / math.sqrt(3) * h * (1 - h / 2)) - 1) < 10 * h**2 + c.error + 4e-16
 
 
 @pytest.mark.parametrize("h", [1e-12, 1e-9, 1e-6])
@@ -228,3 +254,21 @@ def test_fcc_small_h_yields_in_the_narrow_window_before_a_bond_opens(ori, sense)
                 w, _ = ref.min_lam2(S, ref.POTS["hertz"], n=100_000)
                 assert (w > 0) == stable, (g, w)
     assert 1 < fracs[1e-4] < 100 and abs(fracs[1e-6] / fracs[1e-4] - 1) < 1e-3, fracs
+
+
+@settings(max_examples=30, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(logh=st.floats(-10, math.log10(0.3)), pot=st.sampled_from(["hertz", "powerlaw:2", "powerlaw:5/4", "powerlaw:3"]),
+       case=st.sampled_from([("triangular", None), ("triangular", 30), ("fcc", "x=[1-10],y=[111]"),
+                             ("fcc", "x=[11-2],y=[111]"), ("fcc", None)]),
+       sense=st.sampled_from(["positive", "negative"]))
+def test_property_float64_error_bound_bounds_the_error(logh, pot, case, sense):
+    """The float64 root's stated bound holds against the 30-digit root, over h, potentials, lattices and senses."""
+    lattice, ori = case
+    m = Model(lattice, pot, h=10**logh, orientation=ori, sense=sense)
+    try:
+        c = continuum_yield(m, precise=False)
+    except NoYieldError:
+        return  # unstable at rest, or no yield on the path (tested elsewhere)
+    p = continuum_yield(m, precise=True, digits=30)
+    g = float(p.precise[0])
+    assert abs(c.gamma_c - g) <= c.error * abs(g) + 1e-300, (c.gamma_c, g, c.error)

@@ -251,7 +251,14 @@ Axx, Ayy, Azz, Axy, Ayz, Axz : float or ndarray
             choice = {0: (wlo[i], Vv[i]), 1: (whi[i], wlo[i]), 2: (Vv[i], whi[i])}[j]
             vecs.append((f"v{j + 1}{'xyz'[i]}", sp.Piecewise((choice[0], top), (choice[1], True))))
     how = _eig3_stages.__doc__.split("How it works:")[1].strip().replace("\n    ", "\n")
+    t1 = stages[0][0][1]
     return [
+        KernelSpec("lmin3_screen", list(A3), [("l1", t1)], mpmath=False,
+                   doc="The smallest eigenvalue of a symmetric 3x3 matrix from the trigonometric form alone (stage 1).\n\n"
+                   "For screening many matrices (a direction grid, a zone grid): its absolute error is a few ulps of\n"
+                   "the largest eigenvalue, except where the two lowest nearly coincide, where acos near -1 costs\n"
+                   "about sqrt(eps) of the spread of the spectrum. Decisions use ``eigvals3``/``eigh3``.\n"
+                   + doc_in + "\nReturns\n-------\nl1 : float or ndarray\n"),
         KernelSpec("eigvals3", list(A3), [("l1", vals[0]), ("l2", vals[1]), ("l3", vals[2])], stages=stages,
                    doc="Eigenvalues l1 <= l2 <= l3 of a symmetric 3x3 matrix.\n\nHow it works: " + how + "\n"
                    + doc_in + "\nReturns\n-------\nl1, l2, l3 : float or ndarray\n"),

@@ -25,9 +25,9 @@ from __future__ import annotations
 import numpy as np
 
 from yieldphonon.numeric.eigen import eigh, eigvalsh
-from yieldphonon.numeric.geometry import bond_blocks, geometry
+from yieldphonon.numeric.geometry import blocks_from, geometry
 
-__all__ = ["State", "state", "lam", "lam_from_factors", "lam2_tensor", "lam2", "lam2_dgamma", "lam4",
+__all__ = ["State", "state", "lam", "lam_from_factors", "lam2_tensor", "lam2_tensor_dgamma", "lam2", "lam2_dgamma", "lam4",
            "omega2_omega4", "dgamma_omega2"]
 
 
@@ -42,12 +42,20 @@ class State:
     ba : BondArrays
     """
 
-    def __init__(self, ba, gamma):
+    def __init__(self, ba, gamma, xi=None):
         self.ba = ba
         self.gamma = gamma
-        R, r, xi, w = geometry(ba, gamma)
-        self.R, self.r, self.xi = R, r, xi
-        self.K = bond_blocks(ba, gamma)
+        R, r, xi0, _ = geometry(ba, gamma)
+        self.R, self.r = R, r
+        self.xi = xi0 if xi is None else xi
+        self.pair = tuple(np.asarray(x) for x in ba.pair(self.xi))
+        self.K = blocks_from(R, r, self.pair[1], self.pair[2])
+
+    def with_gap(self, bond, xi_b) -> "State":
+        """The same state with the gap of one bond set to ``xi_b`` (a cutoff crossing approached from one side)."""
+        xi = self.xi.copy()
+        xi[bond] = xi_b
+        return State(self.ba, self.gamma, xi)
 
     @property
     def dim(self):
@@ -112,7 +120,7 @@ def _dgamma_blocks(st: State):
     R, r = st.R, st.r
     dR = ba.a * ba.Ge
     dr = np.einsum("bi,bi->b", R, dR) / r
-    _, dphi, ddphi, dddphi = ba.pair(st.xi)
+    _, dphi, ddphi, dddphi = st.pair
     nu = R / r[:, None]
     dnu = (dR - nu * dr[:, None]) / r[:, None]
     t = dphi / r
@@ -125,12 +133,16 @@ def _dgamma_blocks(st: State):
     return dR, dK
 
 
+def lam2_tensor_dgamma(st: State):
+    """dT/dgamma = sum_R (dR_j R_l + R_j dR_l) K_R + R_j R_l dK_R/dgamma, shape (d, d, d, d) (analytic)."""
+    dR, dK = _dgamma_blocks(st)
+    RdR = dR[:, :, None] * st.R[:, None, :]
+    return np.einsum("bjl,bik->jlik", RdR + np.swapaxes(RdR, 1, 2), st.K) + lam2_tensor(st.R, dK)
+
+
 def lam2_dgamma(st: State, u):
     """d Lambda_2(u) / d gamma at fixed u, shape (..., d, d) (analytic)."""
-    dR, dK = _dgamma_blocks(st)
-    mu = np.asarray(u) @ st.R.T
-    dmu = np.asarray(u) @ dR.T
-    return np.einsum("...b,bik->...ik", 2 * mu * dmu, st.K) + np.einsum("...b,bik->...ik", mu**2, dK)
+    return lam2(lam2_tensor_dgamma(st), u)
 
 
 def omega2_omega4(st: State, u):

@@ -17,7 +17,7 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["eigvalsh", "eigh", "relative_error_bound", "KERNEL_ULPS"]
+__all__ = ["eigvalsh", "eigh", "screen_min", "relative_error_bound", "KERNEL_ULPS"]
 
 KERNEL_ULPS = 16.0
 """Eigenvalues are within KERNEL_ULPS eps lambda_max of the exact ones (tests/numeric/test_eigen.py)."""
@@ -58,6 +58,18 @@ def eigvalsh(L) -> np.ndarray:
         l1, l2, l3 = _mod("eig3x3").eigvals3(*_entries(L))
         return np.stack([np.asarray(l1, dtype=float), np.asarray(l2, dtype=float), np.asarray(l3, dtype=float)], axis=-1)
     raise ValueError(f"eigvalsh: d = {d} (2 or 3 only)")
+
+
+def screen_min(Lf, d) -> np.ndarray:
+    """The smallest eigenvalue of symmetric matrices given flattened, ``Lf`` (..., d*d) row-major, shape (...).
+
+    For screening grids: in 3D the trigonometric form alone (``lmin3_screen``: a few ulps of the largest
+    eigenvalue, ~sqrt(eps) of the spread where the two lowest nearly coincide); in 2D the stable closed form.
+    """
+    if d == 2:
+        return np.asarray(_mod("eig2x2").omega2_pm(Lf[..., 0], Lf[..., 1], Lf[..., 3])[0], dtype=float)
+    return np.asarray(_mod("eig3x3").lmin3_screen(Lf[..., 0], Lf[..., 4], Lf[..., 8], Lf[..., 1], Lf[..., 5],
+                                                  Lf[..., 2])[0], dtype=float)
 
 
 def eigh(L):

@@ -25,7 +25,7 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["BondArrays", "bond_arrays", "bond_arrays_mp", "geometry", "bond_blocks", "gap_error", "opening_strains",
+__all__ = ["BondArrays", "bond_arrays", "bond_arrays_mp", "geometry", "bond_blocks", "gap_error", "cutoff_crossings",
            "scan_strains"]
 
 EPS = np.finfo(float).eps
@@ -192,31 +192,41 @@ def gap_error(ba: BondArrays, gamma, dgamma_abs=0.0):
     return 8 * EPS * terms + dxi * np.asarray(dgamma_abs, dtype=float)[..., None]
 
 
-def opening_strains(ba: BondArrays, sense=1):
-    """|gamma| at which each bond in contact at rest first reaches its cutoff (xi = 0) in the loading ``sense``.
+def cutoff_crossings(ba: BondArrays, sense=1, gamma_max=None):
+    """Every |gamma| of the loading ``sense`` at which a bond crosses its cutoff (xi = 0), ascending.
 
-    With c = (r_c - a|e|) / (a|e|) the bond opens where 1 + w = (1 + c)^2, i.e.
-    quad gamma^2 + lin gamma - c (2 + c) = 0; the root of sign ``sense`` is
-    2 w* / (lin + sense sqrt(lin^2 + 4 quad w*)) (no cancellation). Works on
-    float64 and mpmath bond arrays alike.
+    The gap vanishes where quad gamma^2 + lin gamma - W = 0 with W = c (2 + c),
+    c = (r_c - a|e|)/(a|e|) (W > 0: in contact at rest, it opens once in each
+    sense; W < 0: it may close and open again). Roots without cancellation:
+    q = -(l + sign(l) sqrt(l^2 + 4 quad W))/2 with l = sense lin, |gamma| = q/quad
+    and -W/q. Works on float64 and mpmath bond arrays alike (a crossing's strain
+    to any precision).
 
     Returns
     -------
-    list, length nb
-        |gamma| of the opening, or None for a bond open at rest or one that never
-        opens in this sense.
+    list of (abs_gamma, bond, opens)
+        |gamma| of the crossing (float or mpf), the bond's index, and whether the
+        bond leaves (True) or enters its cutoff there.
     """
     out = []
     for b in range(len(ba.lin)):
         an = ba.a * ba.norm[b]
         c = (ba.deficit - ba.a * ba.nm1[b]) / an
-        w = c * (2 + c)
-        lin, quad = ba.lin[b], ba.quad[b]
-        den = lin + sense * _sqrt(lin * lin + 4 * quad * w)
-        out.append(abs(2 * w / den) if (w > 0 and sense * den > 0) else None)
-    return out
+        W = c * (2 + c)
+        lin, quad = sense * ba.lin[b], ba.quad[b]
+        disc = lin * lin + 4 * quad * W
+        if not disc >= 0 or (quad == 0 and lin == 0):
+            continue
+        root = _sqrt(np.array([disc], dtype=object if ba.precise else float))[0]
+        q = -(lin + (root if lin >= 0 else -root)) / 2
+        roots = ([q / quad] if quad != 0 else []) + ([-W / q] if q != 0 else [])
+        for x in {float(x): x for x in roots}.values():
+            if x > 0 and (gamma_max is None or x <= gamma_max):
+                out.append((x, b, bool(lin + 2 * quad * x > 0)))  # d(1 + w)/d|gamma| > 0: stretched through r_c
+    return sorted(out, key=lambda c: (float(c[0]), c[1]))
 
 
+@lru_cache(maxsize=64)
 def scan_strains(model, n_lin=41, gamma_max=None):
     """The |gamma| grid of every strain scan along the loading path, ascending, shape (n,).
 
@@ -228,7 +238,11 @@ def scan_strains(model, n_lin=41, gamma_max=None):
     """
     gmax = model.gamma_max if gamma_max is None else gamma_max
     parts = [[0.0], np.geomspace(gmax * 1e-14, gmax, 57), np.linspace(0.0, gmax, n_lin)[1:]]
-    for gb in sorted({float(g) for g in opening_strains(bond_arrays(model), model.sense) if g is not None}):
+    ba = bond_arrays(model)
+    opening = {float(x) for x, b, opens in cutoff_crossings(ba, model.sense) if opens and ba.deficit - ba.a * ba.nm1[b] > 0}
+    for gb in sorted(opening):
         if gb <= gmax:
             parts += [gb * (1 - np.geomspace(1e-1, 1e-13, 13)), [gb * (1 + 1e-13)]]
-    return np.unique(np.concatenate(parts))
+    out = np.unique(np.concatenate(parts))
+    out.flags.writeable = False  # cached: shared by every scan of the model
+    return out

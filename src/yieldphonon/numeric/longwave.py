@@ -13,11 +13,24 @@ d_theta det Lambda_2 = 0 there). The minimiser u_c is the soft direction
 
 How it works
 ------------
-A grid on the half sphere (u and -u are equivalent): 720 angles in 2D, 2000
-Fibonacci points in 3D; the best few grid points are polished by Newton's
-method on the sphere with the exact gradient and Hessian of lambda_min
+*Global search.* A grid on the half sphere (u and -u are equivalent: 720
+angles in 2D, 2000 Fibonacci points in 3D), screened with the trigonometric
+smallest eigenvalue, then Newton's method on the sphere from the best grid
+points and from every discrete local minimum of the grid (a soft valley can
+be narrower than the grid spacing: fcc at small h), all candidates in one
+batch (:func:`polish`): exact gradient and Hessian of lambda_min
 (Hellmann-Feynman plus second-order perturbation; u(s) = (u + E s)/|u + E s|
-with E a tangent basis), so u_c is accurate to rounding, not to the grid.
+with E a tangent basis), Levenberg-Marquardt damping where the Hessian is not
+positive, so u_c is accurate to rounding, not to the grid.
+
+*Many strains at once.* :func:`screen` runs the same search for a stack of
+strains in one batch (the strain scans of :mod:`~yieldphonon.numeric.yielding`).
+
+*2D exactly.* In 2D, Lambda_2(theta) = A + B cos 2 theta + C sin 2 theta (A, B, C
+symmetric 2 x 2; the End Matter's, times two, see the README's errata), so
+det Lambda_2 is a trigonometric polynomial of degree 2 in phi = 2 theta and its
+stationary points are the unit-modulus roots of a quartic in e^{i phi}
+(:func:`circle_minima`): the global minimum over all directions without a grid.
 """
 
 from __future__ import annotations
@@ -28,13 +41,13 @@ from functools import lru_cache
 
 import numpy as np
 
-from yieldphonon.numeric.dynmat import lam2
-from yieldphonon.numeric.eigen import eigh, eigvalsh
+from yieldphonon.numeric.eigen import eigvalsh, screen_min
 
-__all__ = ["SoftDirection", "sphere_grid", "tangent_basis", "soft_direction", "min_over_sphere"]
+__all__ = ["SoftDirection", "sphere_grid", "tangent_basis", "tangent_bases", "soft_direction", "min_over_sphere",
+           "polish", "screen", "local_expansion", "circle_coefficients", "circle_minima", "circle_local"]
 
 
-@lru_cache(maxsize=4)
+@lru_cache(maxsize=8)
 def sphere_grid(dim: int, n: int | None = None) -> np.ndarray:
     """Unit vectors covering the half sphere, shape (n, dim) (2D: angles in [0, pi); 3D: Fibonacci, z >= 0)."""
     if dim == 2:
@@ -49,42 +62,122 @@ def sphere_grid(dim: int, n: int | None = None) -> np.ndarray:
     return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], -1)
 
 
+@lru_cache(maxsize=8)
+def _grid_outer(dim: int, n: int | None = None) -> np.ndarray:
+    """u_j u_l of the grid directions, shape (n, dim * dim) (Lambda_2 of the grid is one matrix product)."""
+    U = sphere_grid(dim, n)
+    return (U[:, :, None] * U[:, None, :]).reshape(len(U), dim * dim)
+
+
 def tangent_basis(u) -> np.ndarray:
     """An orthonormal basis of the plane perpendicular to unit ``u`` (dim,), shape (dim, dim - 1)."""
-    u = np.asarray(u, dtype=float)
-    if u.shape[0] == 2:
-        return np.array([[-u[1]], [u[0]]])
-    a = np.zeros(3)
-    a[int(np.argmin(np.abs(u)))] = 1.0
-    e1 = np.cross(u, a)
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(u, e1)
-    return np.stack([e1, e2], -1)
+    return tangent_bases(np.asarray(u, dtype=float)[None, :])[0]
 
 
-def _M(T, x, y):
-    return np.einsum("j,l,jlik->ik", x, y, T)
+def _cross(a, b):
+    """Row-wise cross products of (m, 3) arrays (np.cross costs ~10x more on small arrays)."""
+    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], -1)
+
+
+def tangent_bases(U) -> np.ndarray:
+    """Orthonormal bases of the planes perpendicular to unit rows of ``U`` (m, dim), shape (m, dim, dim - 1)."""
+    U = np.asarray(U, dtype=float)
+    if U.shape[1] == 2:
+        return np.stack([-U[:, 1], U[:, 0]], -1)[:, :, None]
+    a = np.zeros_like(U)
+    a[np.arange(len(U)), np.argmin(np.abs(U), axis=1)] = 1.0
+    e1 = _cross(U, a)
+    e1 /= np.sqrt(np.einsum("mi,mi->m", e1, e1))[:, None]
+    return np.stack([e1, _cross(U, e1)], -1)
+
+
+def _contract(Tf, X, Y):
+    """sum_jl X_j Y_l T_jl (i, k) for rows X, Y (m, p, d), one flattened tensor per row Tf (m, d*d, d*d) -> (m, p, d, d)."""
+    m, p, d = X.shape
+    XY = (X[..., :, None] * Y[..., None, :]).reshape(m, p, d * d)
+    return (XY @ Tf).reshape(m, p, d, d)
+
+
+def _flat(T):
+    d = T.shape[0]
+    return np.ascontiguousarray(T.reshape(d * d, d * d))
+
+
+def _grad_hess_batch(Tf, U, E):
+    """lambda, gradient (m, d-1), Hessian (m, d-1, d-1), eigenvalues (m, d), vectors (m, d, d) at unit rows U.
+
+    ``Tf`` (m, d*d, d*d): the flattened T of each row (a broadcast view for one tensor). One matrix
+    product gives Lambda_2(u, u), Lambda_2(e_a, u) and Lambda_2(e_a, e_b) (e_a the tangent basis E);
+    then g_a = 2 v.Lambda_2(e_a, u) v and H_ab = 2 v.Lambda_2(e_a, e_b) v - 2 lambda delta_ab
+    + 2 sum_{n > 0} P_an P_bn / (lambda - w_n), P_an = 2 V_n.Lambda_2(e_a, u) v.
+    """
+    m, d, k = E.shape
+    pairs = [(U, U)] + [(E[:, :, a], U) for a in range(k)] + [(E[:, :, a], E[:, :, b]) for a in range(k)
+                                                             for b in range(a, k)]
+    X = np.stack([(x[:, :, None] * y[:, None, :]).reshape(m, d * d) for x, y in pairs], 1)
+    Ms = (X @ Tf).reshape(m, len(pairs), d, d)
+    w, V = np.linalg.eigh(Ms[:, 0])
+    lam, v = w[:, 0], V[:, :, 0]
+    F = (Ms[:, 1:] @ v[:, None, :, None])[..., 0] @ V  # (m, p, d): V_n . M_p v
+    P = 2 * F[:, :k]  # (m, k, d)
+    g = P[:, :, 0]
+    den = lam[:, None] - w[:, 1:]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.where(den != 0, 1.0 / np.where(den != 0, den, 1.0), 0.0)  # (m, d - 1)
+    H = np.empty((m, k, k))
+    q = k
+    for a in range(k):
+        for b in range(a, k):
+            H[:, a, b] = H[:, b, a] = (2 * F[:, q, 0] - 2 * lam * (a == b)
+                                       + 2 * np.einsum("mn,mn->m", P[:, a, 1:] * P[:, b, 1:], inv))
+            q += 1
+    return lam, g, H, w, V
+
+
+def local_expansion(T, Tp, u):
+    """lambda_min(Lambda_2) near unit ``u`` and its strain derivatives: what a joint Newton step in (gamma, u) needs.
+
+    Parameters
+    ----------
+    T, Tp : ndarray, shape (d, d, d, d)
+        T and dT/dgamma at the strain.
+    u : ndarray, shape (d,)
+
+    Returns
+    -------
+    f, g, H, f_gamma, g_gamma, basis
+        lambda_min, its gradient (d-1,) and Hessian (d-1, d-1) in the tangent coordinates s of
+        u(s) = (u + basis s)/|u + basis s|, its strain derivative (Hellmann-Feynman) and that of the
+        gradient, g_gamma,a = 2 v.Lambda'(e_a, u) v + 2 sum_{n>0} P_an Q_n / (lambda - w_n) with
+        Q_n = V_n.Lambda'(u, u) v (first-order change of v with the strain).
+    """
+    d = T.shape[0]
+    U = np.asarray(u, dtype=float)[None, :]
+    E = tangent_bases(U)
+    lam, g, H, w, V = _grad_hess_batch(_flat(T)[None], U, E)
+    k = d - 1
+    v = V[0, :, 0]
+    pairs = [(U[0], U[0])] + [(E[0, :, a], U[0]) for a in range(k)]
+    X = np.stack([np.outer(x, y).reshape(d * d) for x, y in pairs])
+    Mp = (X @ _flat(Tp)).reshape(len(pairs), d, d)
+    Fp = (Mp @ v) @ V[0]  # (p, d): V_n . M'_p v
+    f_g = Fp[0, 0]
+    Ms = (X[1:] @ _flat(T)).reshape(k, d, d)
+    P = 2 * ((Ms @ v) @ V[0])  # (k, d)
+    den = lam[0] - w[0, 1:]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.where(den != 0, 1.0 / np.where(den != 0, den, 1.0), 0.0)
+    g_g = 2 * Fp[1:, 0] + 2 * (P[:, 1:] * (Fp[0, 1:] * inv)).sum(axis=1)
+    return float(lam[0]), g[0], H[0], float(f_g), g_g, E[0]
 
 
 def _grad_hess(T, u):
-    """(lambda, gradient (d-1,), Hessian (d-1, d-1), eigenvalues, vectors) of lambda_min(Lambda_2(u(s))) at s = 0."""
-    L = _M(T, u, u)
-    w, V = eigh(L)
-    lam, v = w[0], V[:, 0]
-    E = tangent_basis(u)
-    m = E.shape[1]
-    D1 = [2 * _M(T, E[:, a], u) for a in range(m)]  # first-order parts
-    g = np.array([v @ D @ v for D in D1])
-    H = np.empty((m, m))
-    for a in range(m):
-        for b in range(m):
-            val = 2 * v @ _M(T, E[:, a], E[:, b]) @ v - 2 * (a == b) * lam
-            for j in range(1, len(w)):
-                den = lam - w[j]
-                if den != 0:
-                    val += 2 * (V[:, j] @ D1[a] @ v) * (V[:, j] @ D1[b] @ v) / den
-            H[a, b] = val
-    return lam, g, H, E
+    """(lambda, gradient (d-1,), Hessian (d-1, d-1), tangent basis (d, d-1)) of lambda_min(Lambda_2(u(s))) at s = 0."""
+    u = np.asarray(u, dtype=float)[None, :]
+    E = tangent_bases(u)
+    lam, g, H, _, _ = _grad_hess_batch(_flat(T)[None], u, E)
+    return float(lam[0]), g[0], H[0], E[0]
 
 
 @dataclass(frozen=True)
@@ -94,8 +187,8 @@ class SoftDirection:
     Attributes
     ----------
     u : ndarray, shape (dim,)
-        Unit direction (sign fixed: first nonzero component of the 2D angle in
-        [0, pi); in 3D the larger |component| convention of the grid, z >= 0).
+        Unit direction (sign fixed: in 2D the angle in [0, pi); in 3D z >= 0,
+        then y >= 0, then x > 0).
     value : float
         lambda_min(Lambda_2(u)), units kappa d^(alpha+1)/m.
     polarisation : ndarray, shape (dim,)
@@ -112,46 +205,92 @@ class SoftDirection:
     iterations: int
 
 
-def _canonical(u):
-    u = u / np.linalg.norm(u)
-    if len(u) == 2:
-        return u if (u[1] > 0 or (u[1] == 0 and u[0] > 0)) else -u
-    return u if (u[2] > 0 or (u[2] == 0 and (u[1] > 0 or (u[1] == 0 and u[0] > 0)))) else -u
+def _canonical(U):
+    """Rows of U with the sign convention of :class:`SoftDirection` (u ~ -u)."""
+    U = U / np.linalg.norm(U, axis=-1, keepdims=True)
+    d = U.shape[-1]
+    key = U[..., d - 1]
+    for i in range(d - 2, -1, -1):
+        key = np.where(key == 0, U[..., i], key)
+    return np.where((key < 0)[..., None], -U, U)
+
+
+def polish(T, U0, max_iter=40):
+    """Newton's method on the sphere from every row of ``U0`` at once (one batch).
+
+    Parameters
+    ----------
+    T : ndarray, shape (d, d, d, d), or (m, d, d, d, d) (one tensor per start)
+    U0 : ndarray, shape (m, d)
+        Starting directions (need not be unit).
+
+    Returns
+    -------
+    U : ndarray, shape (m, d)
+        The local minimisers of lambda_min(Lambda_2(u)), canonical signs.
+    w : ndarray, shape (m, d)
+        Eigenvalues of Lambda_2 there, ascending (w[:, 0] is the value).
+    V : ndarray, shape (m, d, d)
+        Unit eigenvectors (columns).
+    iterations : int
+    """
+    U = np.asarray(U0, dtype=float)
+    m, d = U.shape
+    Tf = np.asarray(T).reshape(-1, d * d, d * d)
+    Tf = np.broadcast_to(Tf, (m, d * d, d * d)) if Tf.shape[0] == 1 else Tf
+    U = U / np.linalg.norm(U, axis=1, keepdims=True)
+    active = np.ones(m, dtype=bool)
+    lam_prev = np.full(m, np.inf)
+    it = 0
+    for it in range(1, max_iter + 1):
+        idx = np.nonzero(active)[0]
+        Ua = U[idx]
+        E = tangent_bases(Ua)
+        lam, g, H, _, _ = _grad_hess_batch(Tf[idx], Ua, E)
+        scale = np.abs(lam) + np.abs(H).reshape(len(idx), -1).max(axis=1) + 1e-300
+        stationary = np.abs(g).max(axis=1) <= 1e-15 * scale  # an isotropic crystal is flat everywhere
+        Hs = 0.5 * (H + np.swapaxes(H, 1, 2))
+        k = Hs.shape[1]
+        if k == 1:
+            hmin = Hs[:, 0, 0]
+        else:
+            a, b, c = Hs[:, 0, 0], Hs[:, 0, 1], Hs[:, 1, 1]
+            hmin = 0.5 * (a + c) - np.sqrt(0.25 * (a - c) ** 2 + b * b)
+        # Levenberg-Marquardt: Newton where H is positive, damped where it is flat or negative
+        mu = np.maximum(0.0, -hmin) * 1.5 + 1e-12 * scale
+        A = Hs + mu[:, None, None] * np.eye(k)
+        if k == 1:
+            s = -g / A[:, 0]
+        else:
+            det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] ** 2
+            s = -np.stack([A[:, 1, 1] * g[:, 0] - A[:, 0, 1] * g[:, 1],
+                           A[:, 0, 0] * g[:, 1] - A[:, 0, 1] * g[:, 0]], -1) / det[:, None]
+        nrm = np.linalg.norm(s, axis=1)
+        bad = ~np.isfinite(nrm)
+        s = np.where(bad[:, None], 0.0, s)
+        s = np.where((nrm > 0.2)[:, None], s * (0.2 / np.where(nrm > 0.2, nrm, 1.0))[:, None], s)
+        Un = Ua + np.einsum("mdk,mk->md", E, s)
+        Un /= np.linalg.norm(Un, axis=1, keepdims=True)
+        tiny = nrm < 1e-15
+        stall = (nrm < 1e-9) & (lam >= lam_prev[idx]) & ~tiny
+        take = ~(stationary | bad | stall)
+        U[idx[take]] = Un[take]
+        lam_prev[idx] = lam
+        active[idx[stationary | bad | tiny | stall]] = False
+        if not active.any():
+            break
+    U = _canonical(U)
+    w, V = np.linalg.eigh(_contract(Tf, U[:, None, :], U[:, None, :])[:, 0])
+    return U, w, V, it
 
 
 def soft_direction(T, u0, max_iter=40) -> SoftDirection:
     """Polish a direction ``u0`` to the nearby minimum of lambda_min(Lambda_2(u)) (Newton on the sphere)."""
-    u = np.asarray(u0, dtype=float)
-    u = u / np.linalg.norm(u)
-    it = 0
-    lam_prev = math.inf
-    for it in range(1, max_iter + 1):
-        lam, g, H, E = _grad_hess(T, u)
-        scale = abs(lam) + float(np.abs(H).max()) + 1e-300
-        if float(np.abs(g).max()) <= 1e-15 * scale:  # stationary (an isotropic crystal is flat everywhere)
-            break
-        # Levenberg-Marquardt: Newton where H is positive, damped where it is flat or negative
-        evals = np.linalg.eigvalsh(0.5 * (H + H.T))
-        mu = max(0.0, -float(evals.min())) * 1.5 + 1e-12 * scale
-        try:
-            s = -np.linalg.solve(H + mu * np.eye(len(g)), g)
-        except np.linalg.LinAlgError:
-            break
-        nrm = float(np.linalg.norm(s))
-        if nrm > 0.2:
-            s *= 0.2 / nrm
-        u_new = u + E @ s
-        u_new /= np.linalg.norm(u_new)
-        if nrm < 1e-15 or (nrm < 1e-9 and lam >= lam_prev):
-            u = u_new if nrm < 1e-15 else u
-            break
-        u, lam_prev = u_new, lam
-    u = _canonical(u)
-    w, V = eigh(_M(T, u, u))
-    return SoftDirection(u=u, value=float(w[0]), polarisation=V[:, 0], eigenvalues=w, iterations=it)
+    U, w, V, it = polish(T, np.asarray(u0, dtype=float)[None, :], max_iter)
+    return SoftDirection(u=U[0], value=float(w[0, 0]), polarisation=V[0, :, 0], eigenvalues=w[0], iterations=it)
 
 
-@lru_cache(maxsize=4)
+@lru_cache(maxsize=8)
 def _grid_neighbours(dim: int, n: int | None = None) -> np.ndarray:
     """Indices of the nearest grid points of each point of :func:`sphere_grid`, u and -u identified, shape (n, k)."""
     U = sphere_grid(dim, n)
@@ -165,31 +304,217 @@ def _grid_neighbours(dim: int, n: int | None = None) -> np.ndarray:
     return idx[:, 1:] % m
 
 
-def min_over_sphere(T, n_grid=None, polish=3) -> SoftDirection:
-    """The global minimum of lambda_min(Lambda_2(u)) over unit u.
+def _candidates(vals, dim, n_grid, best, local_max=32, avoid=None):
+    """Grid indices to polish for one row of grid values: the ``best`` lowest distinct ones and every local minimum.
 
-    The grid values, then Newton (:func:`soft_direction`) from the best
-    ``polish`` grid points and from every discrete local minimum of the grid
-    (up to 32, lowest first): near yield a soft valley can be narrower than the
-    grid spacing (fcc at small h, where two branches soften side by side), and
-    its grid minimum is then not among the lowest grid values.
+    Distinct: |u . u'| <= 0.995. ``avoid`` (k, dim): directions already being polished (warm starts); grid
+    points within about two grid spacings of one of them are left out.
     """
-    dim = T.shape[0]
     U = sphere_grid(dim, n_grid)
-    vals = eigvalsh(lam2(T, U))[:, 0]
-    order = np.argsort(vals)
     nb = _grid_neighbours(dim, n_grid)
     local = np.nonzero(np.all(vals[:, None] <= vals[nb], axis=1))[0]
-    local = local[np.argsort(vals[local])][:32]
+    local = local[np.argsort(vals[local])][:local_max]
+    order = np.argsort(vals)[: 4 * best + 8]
+    near = 1.0 - 8.0 * (2 * np.pi / len(U)) if dim == 3 else math.cos(2 * np.pi / len(U))
     tried = []
+    taken = [] if avoid is None else list(np.asarray(avoid, dtype=float))
 
     def distinct(i):
-        return not any(abs(float(U[i] @ U[j])) > 0.995 for j in tried)
+        if any(abs(float(U[i] @ U[j])) > 0.995 for j in tried):
+            return False
+        return not any(abs(float(U[i] @ a)) > near for a in taken)
 
     for i in order:
-        if len(tried) >= polish:
+        if len([t for t in tried if t in order]) >= best:
             break
         if distinct(i):
             tried.append(i)
     tried += [i for i in local if distinct(i)]
-    return min((soft_direction(T, U[i]) for i in tried), key=lambda sd: sd.value)
+    return tried
+
+
+def min_over_sphere(T, n_grid=None, polish_best=3, extra=None) -> SoftDirection:
+    """The global minimum of lambda_min(Lambda_2(u)) over unit u.
+
+    The grid values, then Newton (:func:`polish`, one batch) from the best
+    ``polish_best`` grid points, from every discrete local minimum of the grid
+    (up to 32, lowest first; near yield a soft valley can be narrower than the
+    grid spacing, and its grid minimum is then not among the lowest grid
+    values) and from the directions ``extra`` (m, dim) if given (warm starts:
+    grid points next to them are not polished again).
+    """
+    dim = T.shape[0]
+    vals = screen_min(_grid_outer(dim, n_grid) @ _flat(T), dim)
+    U = sphere_grid(dim, n_grid)
+    idx = _candidates(vals, dim, n_grid, polish_best, avoid=extra)
+    starts = U[idx] if extra is None else np.concatenate([np.asarray(extra, dtype=float).reshape(-1, dim), U[idx]])
+    Up, w, V, it = polish(T, starts)
+    j = int(np.argmin(w[:, 0]))
+    return SoftDirection(u=Up[j], value=float(w[j, 0]), polarisation=V[j, :, 0], eigenvalues=w[j], iterations=it)
+
+
+def screen(Ts, n_grid=None, polish_best=2, local_max=8):
+    """min over u of lambda_min(Lambda_2(u)) for a stack of tensors, searched globally in one batch.
+
+    Parameters
+    ----------
+    Ts : ndarray, shape (n, d, d, d, d)
+        T at n strains.
+    n_grid : int, optional
+        Directions of the grid (default that of :func:`sphere_grid`).
+
+    Returns
+    -------
+    value : ndarray, shape (n,)
+        The polished minima (an upper bound of E, equal to it unless a valley has no grid minimum).
+    u : ndarray, shape (n, d)
+    """
+    n, d = Ts.shape[0], Ts.shape[1]
+    vals = screen_min(_grid_outer(d, n_grid) @ Ts.reshape(n, d * d, d * d), d)  # (n, n_grid)
+    U = sphere_grid(d, n_grid)
+    rows, starts = [], []
+    for i in range(n):
+        idx = _candidates(vals[i], d, n_grid, polish_best, local_max)
+        rows += [i] * len(idx)
+        starts.append(U[idx])
+    rows = np.array(rows)
+    Up, w, _, _ = polish(Ts[rows], np.concatenate(starts))
+    out_v = np.full(n, np.inf)
+    out_u = np.zeros((n, d))
+    for i in range(n):
+        sel = np.nonzero(rows == i)[0]
+        j = sel[np.argmin(w[sel, 0])]
+        out_v[i], out_u[i] = w[j, 0], Up[j]
+    return out_v, out_u
+
+
+# ----------------------------------------------------------------------------------------------- 2D, exactly
+def circle_coefficients(T):
+    """Lambda_2(phi) = A + B cos phi + C sin phi (phi = 2 theta) for 2D tensors T (..., 2, 2, 2, 2).
+
+    Returns (A, B, C), each shape (..., 2, 2): A = (T_xx + T_yy)/2, B = (T_xx - T_yy)/2,
+    C = (T_xy + T_yx)/2, with T_jl the 2 x 2 block T[..., j, l, :, :].
+    """
+    Txx, Tyy = T[..., 0, 0, :, :], T[..., 1, 1, :, :]
+    Txy = 0.5 * (T[..., 0, 1, :, :] + T[..., 1, 0, :, :])
+    return 0.5 * (Txx + Tyy), 0.5 * (Txx - Tyy), Txy
+
+
+def _det_trig(A, B, C, A2=None, B2=None, C2=None):
+    """Trigonometric coefficients (..., 5) of det Lambda_2(phi) = d0 + d1 cos phi + d2 sin phi + d3 cos 2phi + d4 sin 2phi.
+
+    With a second triple (A2, B2, C2), those of the symmetric bilinear form
+    (X_00 Y_11 + X_11 Y_00 - 2 X_01 Y_01) / 2 of X = A + B cos phi + C sin phi and Y = A2 + ...
+    (det is the form of X with itself; its derivative along Y is twice it).
+    """
+    if A2 is None:
+        A2, B2, C2 = A, B, C
+    X, Y = (A, B, C), (A2, B2, C2)
+
+    def p(i, j):  # coefficient product x_i y_j symmetrised: (X_00 Y_11 + X_11 Y_00 - 2 X_01 Y_01) / 2
+        x, y = X[i], Y[j]
+        return 0.5 * (x[..., 0, 0] * y[..., 1, 1] + x[..., 1, 1] * y[..., 0, 0] - 2 * x[..., 0, 1] * y[..., 0, 1])
+
+    s00, s11, s22 = p(0, 0), p(1, 1), p(2, 2)
+    d0 = s00 + 0.5 * (s11 + s22)
+    d1 = p(0, 1) + p(1, 0)
+    d2 = p(0, 2) + p(2, 0)
+    d3 = 0.5 * (s11 - s22)
+    d4 = 0.5 * (p(1, 2) + p(2, 1))
+    return np.stack([d0, d1, d2, d3, d4], -1)
+
+
+def circle_minima(T):
+    """The global minimum over directions of det Lambda_2 in 2D, for a stack of tensors, without a grid.
+
+    The stationary points of det(phi) = d0 + d1 cos phi + d2 sin phi + d3 cos 2phi + d4 sin 2phi are the
+    unit-modulus roots z = e^{i phi} of (2 d4 + 2i d3) z^4 + (d2 + i d1) z^3 + (d2 - i d1) z + 2 d4 - 2i d3;
+    det is evaluated at the angle of every root (complex roots give upper bounds, the real ones the
+    stationary values) and at phi = 0 (a flat det), and the lowest is kept.
+
+    Parameters
+    ----------
+    T : ndarray, shape (n, 2, 2, 2, 2)
+
+    Returns
+    -------
+    phi : ndarray, shape (n,)
+        The minimising 2 theta.
+    L : ndarray, shape (n, 2, 2)
+        Lambda_2 there.
+    """
+    A, B, C = circle_coefficients(T)
+    dc = _det_trig(A, B, C)
+    d1, d2, d3, d4 = dc[:, 1], dc[:, 2], dc[:, 3], dc[:, 4]
+    n = len(dc)
+    coef = np.stack([2 * d4 + 2j * d3, d2 + 1j * d1, np.zeros(n), d2 - 1j * d1, 2 * d4 - 2j * d3], -1)
+    lead = np.abs(coef[:, 0])
+    size = np.abs(coef).max(axis=1)
+    phis = [np.zeros(n)]
+    quartic = lead > 1e-14 * size
+    if quartic.any():
+        c = coef[quartic] / coef[quartic, :1]
+        comp = np.zeros((len(c), 4, 4), dtype=complex)
+        comp[:, 0, :] = -c[:, 1:]
+        comp[:, 1, 0] = comp[:, 2, 1] = comp[:, 3, 2] = 1.0
+        z = np.linalg.eigvals(comp)
+        ph = np.zeros((n, 4))
+        ph[quartic] = np.angle(z)
+        phis += list(ph.T)
+    if (~quartic).any():  # det has no cos 2phi, sin 2phi: its extrema are at atan2(d2, d1) + pi
+        ph = np.arctan2(d2, d1) + np.pi
+        phis.append(np.where(quartic, 0.0, ph))
+        phis.append(np.where(quartic, 0.0, ph - np.pi))
+    P = np.stack(phis, -1)  # (n, k)
+    cp, sp_ = np.cos(P), np.sin(P)
+    vals = (dc[:, :1] + d1[:, None] * cp + d2[:, None] * sp_ + d3[:, None] * np.cos(2 * P) + d4[:, None] * np.sin(2 * P))
+    best = np.argmin(vals, axis=1)
+    phi = P[np.arange(n), best]
+    L = A + B * np.cos(phi)[:, None, None] + C * np.sin(phi)[:, None, None]
+    return np.mod(phi, 2 * np.pi), L
+
+
+def circle_min_lambda(T):
+    """(lambda_min at the minimiser of det, u (n, 2), eigenvalues (n, 2)) for 2D tensors T (n, 2, 2, 2, 2).
+
+    lambda_min there has the sign of min over u of lambda_min wherever lambda_max > 0 and vanishes with it:
+    the root function of the 2D continuum yield point.
+    """
+    phi, L = circle_minima(T)
+    w = eigvalsh(L)
+    th = 0.5 * phi
+    return w[:, 0], np.stack([np.cos(th), np.sin(th)], -1), w
+
+
+def _trig_scalar(X, Y):
+    """:func:`_det_trig` of two (A, B, C) triples of 2 x 2 nested lists (Python floats: one strain, no array overhead)."""
+    def p(x, y):
+        return 0.5 * (x[0][0] * y[1][1] + x[1][1] * y[0][0] - 2 * x[0][1] * y[0][1])
+
+    s11, s22 = p(X[1], Y[1]), p(X[2], Y[2])
+    return (p(X[0], Y[0]) + 0.5 * (s11 + s22), p(X[0], Y[1]) + p(X[1], Y[0]), p(X[0], Y[2]) + p(X[2], Y[0]),
+            0.5 * (s11 - s22), 0.5 * (p(X[1], Y[2]) + p(X[2], Y[1])))
+
+
+def circle_local(T, Tp, u):
+    """The 2D analogue of :func:`local_expansion` for det Lambda_2 (trigonometric coefficients, exact).
+
+    det(theta) and its theta-derivatives at u = (cos theta, sin theta), and their strain derivatives
+    from dT/dgamma: (f, g (1,), H (1, 1), f_gamma, g_gamma (1,), basis (2, 1)), s = the change of theta.
+    """
+    X = [m.tolist() for m in circle_coefficients(T)]
+    Y = [m.tolist() for m in circle_coefficients(Tp)]
+    dc = _trig_scalar(X, X)
+    ec = [2 * x for x in _trig_scalar(X, Y)]
+    th = math.atan2(u[1], u[0])
+    ph = 2 * th
+    c, s_, c2, s2 = math.cos(ph), math.sin(ph), math.cos(2 * ph), math.sin(2 * ph)
+    b0 = (1.0, c, s_, c2, s2)
+    b1 = (0.0, -2 * s_, 2 * c, -4 * s2, 4 * c2)  # d/dtheta = 2 d/dphi
+    b2 = (0.0, -4 * c, -4 * s_, -16 * c2, -16 * s2)
+
+    def dot(x, y):
+        return x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3] + x[4] * y[4]
+
+    basis = np.array([[-math.sin(th)], [math.cos(th)]])
+    return dot(dc, b0), np.array([dot(dc, b1)]), np.array([[dot(dc, b2)]]), dot(ec, b0), np.array([dot(ec, b1)]), basis

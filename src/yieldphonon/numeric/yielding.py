@@ -2,30 +2,38 @@ r"""The continuum (long-wave) yield strain of any model, with its error bound (e
 
 gamma_c is the first strain on the loading path (gamma > 0 for the positive
 sense, < 0 for the negative) at which E(gamma) = min_u lambda_min(Lambda_2(u))
-vanishes (:mod:`~yieldphonon.numeric.longwave`); u_c is the minimiser (theta_c
-in 2D, eqmain:lambda_theta_0).
+reaches 0 (:mod:`~yieldphonon.numeric.longwave`); u_c is the minimiser (theta_c
+in 2D, eqmain:lambda_theta_0). E reaches 0 in one of two ways (``kind``):
+
+``long-wave``
+    a softening: E falls continuously through 0;
+``stiffness-jump``
+    E jumps from > 0 to < 0 where a bond crosses its cutoff and its stiffness
+    jumps (Hooke and power laws with alpha <= 1 when a contact opens; truncated
+    potentials whose force or stiffness is not 0 at the cutoff): an instability
+    too (a periodic crystal and the quasistatic engine yield there), reported
+    with the bond and its exact crossing strain.
 
 How it works
 ------------
-1. *Bracket from the physics.* E is evaluated, vectorised, on a grid of
-   strains that is geometric from 1e-14 gamma_max (so h = 1e-12 is resolved)
-   and linear up to gamma_max; the first sign change brackets gamma_c, and a
-   crystal with E(0) <= 0 is unstable at rest. No sign change: no long-wave
-   yield on the path (:class:`~yieldphonon.errors.NoYieldError`).
-2. *Root.* :func:`scipy.optimize.brentq` on E with the direction polished by
-   Newton's method on the sphere at every step; the root cannot leave the
-   bracket, so it is never the mirror root of the other shear sense and E
-   changes sign across it by construction.
-3. *Contact loss.* If a bond crosses its cutoff inside the final bracket,
-   the "softening" is a jump of its stiffness (Hooke, alpha <= 1): refused.
-4. *Error bound.* A first-order bound on the float64 error of E at the root
-   (rounding of the eigenvalue, and of every bond gap propagated through the
-   pair kernel) divided by |dE/dgamma| (analytic, Hellmann-Feynman) bounds
-   the error of gamma_c. Where it exceeds ``rtol`` (small h: the gap of the
-   bond that nearly opens is h^3-small and costs digits), or with
-   ``precise=True``, the root is refined with mpmath at the digits needed
-   (:func:`~yieldphonon.numeric.yield_precise.refine_precise`), using the same geometry code on the model's
-   exact definition and the generated mpmath pair kernels.
+1. *Scan.* E on the strain scan of :func:`~yieldphonon.numeric.geometry.scan_strains`
+   (geometric from 1e-14 gamma_max, linear to gamma_max, dense just below every
+   contact opening), a global search at every strain, many strains per batch
+   (:func:`~yieldphonon.numeric.longwave.screen`; in 2D exactly, from the roots of a
+   quartic, :func:`~yieldphonon.numeric.longwave.circle_minima`), stopping at the
+   first strain where E <= 0. E(0) <= 0: unstable at rest (:class:`UnstableAtRest`);
+   none: no long-wave yield on the path (:class:`~yieldphonon.errors.NoYieldError`).
+2. *Bracket.* The last strain with E > 0 and the first with E <= 0, both
+   checked by the full global search (step back while E <= 0). A bond crossing
+   its cutoff inside splits it: E is evaluated on both sides of the crossing
+   (the bond's gap at 0+ and at 0); a jump from > 0 to <= 0 there is the
+   ``stiffness-jump``, else the side that keeps the sign change is kept.
+3. *Root.* Newton's method in gamma with dE/dgamma = v.(dLambda_2/dgamma) v at
+   u_c (Hellmann-Feynman; the envelope theorem), safeguarded by the bracket
+   (secant, then bisection, where a step leaves it), with the global search at
+   every strain it decides on: the soft valley can change before yield.
+4. *Error bound* (:func:`error_bound`) and mpmath refinement where it exceeds
+   ``rtol`` (:func:`~yieldphonon.numeric.yield_precise.refine_precise`).
 """
 
 from __future__ import annotations
@@ -38,12 +46,24 @@ from functools import lru_cache
 import numpy as np
 
 from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, check_int, check_positive
-from yieldphonon.numeric.dynmat import dgamma_omega2, state
-from yieldphonon.numeric.eigen import KERNEL_ULPS, eigvalsh
-from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_blocks, gap_error, geometry, scan_strains
-from yieldphonon.numeric.longwave import min_over_sphere, soft_direction, sphere_grid
+from yieldphonon.numeric.dynmat import dgamma_omega2, lam2_tensor_dgamma, state
+from yieldphonon.numeric.eigen import KERNEL_ULPS, screen_min
+from yieldphonon.numeric.geometry import (EPS, blocks_from, bond_arrays, cutoff_crossings, gap_error, geometry,
+                                          scan_strains)
+from yieldphonon.numeric.longwave import (SoftDirection, _grid_outer, circle_local, circle_min_lambda, circle_minima,
+                                          local_expansion, min_over_sphere, screen)
 
-__all__ = ["ContinuumYield", "continuum_yield", "ellipticity", "UnstableAtRest"]
+__all__ = ["ContinuumYield", "continuum_yield", "ellipticity", "UnstableAtRest", "error_bound", "KINDS"]
+
+KINDS = ("long-wave", "stiffness-jump")
+"""How E reaches 0: a softening, or a jump where a bond crosses its cutoff."""
+SCREEN_GRID_3D = 600
+"""Directions of the 3D screening grid of the strain scan (each strain's minimum is polished, so it is exact
+wherever a valley has a grid minimum; the decisions use the full 2000-point search)."""
+JUMP_RTOL = 1e-9
+"""A crossing is a stiffness jump if E falls across it by more than this times the largest eigenvalue."""
+CHUNK = 24
+"""Strains screened per batch (the scan stops at the first batch with a sign change)."""
 
 
 class UnstableAtRest(NoYieldError):
@@ -68,7 +88,7 @@ class ContinuumYield:
     theta_c : float or None
         2D: the polar angle of u_c in [0, pi) radians.
     polarisation : ndarray, shape (dim,)
-        Soft eigenvector of Lambda_2(u_c) at gamma_c.
+        Soft eigenvector of Lambda_2(u_c) at gamma_c (just past it for a stiffness jump).
     error : float
         Bound on the relative error of gamma_c.
     method : str
@@ -76,8 +96,14 @@ class ContinuumYield:
     precise : tuple or None
         (gamma_c, u_c) as mpmath numbers when refined.
     dgamma_E : float
-        dE/dgamma at gamma_c (d_gamma Omega_2 along u_c), for error propagation.
+        dE/dgamma at gamma_c (d_gamma Omega_2 along u_c), for error propagation (0 for a jump).
     seconds : float
+    kind : str
+        ``"long-wave"`` (a softening) or ``"stiffness-jump"`` (see the module).
+    bond : tuple of int or None
+        For a stiffness jump, the coordinates n of the bond that crosses its cutoff.
+    jump : float or None
+        For a stiffness jump, E just before minus E just after (units of lambda).
     """
 
     model: object
@@ -90,6 +116,9 @@ class ContinuumYield:
     precise: tuple | None
     dgamma_E: float
     seconds: float
+    kind: str = "long-wave"
+    bond: tuple | None = None
+    jump: float | None = None
 
     @property
     def h(self):
@@ -97,104 +126,142 @@ class ContinuumYield:
 
     def summary(self) -> dict:
         """JSON-ready summary."""
-        return {"gamma_c": self.gamma_c, "theta_c": self.theta_c, "soft_direction": self.u_c.tolist(),
-                "polarisation": self.polarisation.tolist(), "relative_error": self.error, "method": self.method}
+        return {"gamma_c": self.gamma_c, "kind": self.kind, "theta_c": self.theta_c,
+                "soft_direction": self.u_c.tolist(), "polarisation": self.polarisation.tolist(),
+                "relative_error": self.error, "method": self.method,
+                "bond": None if self.bond is None else list(self.bond), "jump": self.jump}
+
+
+# ------------------------------------------------------------------------------------------ E(gamma)
+@dataclass(frozen=True, eq=False)
+class _Point:
+    """E at one strain: the global minimum over directions, with what it was computed from (None: a screen value)."""
+
+    gamma: float
+    value: float
+    sd: SoftDirection | None = None
+    st: object = None
+    u: np.ndarray | None = None
+
+
+class _Ellipticity:
+    """E(gamma) of one model: global at every strain (2D exactly, 3D grid plus batched Newton)."""
+
+    def __init__(self, model):
+        self.model = model
+        self.ba = bond_arrays(model)
+        self.dim = model.dim
+        self.last = None
+
+    @property
+    def scale0(self) -> float:
+        """The largest eigenvalue of Lambda_2 at rest over the grid directions (the scale of E)."""
+        if not hasattr(self, "_scale0"):
+            d = self.dim
+            L = (_grid_outer(d, 90 if d == 3 else 36) @ self.tensors(np.zeros(1)).reshape(d * d, d * d))
+            self._scale0 = float(np.abs(L).max())
+        return self._scale0
+
+    def tensors(self, gammas):
+        """T at strains ``gammas`` (n,), shape (n, d, d, d, d)."""
+        R, r, xi, _ = geometry(self.ba, gammas)
+        _, dphi, ddphi, _ = self.ba.pair(xi)
+        K = blocks_from(R, r, np.asarray(dphi), np.asarray(ddphi))
+        return np.einsum("gbj,gbl,gbik->gjlik", R, R, K)
+
+    def screen_tensors(self, Tf):
+        """(E, u) for a stack of flattened tensors (n, d*d, d*d): exact in 2D, polished on the coarse grid in 3D."""
+        d = self.dim
+        Ts = Tf.reshape((len(Tf),) + (d,) * 4)
+        if d == 2:
+            lam, U, _ = circle_min_lambda(Ts)
+            return lam, U
+        return screen(Ts, SCREEN_GRID_3D)
+
+    def at(self, gamma, force=None) -> _Point:
+        """E at one strain by the full global search (warm-started from the previous strain's minimiser in 3D)."""
+        st = state(self.ba, gamma)
+        if force is not None:
+            st = st.with_gap(*force)
+        if self.dim == 2:
+            phi, L = circle_minima(st.T[None])
+            w, V = np.linalg.eigh(L[0])
+            u = np.array([math.cos(0.5 * phi[0]), math.sin(0.5 * phi[0])])
+            sd = SoftDirection(u=u, value=float(w[0]), polarisation=V[:, 0], eigenvalues=w, iterations=0)
+        else:
+            warm = None if self.last is None else self.last.sd.u[None, :]
+            sd = min_over_sphere(st.T, extra=warm)
+        p = _Point(float(gamma), sd.value, sd, st, sd.u)
+        self.last = p
+        return p
+
+    def slope(self, p: _Point) -> float:
+        """dE/dgamma at the point's minimiser (Hellmann-Feynman)."""
+        return float(dgamma_omega2(p.st, p.sd.u))
+
+    def local(self, gamma, u):
+        """The local expansion at (gamma, u) for a joint Newton step (2D: det Lambda_2; 3D: lambda_min)."""
+        st = state(self.ba, gamma)
+        fn = circle_local if self.dim == 2 else local_expansion
+        return fn(st.T, lam2_tensor_dgamma(st), u)
 
 
 def ellipticity(model, gamma, n_grid=None, polish=False):
     """E(gamma) = min_u lambda_min(Lambda_2(u)), shape (n_gamma,) for ``gamma`` (1-D).
 
-    ``polish=False``: the sphere grid only (vectorised; an upper bound of E);
-    ``polish=True``: the grid minima polished by Newton's method (exact E).
+    ``polish=False``: the direction grid only (vectorised; an upper bound of E);
+    ``polish=True``: the global search, polished by Newton's method (exact E).
     """
     ba = bond_arrays(model)
     g = np.atleast_1d(np.asarray(gamma, dtype=float))
     if polish:
-        return np.array([_E(ba, float(x))[0] for x in g])
-    R, _, _, _ = geometry(ba, g)  # (ng, nb, d)
-    K = bond_blocks(ba, g)  # (ng, nb, d, d)
-    T = np.einsum("gbj,gbl,gbik->gjlik", R, R, K)
-    U = sphere_grid(model.dim, n_grid)
-    L = np.einsum("uj,ul,gjlik->guik", U, U, T)
-    return eigvalsh(L)[..., 0].min(axis=1)
-
-
-def _E(ba, gamma, u0=None):
-    """(E, SoftDirection, State) at one strain: the grid min (or ``u0``) polished."""
-    st = state(ba, gamma)
-    if u0 is None:
-        sd = min_over_sphere(st.T)
-    else:
-        sd = soft_direction(st.T, u0)
-        glob = min_over_sphere(st.T, polish=1)
-        if glob.value < sd.value - 1e-12 * abs(sd.eigenvalues[-1]):
-            sd = glob
-    return sd.value, sd, st
-
-
-def _bracket(model):
-    s = model.sense
-    grid = scan_strains(model)
-    E = ellipticity(model, s * grid)
-    scale = float(np.max(np.abs(E)))
-    if not E[0] > 1e-12 * scale:
-        raise _unstable_at_rest(model)
-    neg = np.nonzero(E <= 0)[0]
-    if neg.size == 0:
-        raise NoYieldError("gamma", f"no long-wave softening of {model.label} for |gamma| <= {model.gamma_max:g} "
-                                    f"(min over directions of lambda_min(Lambda_2) stays > 0)")
-    return s * grid, int(neg[0])
+        return np.array([min_over_sphere(state(ba, float(x)).T, n_grid).value for x in g])
+    d = model.dim
+    Ts = _Ellipticity(model).tensors(g).reshape(len(g), d * d, d * d)
+    return screen_min(_grid_outer(d, n_grid) @ Ts, d).min(axis=1)
 
 
 def _unstable_at_rest(model):
-    ba = bond_arrays(model)
-    st = state(ba, 0.0)
-    sd = min_over_sphere(st.T)
+    sd = min_over_sphere(state(bond_arrays(model), 0.0).T)
     mode = {"k_direction": sd.u.tolist(), "polarisation": sd.polarisation.tolist(), "lambda_min": sd.value}
     return UnstableAtRest("lattice", f"{model.label} is unstable at rest: lambda_min(Lambda_2) = {sd.value:.4g} "
                                      f"along u = {np.round(sd.u, 6).tolist()} (polarisation "
                                      f"{np.round(sd.polarisation, 6).tolist()})", mode)
 
 
-def _error_bound(ba, st, sd, dE):
-    """Relative error bound of gamma_c from the float64 errors at the root.
+# ------------------------------------------------------------------------------------------ error bound
+def error_bound(ba, st, sd, dE):
+    """Relative error bound of a float64 root gamma_c of E from the float64 errors there.
 
-    How it works: a rounding error delta xi_b in the gap of bond b acts like a
-    strain error delta xi_b / |d xi_b / d gamma| on that bond alone, so it moves
-    the root by at most that times the bond's share of dE/dgamma; with
-    c_b = (dE/d xi_b)(d xi_b/d gamma) the shares add up to
-    C = (sum |c_b| + |c_geo|) / |dE/dgamma| (c_geo: the rest of dE/dgamma),
-    so delta gamma <= C max_b delta gamma_b + delta E_rounding / |dE/dgamma|.
-    This stays valid when the gap of the bond that nearly opens (h^3-small at
-    small h) is below its own rounding: the root is pinned by that bond's
-    geometry, linear in gamma, not by its stiffness.
+    How it works: the rounding error delta xi_b of the gap of bond b (:func:`~yieldphonon.numeric.geometry.gap_error`)
+    changes E by |dE/d xi_b| delta xi_b to first order, with dE/d xi_b = -(R_b.u)^2 v.(dK_b/dr) v
+    (Hellmann-Feynman); with the rounding of the eigenvalue and of the bond sums, the error of E divided
+    by |dE/dgamma| bounds that of the root. A bond whose gap is within its own rounding (the one that
+    nearly opens at small h) pins the root by its geometry: it adds delta xi_b / |d xi_b/d gamma|.
     """
     u, v = sd.u, sd.polarisation
-    R, r, g = st.R, st.r, st.gamma
+    R, r, g = st.R, st.r, float(st.gamma)
     lam_max = abs(float(sd.eigenvalues[-1]))
     s_ = np.sqrt(1 + g * (ba.lin + g * ba.quad))
     dxi_dg = -ba.a * ba.norm * (ba.lin + 2 * ba.quad * g) / (2 * s_)
     dxi = gap_error(ba, g)
-    _, dphi, ddphi, dddphi = ba.pair(st.xi)
+    _, dphi, ddphi, dddphi = st.pair
     nu = R / r[:, None]
-    # dK/dr at fixed direction, projected on the soft polarisation
-    a_r = dddphi - ddphi / r + dphi / r**2
+    a_r = dddphi - ddphi / r + dphi / r**2  # dK/dr at fixed direction, projected on the soft polarisation
     t_r = ddphi / r - dphi / r**2
-    vKv_r = a_r * (nu @ v) ** 2 + t_r
-    dE_dxi = -((R @ u) ** 2) * vKv_r
-    c = dE_dxi * dxi_dg
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dg_b = np.where(dxi_dg != 0, dxi / np.abs(dxi_dg), 0.0)
-        static = np.where(dxi_dg == 0, np.abs(dE_dxi) * dxi, 0.0)  # gaps that do not move with gamma: noise in E
-    c_geo = dE - float(np.sum(c))
-    C = (float(np.sum(np.abs(c))) + abs(c_geo)) / max(abs(dE), 1e-300)
+    dE_dxi = -((R @ u) ** 2) * (a_r * (nu @ v) ** 2 + t_r)
     mu2 = (R @ u) ** 2
     err_E = KERNEL_ULPS * EPS * lam_max + (len(r) + 4) * EPS * float(np.sum(mu2 * np.abs(st.K).max(axis=(1, 2))))
-    err_E += float(np.sum(static))
-    dg = C * float(np.max(dg_b, initial=0.0)) + err_E / max(abs(dE), 1e-300) + 4 * EPS * abs(g)
-    return dg / abs(g)
+    with np.errstate(invalid="ignore"):
+        err_E += float(np.nansum(np.abs(dE_dxi) * dxi))
+    unresolved = (np.abs(st.xi) <= 16 * dxi) & (np.abs(dxi_dg) > 16 * EPS * ba.a * ba.norm)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pinned = float(np.sum(np.where(unresolved, dxi / np.abs(dxi_dg), 0.0)))
+    dg = err_E / max(abs(dE), 1e-300) + pinned + 4 * EPS * abs(g)
+    return dg / abs(g) if g != 0 else math.inf
 
 
+# ------------------------------------------------------------------------------------------ the solver
 def continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> ContinuumYield:
     """The continuum yield strain (cached per model and options; see :func:`_continuum_yield`)."""
     return _continuum_yield_cached(model, float(rtol) if isinstance(rtol, (int, float)) else rtol, precise, digits)
@@ -203,6 +270,176 @@ def continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continuu
 @lru_cache(maxsize=256)
 def _continuum_yield_cached(model, rtol, precise, digits):
     return _continuum_yield(model, rtol=rtol, precise=precise, digits=digits)
+
+
+def _scan(E, model):
+    """(strains, values, i): the scan's signed strains, E on them up to the first E <= 0, and its index.
+
+    How it works: T(gamma) of every scan strain in one batch; E(0) by the full search (E(0) <= 0, to
+    1e-12 of the stiffness: UnstableAtRest). Weyl's inequality bounds |E(gamma) - E(0)| by the norm of
+    T(gamma) - T(0) as a d^2 x d^2 matrix (|lambda_min(Lambda_2(u)) changes by at most ||Delta Lambda_2(u)||
+    <= ||Delta T||_F for unit u), so every strain with ||T(gamma) - T(0)||_F < E(0) is stable without a
+    search; the rest is screened in batches (:meth:`_Ellipticity.screen_tensors`) up to the first E <= 0.
+    """
+    s = model.sense
+    grid = s * scan_strains(model)
+    d = E.dim
+    Tf = E.tensors(grid).reshape(len(grid), d * d, d * d)
+    rest = E.at(0.0)
+    if not rest.value > 1e-12 * E.scale0:
+        raise _unstable_at_rest(model)
+    vals = np.full(len(grid), np.nan)
+    dirs = np.zeros((len(grid), d))
+    vals[0], dirs[0] = rest.value, rest.u
+    dT = np.sqrt(np.einsum("gij,gij->g", Tf - Tf[0], Tf - Tf[0]))
+    certified = dT < rest.value * (1 - 1e-9)
+    vals[certified] = rest.value - dT[certified]  # lower bounds (> 0)
+    todo = np.nonzero(~certified)[0]
+    for j0 in range(0, len(todo), CHUNK):
+        idx = todo[j0:j0 + CHUNK]
+        vals[idx], dirs[idx] = E.screen_tensors(Tf[idx])
+        neg = np.nonzero(vals[idx] <= 0)[0]
+        if neg.size:
+            return grid, (vals, dirs), int(idx[neg[0]])
+    raise NoYieldError("gamma", f"no long-wave softening of {model.label} for |gamma| <= {model.gamma_max:g} "
+                                f"(min over directions of lambda_min(Lambda_2) stays > 0)")
+
+
+def _bracket(E, model, grid, screened, i):
+    """The final bracket (lo point, hi point): E(lo) > 0 >= E(hi) by the full global search.
+
+    In 2D the screen is that search already (exact); in 3D both ends are searched again.
+    """
+    vals, dirs = screened
+    if E.dim == 2:  # (the value at lo may be the certificate's lower bound: take the exact one)
+        v, u = E.screen_tensors(E.tensors(grid[i - 1:i]).reshape(1, 4, 4))
+        return _Point(float(grid[i - 1]), float(v[0]), u=u[0]), _Point(float(grid[i]), float(vals[i]), u=dirs[i])
+    j = i - 1
+    lo = E.at(grid[j])
+    while j > 0 and not lo.value > 0:  # the screen can miss a valley that the full search sees
+        j -= 1
+        lo = E.at(grid[j])
+    if not lo.value > 0:
+        raise _unstable_at_rest(model)
+    hi = E.at(grid[j + 1])
+    g = grid[j + 1]
+    while not hi.value <= 0:  # the screen saw a sign change the full search does not: walk up
+        if abs(g) >= model.gamma_max:
+            raise ConvergenceError("continuum yield", f"no sign change of E confirmed on [{lo.gamma:.6g}, {g:.6g}]")
+        lo = hi
+        g = math.copysign(min(abs(g) + 2 * abs(g - grid[j]), model.gamma_max), g)
+        hi = E.at(g)
+    return lo, hi
+
+
+def _crossing(E, model, lo, hi):
+    """Split the bracket at bond crossings: ('jump', crossing, before, after) or ('smooth', lo, hi)."""
+    a, b = sorted((abs(lo.gamma), abs(hi.gamma)))
+    inside = [c for c in cutoff_crossings(E.ba, model.sense, model.gamma_max) if a < c[0] <= b]
+    s = model.sense
+    for gb, bond, opens in inside:
+        g = s * gb
+        tiny = np.finfo(float).tiny
+        before = E.at(g, force=(bond, tiny if opens else 0.0))
+        after = E.at(g, force=(bond, 0.0 if opens else tiny))
+        if not before.value > 0:
+            return "smooth", lo, before
+        if not after.value > 0:
+            if before.value - after.value > JUMP_RTOL * E.scale0:
+                return "jump", (g, bond, opens), before, after
+            return "smooth", before, after  # E vanishes at the crossing itself (to rounding)
+        lo = after
+    return "smooth", lo, hi
+
+
+def _root(E, lo, hi, max_iter=100):
+    """Safeguarded Newton on E in the bracket (E(lo) > 0 >= E(hi)); returns the point at the root.
+
+    Newton steps with dE/dgamma where they stay inside the bracket, else the
+    Illinois-weighted secant of the bracket; every strain gets the global search.
+    """
+    a, b = lo, hi
+    fa, fb = a.value, b.value
+    x = a.gamma - fa * (b.gamma - a.gamma) / (fb - fa)
+    side = 0
+    for _ in range(max_iter):
+        left, right = sorted((a.gamma, b.gamma))
+        if not left < x < right:
+            x = 0.5 * (left + right)
+        p = E.at(x)
+        if p.value == 0:
+            return p
+        if p.value > 0:
+            a, fa = p, p.value
+            fb = 0.5 * fb if side == 1 else fb  # Illinois: the same end moved twice
+            side = 1
+        else:
+            b, fb = p, p.value
+            fa = 0.5 * fa if side == -1 else fa
+            side = -1
+        if abs(b.gamma - a.gamma) <= 4 * EPS * max(abs(a.gamma), abs(b.gamma)):
+            return p
+        d = E.slope(p)
+        xn = x - p.value / d if d != 0 and math.isfinite(d) else math.nan
+        left, right = sorted((a.gamma, b.gamma))
+        if not left < xn < right:
+            xn = a.gamma - fa * (b.gamma - a.gamma) / (fb - fa)
+        if abs(xn - x) <= 2 * EPS * abs(x):
+            return p  # the next step is below rounding
+        x = xn
+    raise ConvergenceError("continuum yield (safeguarded Newton on min_u lambda_min)",
+                           f"bracket [{a.gamma:.17g}, {b.gamma:.17g}] after {max_iter} steps")
+
+
+def _joint_newton(E, lo, hi, u0, max_iter=30):
+    """Newton's method on (gamma, u) jointly for E's valley through ``u0``: f = 0 and grad_u f = 0.
+
+    f is lambda_min(Lambda_2(u)) (3D) or det Lambda_2(u) (2D); the Jacobian [[f_gamma, g^T], [g_gamma, H]]
+    comes from :func:`~yieldphonon.numeric.longwave.local_expansion` / ``circle_local``. Returns
+    (gamma, u), or None if a step leaves the bracket or it does not converge (the caller falls back
+    to :func:`_root`); the caller checks the result with the global search.
+    """
+    a, b = sorted((lo.gamma, hi.gamma))
+    g = lo.gamma - lo.value * (hi.gamma - lo.gamma) / (hi.value - lo.value)
+    u = np.asarray(u0, dtype=float)
+    for _ in range(max_iter):
+        f, grad, H, f_g, g_g, B = E.local(g, u)
+        k = len(grad)
+        J = np.empty((k + 1, k + 1))
+        J[0, 0], J[0, 1:], J[1:, 0], J[1:, 1:] = f_g, grad, g_g, H
+        try:
+            step = np.linalg.solve(J, -np.concatenate([[f], grad]))
+        except np.linalg.LinAlgError:
+            return None
+        if not np.all(np.isfinite(step)):
+            return None
+        ds = step[1:]
+        nrm = float(np.linalg.norm(ds))
+        if nrm > 0.2:
+            return None
+        g_new = g + step[0]
+        if not a < g_new < b:
+            return None
+        u = u + B @ ds
+        u = u / np.linalg.norm(u)
+        done = abs(step[0]) <= 2 * EPS * abs(g_new) and nrm <= 1e-13
+        g = g_new
+        if done:
+            return g, u
+    return None
+
+
+def _solve(E, model, lo, hi):
+    """The root point in the bracket: joint Newton from the softer end's valley, checked globally; else :func:`_root`."""
+    out = _joint_newton(E, lo, hi, hi.u)
+    if out is not None:
+        p = E.at(out[0])
+        tol = 64 * EPS * E.scale0
+        if abs(p.value) <= tol and abs(float(p.sd.u @ out[1])) > 1 - 1e-6:
+            return p
+        if p.value < -tol:  # another valley is lower there: the first crossing lies before it
+            return _root(E, lo, p)
+    return _root(E, lo, hi)
 
 
 def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> ContinuumYield:
@@ -233,8 +470,11 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
     --------
     >>> from yieldphonon.model import Model
     >>> c = continuum_yield(Model("triangular", "hertz", h=0.05))
-    >>> round(c.gamma_c, 10), round(c.theta_c / 3.141592653589793, 6)
-    (0.1114067326, 0.531003)
+    >>> round(c.gamma_c, 10), round(c.theta_c / 3.141592653589793, 6), c.kind
+    (0.1114067326, 0.531003, 'long-wave')
+    >>> j = continuum_yield(Model("triangular", "hooke", h=0.05))
+    >>> j.kind, j.bond, round(j.gamma_c, 9)
+    ('stiffness-jump', (0, 1), 0.113574947)
     """
     t0 = time.perf_counter()
     check_positive("rtol", rtol)
@@ -242,46 +482,19 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
         raise ParameterError("rtol", f"must be in (0, 1), got {rtol!r}")
     if digits is not None:
         digits = check_int("digits", digits, minimum=16, maximum=400)
-    ba = bond_arrays(model)
-    grid, i = _bracket(model)
-    from scipy.optimize import brentq
-
-    cache = {}
-
-    def f(g):
-        if g not in cache:
-            u0 = cache.get("u")
-            val, sd, st = _E(ba, g, u0)
-            cache[g] = (val, sd, st)
-            cache["u"] = sd.u
-        return cache[g][0]
-
-    # the grid's E is an upper bound (a minimum over grid directions): where the polished minimum is already
-    # <= 0 at the last positive grid point, step back along the grid to the last strain where it is > 0
-    j = i - 1
-    while j > 0 and not f(grid[j]) > 0:
-        j -= 1
-    if not f(grid[j]) > 0:
-        raise _unstable_at_rest(model)
-    lo, hi = grid[j], grid[j + 1]
-    if not f(hi) <= 0:
-        # the grid saw a sign change the polished minimum does not: walk up
-        g = hi
-        while abs(g) < model.gamma_max and not f(g) <= 0:
-            g = hi + 2 * (g - lo) if g != hi else hi + (hi - lo)
-            g = math.copysign(min(abs(g), model.gamma_max), g)
-        if not f(g) <= 0:
-            raise ConvergenceError("continuum yield", f"no sign change of E confirmed on [{lo:.6g}, {g:.6g}]")
-        hi = g
-    try:
-        g_c = brentq(f, lo, hi, xtol=1e-300, rtol=4 * EPS, maxiter=200)
-    except (RuntimeError, ValueError) as exc:
-        raise ConvergenceError("continuum yield (brentq on min_u lambda_min)", f"bracket [{lo:.17g}, {hi:.17g}]: {exc}") from None
-    _, sd, st = _E(ba, g_c, cache.get("u"))
-    dE = float(dgamma_omega2(st, sd.u))
-    err = _error_bound(ba, st, sd, dE)
-    theta = None if model.dim != 2 else float(np.mod(np.arctan2(sd.u[1], sd.u[0]), np.pi))
-    res = ContinuumYield(model=model, gamma_c=float(g_c), u_c=sd.u, theta_c=theta, polarisation=sd.polarisation,
+    E = _Ellipticity(model)
+    grid, screened, i = _scan(E, model)
+    lo, hi = _bracket(E, model, grid, screened, i)
+    split = _crossing(E, model, lo, hi)
+    if split[0] == "jump":
+        return _jump_result(model, split, t0, precise, digits)
+    _, lo, hi = split
+    p = hi if hi.sd is not None and hi.value == 0 else _solve(E, model, lo, hi)
+    dE = float(dgamma_omega2(p.st, p.sd.u))
+    err = error_bound(E.ba, p.st, p.sd, dE)
+    u = p.sd.u
+    theta = None if model.dim != 2 else float(np.mod(np.arctan2(u[1], u[0]), np.pi))
+    res = ContinuumYield(model=model, gamma_c=float(p.gamma), u_c=u, theta_c=theta, polarisation=p.sd.polarisation,
                          error=float(err), method="float64", precise=None, dgamma_E=dE,
                          seconds=time.perf_counter() - t0)
     if precise or (precise is None and err > rtol):
@@ -292,30 +505,39 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
             raise NoYieldError("h", f"the long-wave yield point of {model.label} lies within h^(1 + 1/(alpha - 1)) = "
                                     f"1e{-_contact_digits(model) + 20} of the opening of a contact (alpha = {a:g}): "
                                     "beyond 400 digits; use a larger h or the h-series (yieldphonon series)")
-        # bracket: the float64 root widened by 100 times its bound, inside the polished bracket; else that bracket
-        w = max(100 * err, 1e-10) * abs(g_c)
-        near = (max(abs(lo), abs(g_c) - w), min(abs(hi), abs(g_c) + w))
+        w = max(100 * err, 1e-10) * abs(p.gamma)
+        near = (max(min(abs(lo.gamma), abs(hi.gamma)), abs(p.gamma) - w), min(max(abs(lo.gamma), abs(hi.gamma)),
+                                                                             abs(p.gamma) + w))
+        s = model.sense
         try:
-            res = _refine(res, need, bracket=(model.sense * near[0], model.sense * near[1]))
+            res = _refine(res, need, bracket=(s * near[0], s * near[1]))
         except ConvergenceError:
-            res = _refine(res, need, bracket=(lo, hi))
+            res = _refine(res, need, bracket=(lo.gamma, hi.gamma))
         return ContinuumYield(**{**res.__dict__, "seconds": time.perf_counter() - t0})
-    if err > rtol:  # precise=False: the bound says how rough the root is
-        return res
-    # a jump of a bond's stiffness where it crosses its cutoff (alpha <= 1), not a softening: just below the
-    # root E stays a finite fraction of its value at rest however close one gets, while a softening, however
-    # abrupt (E ~ delta^(alpha-1) for alpha -> 1), falls as the distance delta shrinks
-    E0 = float(ellipticity(model, [0.0])[0])
-    near = [_E(ba, g_c - model.sense * f * abs(g_c), sd.u)[0] for f in (1e-6, 1e-12)]
-    if near[0] > 1e-3 * E0 and near[1] > 0.9 * near[0]:
-        w = 1e-6 * abs(g_c)
-        x_lo, x_hi = geometry(ba, g_c - model.sense * w)[2], geometry(ba, g_c + model.sense * w)[2]
-        cross = np.nonzero(np.sign(x_lo) != np.sign(x_hi))[0]
-        which = f"the bond n = {model.bonds.n[cross[0]].tolist()} crosses the cutoff" if cross.size else "a bond opens"
-        raise NoYieldError("potential", f"{model.potential.name} has no smooth long-wave yield point on {model.label}: "
-                                        f"lambda_min(Lambda_2) jumps below 0 at gamma = {g_c:.6g}, where {which} "
-                                        f"(the contact does not soften)")
     return res
+
+
+def _jump_result(model, split, t0, precise, digits):
+    """The ContinuumYield of a stiffness jump at a bond crossing (exact crossing strain, mpmath if asked)."""
+    _, (g, bond, opens), before, after = split
+    gc, err, method, prec = g, 8 * EPS, "float64", None
+    if precise:
+        import mpmath as mp
+
+        from yieldphonon.numeric.geometry import bond_arrays_mp
+
+        dps = (digits or 30) + 10
+        ba = bond_arrays_mp(model, dps)
+        with mp.workdps(dps):
+            xs = [c for c in cutoff_crossings(ba, model.sense) if c[1] == bond]
+            gm = model.sense * min(xs, key=lambda c: abs(float(c[0]) - abs(g)))[0]
+        gc, err, method, prec = float(gm), 10.0 ** -(digits or 30), f"mpmath ({digits or 30} digits)", (gm, None)
+    u = after.sd.u
+    theta = None if model.dim != 2 else float(np.mod(np.arctan2(u[1], u[0]), np.pi))
+    return ContinuumYield(model=model, gamma_c=float(gc), u_c=u, theta_c=theta, polarisation=after.sd.polarisation,
+                          error=float(max(err, 0.5 * EPS)), method=method, precise=prec, dgamma_E=0.0,
+                          seconds=time.perf_counter() - t0, kind="stiffness-jump",
+                          bond=tuple(int(x) for x in model.bonds.n[bond]), jump=float(before.value - after.value))
 
 
 def _contact_digits(model):

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-eig3x3
-# body-sha256 f9ba18aef6cab09f70e679b2a1b6b2cf95f78248b79a09446e81cada9dd5035a
+# body-sha256 55cd1066ea1c8abe77f4a20ee75e51a8957bd4f5bb8f899a69c4c844ad745883
 """Eigen-pairs of a symmetric 3x3 matrix (closed form). (numpy)
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -35,6 +35,36 @@ def _shaped(outs, *args):
             res.append(o)
     return tuple(res)
 
+
+
+def lmin3_screen(Axx, Ayy, Azz, Axy, Ayz, Axz):
+    """The smallest eigenvalue of a symmetric 3x3 matrix from the trigonometric form alone (stage 1).
+    
+    For screening many matrices (a direction grid, a zone grid): its absolute error is a few ulps of
+    the largest eigenvalue, except where the two lowest nearly coincide, where acos near -1 costs
+    about sqrt(eps) of the spread of the spectrum. Decisions use ``eigvals3``/``eigh3``.
+    
+    Parameters
+    ----------
+    Axx, Ayy, Azz, Axy, Ayz, Axz : float or ndarray
+        Entries of a symmetric 3x3 matrix (e.g. Lambda(k)); arrays broadcast.
+    
+    Returns
+    -------
+    l1 : float or ndarray
+    """
+    with numpy.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        x0 = (1/3)*Azz
+        x1 = Ayz**2
+        x2 = (1/3)*Axx
+        x3 = (1/3)*Ayy
+        x4 = x2 + x3
+        x5 = (2/3)*Azz - x4
+        x6 = (2/3)*Ayy - x0 - x2
+        x7 = (2/3)*Axx - x0 - x3
+        x8 = (1/3)*Axy**2 + (1/3)*Axz**2 + (1/3)*x1 + (1/6)*x5**2 + (1/6)*x6**2 + (1/6)*x7**2
+        l1 = x0 + x4 - 2*numpy.sqrt(x8)*numpy.sin((1/3)*numpy.arccos(numpy.clip(_safe_div(-Axy*(Axy*x5 - Axz*Ayz) + Axz*(Axy*Ayz - Axz*x6) + x7*(-x1 + x5*x6), 2*x8**(3/2)), -1.0, 1.0)) + (1/6)*numpy.pi)
+    return _shaped((l1,), Axx, Ayy, Azz, Axy, Ayz, Axz)
 
 
 def eigvals3(Axx, Ayy, Azz, Axy, Ayz, Axz):
