@@ -295,6 +295,152 @@ def exact_fraction(expr: Expr):
         return None
 
 
+MAX_SURD = 10**12
+"""Largest radicand :func:`exact_surd` factors (beyond, the value is not represented exactly)."""
+
+
+def _squarefree(n: int):
+    """(k, m) with n = k^2 m, m squarefree (n >= 1, at most MAX_SURD), or None if n is larger."""
+    if n > MAX_SURD:
+        return None
+    k, m, p = 1, 1, 2
+    while p * p <= n:
+        e = 0
+        while n % p == 0:
+            n //= p
+            e += 1
+        k *= p ** (e // 2)
+        if e % 2:
+            m *= p
+        p += 1 if p == 2 else 2
+    return k, m * n
+
+
+def surd_mul(a: dict, b: dict):
+    """The product of two surds {m: c} (sum of c sqrt(m), m squarefree), or None if a radicand is too large."""
+    out: dict = {}
+    for m1, c1 in a.items():
+        for m2, c2 in b.items():
+            km = _squarefree(m1 * m2)
+            if km is None:
+                return None
+            k, m = km
+            out[m] = out.get(m, Fraction(0)) + c1 * c2 * k
+    return {m: c for m, c in out.items() if c != 0}
+
+
+def _surd_inv(a: dict):
+    """1 / a for a surd with at most two terms (rationalised), else None."""
+    if not a:
+        return None
+    if len(a) == 1:
+        (m, c), = a.items()
+        return {m: 1 / (c * m)}  # 1/(c sqrt m) = sqrt(m) / (c m)
+    if len(a) == 2 and 1 in a:
+        (m, c), = [(m, c) for m, c in a.items() if m != 1]
+        r = a[1]
+        den = r * r - c * c * m  # (r + c sqrt m)(r - c sqrt m)
+        return None if den == 0 else {1: r / den, m: -c / den}
+    return None
+
+
+def surd_text(a: dict) -> str:
+    """The canonical text of a surd {m: c} (``"sqrt(3)/2"``, ``"1/2 - 3*sqrt(2)/4"``; ``"0"`` for {})."""
+    parts = []
+    for m in sorted(a):
+        c = a[m]
+        if c == 0:
+            continue
+        sign = "-" if c < 0 else "+"
+        p, q = abs(c.numerator), c.denominator
+        if m == 1:
+            body = str(p)
+        else:
+            body = f"sqrt({m})" if p == 1 else f"{p}*sqrt({m})"
+        if q != 1:
+            body = f"{body}/{q}"
+        parts.append((sign, body))
+    if not parts:
+        return "0"
+    text = ("-" if parts[0][0] == "-" else "") + parts[0][1]
+    return text + "".join(f" {sg} {b}" for sg, b in parts[1:])
+
+
+def exact_surd(expr: Expr):
+    """The exact value of ``expr`` as a sum of c sqrt(m) (c rational, m squarefree): ``{m: c}``, else None.
+
+    Covers numbers, + - * /, integer powers and square roots of rationals
+    (``sqrt(3)/2``, ``1/sqrt(2)``, ``(1/2)**(1/2)``): enough to get exact Gram
+    matrices of lattices given with such entries. Anything else (pi, cos, nested
+    roots, division by three or more terms) gives None.
+    """
+
+    def undefined(*_):
+        raise _Undefined
+
+    def num(q):
+        return {1: q} if q != 0 else {}
+
+    def rational(a):
+        if any(m != 1 for m in a):
+            raise _Undefined
+        return a.get(1, Fraction(0))
+
+    def root(a):
+        q = rational(a)
+        if q < 0:
+            raise _Undefined
+        if q == 0:
+            return {}
+        km = _squarefree(q.numerator * q.denominator)  # sqrt(p/q) = sqrt(p q) / q
+        if km is None:
+            raise _Undefined
+        k, m = km
+        return {m: Fraction(k, q.denominator)}
+
+    def mul(a, b):
+        out = surd_mul(a, b)
+        if out is None:
+            raise _Undefined
+        return out
+
+    def func(f, a):
+        if f != "sqrt":
+            raise _Undefined
+        return root(a)
+
+    def op(o, a, b):
+        if o in "+-":
+            out = dict(a)
+            for m, c in b.items():
+                out[m] = out.get(m, Fraction(0)) + (c if o == "+" else -c)
+            return {m: c for m, c in out.items() if c != 0}
+        if o == "*":
+            return mul(a, b)
+        if o == "/":
+            inv = _surd_inv(b)
+            if inv is None:
+                raise _Undefined
+            return mul(a, inv)
+        e = rational(b)  # a ** e
+        if e.denominator == 1 and abs(e) <= MAX_INT_EXPONENT:
+            base = a if e >= 0 else _surd_inv(a)
+            if base is None:
+                raise _Undefined
+            out = {1: Fraction(1)}
+            for _ in range(int(abs(e))):
+                out = mul(out, base)
+            return out
+        if e.denominator == 2 and abs(e) <= MAX_INT_EXPONENT:
+            return op("**", root(a), {1: Fraction(int(e * 2))})
+        raise _Undefined
+
+    try:
+        return fold(expr.node, num, undefined, undefined, func, op)
+    except (_Undefined, ZeroDivisionError):
+        return None
+
+
 _NUMBER = re.compile(r"^\s*([+-]?)\s*([0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE]([+-]?[0-9]{1,3}))?\s*(?:/\s*([0-9]+)\s*)?$")
 
 

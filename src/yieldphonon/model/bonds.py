@@ -134,6 +134,9 @@ def enumerate_bonds(lattice, Q, G, spacing, cutoff, gamma_max) -> BondSet:
     # one of each pair: first nonzero coordinate positive
     first = ns[np.arange(ns.shape[0]), np.argmax(ns != 0, axis=1)]
     ns = ns[first > 0]
+    # a float pre-filter on |e|, |R| >= a s_min(F) |e| (margin 1e-9), so the exact norms are taken of few candidates
+    e2f = np.einsum("bi,ij,bj->b", ns, lattice.gram_float, ns)
+    ns = ns[np.sqrt(e2f) * spacing * smin_F < cutoff * (1 + 1e-9)]
     e_cry = ns @ A  # crystal frame
     e = e_cry @ Q.T
     norm2 = lattice.norm2(ns)

@@ -25,7 +25,7 @@ from functools import cached_property
 import numpy as np
 
 from yieldphonon.errors import ParameterError
-from yieldphonon.expressions import Expr, evaluate, exact_fraction, parse
+from yieldphonon.expressions import Expr, evaluate, exact_surd, parse, surd_mul, surd_text
 
 __all__ = ["Lattice", "LATTICES", "get_lattice"]
 
@@ -104,54 +104,222 @@ class Lattice:
 
     @staticmethod
     def custom(vectors, name="custom") -> "Lattice":
-        """A lattice from primitive vectors (rows; numbers or exact expression strings).
+        """A lattice from primitive vectors (rows; numbers of any numeric type or exact expression strings).
 
-        The vectors are rescaled so that the shortest lattice vector has length 1
-        (the model's spacing is the nearest-neighbour distance). Rational entries
-        keep an exact Gram matrix.
+        The basis is first reduced (Lagrange-Gauss in 2D, LLL in 3D; exactly on
+        the Gram matrix where it is rational, which includes entries such as
+        ``"sqrt(3)/2"`` and ``1/sqrt(2)``), so that a skewed basis of a lattice
+        gives the same crystal as a reduced one; the reduced vectors (same
+        handedness) are the lattice's primitive vectors. They are then rescaled
+        so that the shortest lattice vector (found exactly in the box that bounds
+        it) has length 1: the model's spacing is the nearest-neighbour distance.
 
         Examples
         --------
         >>> Lattice.custom([[2, 0], [1, 2]]).primitive.tolist()
         [[1.0, 0.0], [0.5, 1.0]]
+        >>> Lattice.custom([[4, 3], [5, 4]]).gram  # the square lattice, however skewed the basis
+        ((Fraction(1, 1), Fraction(0, 1)), (Fraction(0, 1), Fraction(1, 1)))
         """
-        rows = [list(r) for r in np.asarray(vectors, dtype=object)] if not isinstance(vectors, (list, tuple)) else [list(r) for r in vectors]
-        dim = len(rows)
-        if dim not in (2, 3) or any(len(r) != dim for r in rows):
-            raise ParameterError("lattice", f"primitive vectors must be a 2 x 2 or 3 x 3 array, got {len(rows)} rows")
-        ex = [[parse(x, (), name="lattice") for x in r] for r in rows]
-        A = np.array([[evaluate(x) for x in r] for r in ex])
-        vol = abs(np.linalg.det(A))
-        if not np.all(np.isfinite(A)) or vol <= 1e-12 * np.prod(np.linalg.norm(A, axis=1)):
-            raise ParameterError("lattice", "primitive vectors must be linearly independent")
-        shortest = _shortest(A)
-        fr = [[exact_fraction(x) for x in r] for r in ex]
-        if all(v is not None for r in fr for v in r):
-            g = [[sum(fr[i][k] * fr[j][k] for k in range(dim)) for j in range(dim)] for i in range(dim)]
-            s2 = min(_norms2_exact(g, dim))
-            gram = tuple(tuple(x / s2 for x in row) for row in g)
-            scale = f"sqrt({s2.numerator}/{s2.denominator})"
-            vecs = tuple(tuple(parse(f"({x.text})/{scale}") for x in r) for r in ex)
+        if isinstance(vectors, np.ndarray):
+            rows = [list(r) for r in vectors.tolist()] if vectors.ndim == 2 else None
         else:
+            try:
+                rows = [list(r) for r in vectors]
+            except TypeError:
+                rows = None
+        if rows is None or len(rows) not in (2, 3) or any(len(r) != len(rows) for r in rows):
+            raise ParameterError("lattice", f"primitive vectors must be a 2 x 2 or 3 x 3 array, got {vectors!r}"[:300])
+        dim = len(rows)
+        ex = [[parse(x, (), name="lattice") for x in r] for r in rows]
+        A = np.array([[evaluate(x, name="lattice") for x in r] for r in ex])
+        scale_in = float(np.max(np.abs(A)))
+        if not (np.all(np.isfinite(A)) and 0 < scale_in < 1e100 and scale_in > 1e-100):
+            raise ParameterError("lattice", "primitive vectors must be finite, nonzero and of moderate size")
+        An = A / scale_in
+        if abs(np.linalg.det(An)) <= 1e-12 * np.prod(np.linalg.norm(An, axis=1)):
+            raise ParameterError("lattice", "primitive vectors must be linearly independent")
+        surds = [[exact_surd(x) for x in r] for r in ex]
+        g = _exact_gram(surds) if all(v is not None for r in surds for v in r) else None
+        if g is not None:
+            U = _reduce(g)
+            g = _transform(g, U)
+            s2 = _shortest2(g)
+            gram = tuple(tuple(x / s2 for x in row) for row in g)
+            vecs = tuple(tuple(_combine(U[i], [surds[k][j] for k in range(dim)], s2) for j in range(dim))
+                         for i in range(dim))
+            if any(v is None for r in vecs for v in r):  # sqrt(s2) not a small surd: exact, not canonical
+                root = f"sqrt({s2.numerator}/{s2.denominator})"
+                vecs = tuple(tuple(parse(f"({surd_text(_combine_surd(U[i], [surds[k][j] for k in range(dim)]))})/{root}")
+                                   for j in range(dim)) for i in range(dim))
+        else:
+            gf = An @ An.T
+            U = _reduce(gf.tolist())
+            B = np.array(U, dtype=float) @ A
+            s = math.sqrt(_shortest2((B / scale_in) @ (B / scale_in).T)) * scale_in
             gram = None
-            vecs = tuple(tuple(parse(repr(float(v) / shortest)) for v in r) for r in A)
+            vecs = tuple(tuple(parse(repr(float(v) / s)) for v in r) for r in B)
         return Lattice(name=name, vectors=vecs, gram=gram)
 
 
-def _shortest(A):
-    best = math.inf
-    for n in itertools.product(range(-3, 4), repeat=A.shape[0]):
+def _exact_gram(surds):
+    """a_i . a_j from exact surd entries, as Fractions, or None if some entry is irrational."""
+    dim = len(surds)
+    g = []
+    for i in range(dim):
+        row = []
+        for j in range(dim):
+            acc: dict = {}
+            for k in range(dim):
+                p = surd_mul(surds[i][k], surds[j][k])
+                if p is None:
+                    return None
+                for m, c in p.items():
+                    acc[m] = acc.get(m, Fraction(0)) + c
+            acc = {m: c for m, c in acc.items() if c != 0}
+            if any(m != 1 for m in acc):
+                return None
+            row.append(acc.get(1, Fraction(0)))
+        g.append(row)
+    return g
+
+
+def _transform(g, U):
+    """U g U^T (exact for Fractions)."""
+    d = len(g)
+    return [[sum(U[i][k] * g[k][l] * U[j][l] for k in range(d) for l in range(d)) for j in range(d)] for i in range(d)]
+
+
+def _round(x):
+    """Nearest integer, halves towards zero (a reduced basis, |mu| <= 1/2, is left as it is)."""
+    f = math.floor(x)
+    r = x - f
+    if r > Fraction(1, 2) or (r == Fraction(1, 2) and x < 0):
+        return f + 1
+    return f
+
+
+def _reduce(g):
+    """A unimodular U (rows: new basis in the old, det +1) with U g U^T reduced: Lagrange-Gauss (2D), LLL (3D).
+
+    ``g`` is the Gram matrix (Fractions: exact; floats otherwise). A reduced basis
+    is left unchanged (U = I), so reducing twice changes nothing.
+    """
+    d = len(g)
+    U = [[int(i == j) for j in range(d)] for i in range(d)]
+    if d == 2:
+        G = [row[:] for row in g]
+        for _ in range(10000):
+            if G[1][1] < G[0][0]:
+                U = [U[1], U[0]]
+                G = [[G[1][1], G[0][1]], [G[0][1], G[0][0]]]
+            mu = _round(G[0][1] / G[0][0])
+            if mu == 0:
+                break
+            U[1] = [U[1][k] - mu * U[0][k] for k in range(2)]
+            G = _transform(g, U)
+    else:  # LLL, delta = 3/4, on the Gram matrix
+        delta = Fraction(3, 4) if isinstance(g[0][0], Fraction) else 0.75
+        k, steps = 1, 0
+        while k < d and steps < 10000:
+            steps += 1
+            G = _transform(g, U)
+            for j in range(k - 1, -1, -1):
+                mu, _ = _gso(G)
+                q = _round(mu[k][j])
+                if q:
+                    U[k] = [U[k][c] - q * U[j][c] for c in range(d)]
+                    G = _transform(g, U)
+            mu, B = _gso(G)
+            if B[k] >= (delta - mu[k][k - 1] ** 2) * B[k - 1]:
+                k += 1
+            else:
+                U[k], U[k - 1] = U[k - 1], U[k]
+                k = max(k - 1, 1)
+    if round(_det(U)) < 0:  # keep the handedness of the basis
+        U[-1] = [-x for x in U[-1]]
+    return U
+
+
+def _gso(G):
+    """Gram-Schmidt coefficients mu[i][j] and squared lengths B[i] from a Gram matrix."""
+    d = len(G)
+    mu = [[0] * d for _ in range(d)]
+    B = [0] * d
+    for i in range(d):
+        for j in range(i):
+            mu[i][j] = (G[i][j] - sum(mu[j][k] * mu[i][k] * B[k] for k in range(j))) / B[j]
+        B[i] = G[i][i] - sum(mu[i][k] ** 2 * B[k] for k in range(i))
+    return mu, B
+
+
+def _det(M):
+    if len(M) == 2:
+        return M[0][0] * M[1][1] - M[0][1] * M[1][0]
+    return (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0])
+            + M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]))
+
+
+def _inverse_diag(G):
+    """Diagonal of G^-1 (cofactors / det)."""
+    d = len(G)
+    det = _det(G)
+    if d == 2:
+        return [G[1][1] / det, G[0][0] / det]
+    out = []
+    for i in range(3):
+        r = [x for x in range(3) if x != i]
+        out.append((G[r[0]][r[0]] * G[r[1]][r[1]] - G[r[0]][r[1]] * G[r[1]][r[0]]) / det)
+    return out
+
+
+def _shortest2(g):
+    """The squared length of the shortest nonzero lattice vector (exact for a Fraction Gram matrix).
+
+    Any vector with |v|^2 <= L^2 = g_00 has |n_i| <= L sqrt((g^-1)_ii): the box is
+    searched whole (small for a reduced basis).
+    """
+    d = len(g)
+    G = [list(r) for r in (g.tolist() if isinstance(g, np.ndarray) else g)]
+    L2 = min(G[i][i] for i in range(d))
+    inv = _inverse_diag(G)
+    box = [int(math.isqrt(int(math.floor(L2 * x))) + 1) if isinstance(x, Fraction)
+           else int(math.floor(math.sqrt(float(L2) * float(x)) * (1 + 1e-9))) + 1 for x in inv]
+    best = L2
+    for n in itertools.product(*(range(-b, b + 1) for b in box)):
         if any(n):
-            best = min(best, float(np.linalg.norm(np.array(n) @ A)))
+            v = sum(n[i] * n[j] * G[i][j] for i in range(d) for j in range(d))
+            if v < best:
+                best = v
     return best
 
 
-def _norms2_exact(g, dim):
-    out = []
-    for n in itertools.product(range(-3, 4), repeat=dim):
-        if any(n):
-            out.append(sum(n[i] * n[j] * g[i][j] for i in range(dim) for j in range(dim)))
-    return out
+def _combine_surd(u, column):
+    """sum_k u_k x_k of surds ``column`` (a surd)."""
+    acc: dict = {}
+    for c, x in zip(u, column):
+        for m, v in x.items():
+            acc[m] = acc.get(m, Fraction(0)) + c * v
+    return {m: v for m, v in acc.items() if v != 0}
+
+
+def _combine(u, column, s2):
+    """The exact entry sum_k u_k x_k / sqrt(s2) of surds ``column``, as its canonical expression (None if sqrt(s2)
+    is not a small surd)."""
+    acc = _combine_surd(u, column)
+    if s2 != 1:
+        km = _squarefree_fraction(1 / s2)
+        acc = surd_mul(acc, km) if km is not None else None
+        if acc is None:
+            return None
+    return parse(surd_text({m: v for m, v in acc.items() if v != 0}))
+
+
+def _squarefree_fraction(q):
+    """sqrt(q) of a positive Fraction as a surd, or None."""
+    from yieldphonon.expressions import exact_surd
+
+    return exact_surd(parse(f"sqrt({q.numerator}/{q.denominator})"))
 
 
 def _lat(name, rows, gram, cubic=False, description=""):

@@ -1,7 +1,14 @@
 """Loading paths F(gamma) = I + gamma G, affine in the strain gamma (lab frame).
 
-``simple-shear`` (the paper's x -> x + gamma y, G = e_x e_y^T), ``pure-shear``
-(x -> (1 + gamma) x, y -> (1 - gamma) y), or any G from Python. The *sense*
+``simple-shear`` (the paper's x -> x + gamma y, G = e_x e_y^T, det F = 1),
+``pure-shear`` (x -> (1 + gamma) x, y -> (1 - gamma) y, G = diag(1, -1): the
+*linear* pure shear, det F = 1 - gamma^2, so the volume shrinks by gamma^2 --
+not the volume-preserving pure shear of the literature, diag(1 + gamma,
+1/(1 + gamma)) or exp(gamma G), which is not affine in gamma), or any G from
+Python. Every path is affine in gamma because the bond geometry
+|R|^2 = a^2 |e|^2 (1 + lin gamma + quad gamma^2) depends on it; every
+volume-dependent quantity takes the deformed volume V(0) |det F(gamma)|
+(:meth:`yieldphonon.model.Model.volume`). The *sense*
 says which way the crystal is loaded: ``positive`` follows gamma > 0,
 ``negative`` gamma < 0 (for simple shear: shearing along -x), so a yield
 strain is a signed number. Entries of G are exact expressions.

@@ -105,10 +105,13 @@ class Model:
 
     @cached_property
     def kernel(self):
-        """The pair kernels of the potential (a generated module; user potentials must be compiled)."""
+        """The pair kernels of the potential (a generated module; user potentials must be compiled, and are checked)."""
         from yieldphonon.model.kernels import pair_kernel
+        from yieldphonon.model.validity import check_kernel
 
-        return pair_kernel(self.potential)
+        kernel = pair_kernel(self.potential)
+        check_kernel(self.potential, kernel)  # finite where the energy was proved finite
+        return kernel
 
     @cached_property
     def cell_volume(self) -> float:

@@ -235,6 +235,10 @@ def custom(name: str, energy, cutoff, spacing=None, exponent=None) -> Potential:
     pot = _make(name, energy, cutoff, CONTACT_SPACING if spacing is None else spacing, exponent=ex, kernel="user",
                 source="custom")
     rc = pot.cutoff_value
+    if "h" not in pot.spacing.names:
+        a = pot.spacing_value()
+        if not 0 < a:
+            raise ParameterError("spacing", f"must be > 0 d, got {pot.spacing.text!r} = {a:g}")
     if not 0 < rc < 100:
         raise ParameterError("cutoff", f"must be in (0, 100) d, got {pot.cutoff.text!r} = {rc:g}")
     if ex is not None and abs(rc - 1.0) > 0:

@@ -123,7 +123,7 @@ def near_yield(model) -> NearYield:
     dirs = E @ V
     law = importlib.import_module("yieldphonon.numeric._generated.vdos_law")
     d = model.dim
-    vol = model.cell_volume
+    vol = model.volume(cy.gamma_c)  # the deformed cell: (2 pi)^d / V(gamma_c) is the zone's volume
     kap = [float(x) for x in w]
     if all(x > 0 for x in kap) and B > 0:
         C = float(np.asarray(getattr(law, f"prefactor_{d}d")(*kap, float(B), vol)[0]))

@@ -1,6 +1,7 @@
 r"""Stress and elastic stiffness of the homogeneously deformed crystal (eqmain:stress; Born criterion).
 
-Per particle (volume V: the cell area times the depth d in 2D, the cell volume in 3D),
+Per particle (V the volume of the *deformed* cell, V(gamma) = V(0) |det F(gamma)| from
+:meth:`Model.volume`: the cell area times the depth d in 2D, the cell volume in 3D),
 
     sigma_ij = (1/V) sum_R phi'(r) R_i R_j / r                          (Cauchy stress, tension > 0)
     C_ijkl   = (1/V) sum_R (phi'' - phi'/r) R_i R_j R_k R_l / r^2        (Born-Huang, at the current state)
@@ -27,10 +28,6 @@ from yieldphonon.numeric.geometry import bond_arrays
 __all__ = ["stress", "elastic_constants", "born_matrix", "born_min_eigenvalue", "mandel_pairs"]
 
 
-def _volume(model):
-    return model.cell_volume
-
-
 def stress(model, gamma) -> np.ndarray:
     """Cauchy stress sigma_ij of the affinely deformed crystal, shape (..., d, d) (``gamma`` broadcasts).
 
@@ -47,7 +44,7 @@ def stress(model, gamma) -> np.ndarray:
     R, r, xi, _ = geometry(ba, g)
     _, dphi, _, _ = ba.pair(xi)
     dphi = np.asarray(dphi)
-    vol = _volume(model) * abs(np.linalg.det(model.loading.F(g)))
+    vol = model.volume(g)  # the deformed cell, V(0) |det F|
     return np.einsum("...b,...bi,...bj->...ij", dphi / r, R, R) / np.asarray(vol)[..., None, None]
 
 
@@ -56,7 +53,7 @@ def elastic_constants(model, gamma) -> np.ndarray:
     st = state(bond_arrays(model), float(model.check_gamma(gamma)))
     _, dphi, ddphi, _ = st.ba.pair(st.xi)
     c = (ddphi - dphi / st.r) / st.r**2
-    vol = _volume(model) * abs(np.linalg.det(model.loading.F(gamma)))
+    vol = model.volume(gamma)
     return np.einsum("b,bi,bj,bk,bl->ijkl", c, st.R, st.R, st.R, st.R) / vol
 
 
