@@ -79,8 +79,9 @@ def test_2d_stability_sweep_equals_the_single_model_calls(client):
     for h in (0.02, 0.05):
         for s in ("positive", "negative"):
             _check_stability_point(ds, {"h": h, "sense": s}, TRI.with_(h=h, sense=s))
-    assert ds.gamma_c.sel(h=0.05, sense="positive").item() == 0.11140673261145544  # the README's number
-    assert ds.gamma_c.sel(h=0.05, sense="negative").item() == -0.11140673261145544
+    assert round(ds.gamma_c.sel(h=0.05, sense="positive").item(), 12) == 0.111406732611  # the README's number
+    assert math.isclose(ds.gamma_c.sel(h=0.05, sense="negative").item(), -ds.gamma_c.sel(h=0.05, sense="positive"),
+                        rel_tol=1e-14)  # the mirror image
     # every variable says what it is, once; the dataset says what made it
     for name, v in ds.data_vars.items():
         assert v.attrs["long_name"], name

@@ -94,7 +94,7 @@ def sweep(model, quantity="stability", *, client=None, store=None, resume=True, 
 
         import yieldphonon as yp
         ds = yp.sweep(yp.Model("triangular", "hertz", h=0.05), h=[0.02, 0.05], sense=["positive", "negative"])
-        ds.gamma_c.sel(h=0.05, sense="positive").item()      # 0.11140673261145544, as yp.stability
+        ds.gamma_c.sel(h=0.05, sense="positive").item()      # 0.111406732611..., yp.stability's own float
     """
     from yieldphonon.model.model import Model
     from yieldphonon.sweep.axes import AXES, Grid
