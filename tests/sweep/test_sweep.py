@@ -360,6 +360,13 @@ def test_too_many_points_and_bad_options_are_refused():
         yp.sweep(TRI, "yield_surface", h=[0.05, 0.1])
 
 
+def test_importing_the_package_and_the_sweep_api_loads_no_dask_zarr_or_xarray():
+    code = ("import sys, yieldphonon as yp, yieldphonon.sweep, yieldphonon.cli.sweep; yp.sweep; "
+            "print(sorted(m for m in ('dask', 'distributed', 'zarr', 'xarray', 'tqdm') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    assert out == "[]"
+
+
 def test_shear_systems_of_the_stereographic_triangle():
     from yieldphonon.sweep.systems import reference_direction, shear_direction, triangle_normals
 
