@@ -160,6 +160,18 @@ BAD = [
     (["dem", "--potential", "powerlaw:0.5", "--h", "0.05"], "--potential"),
     (["dem", "--h", "0.05", "--N", "100000"], "--N"),
     (["dem", "--engine", "lammps", "--potential", "wca"], "--potential|--engine"),
+    # issue 17 (items 11, 12, 14): Unicode digits, empty and oversized boxes, limits quoted as they are
+    (["yield", "--h", "0.05", "--cells", "²,2"], "--cells"), (["yield", "--h", "0.05", "--cells", ""], "--cells"),
+    (["vdos", "--h", "0.05", "--gamma", "0", "--cells", "٣,٣"], "--cells"),
+    (["dem", "--h", "0.05", "--cells", ""], "--cells"), (["dem", "--h", "0.05", "--cells", "3100,3100"], "--cells"),
+    (["dem", "--lattice", "fcc", "--h", "0.05", "--cells", "118,118,118"], "--cells"),
+    (["dem", "--engine", "lammps", "--np", "0"], f"[1, {4 * (os.cpu_count() or 1)}]"),
+    (["dem", "--engine", "lammps", "--h", "0.05", "--loading", "pure-shear"], "--loading"),
+    (["dem", "--engine", "lammps", "--h", "0.05", "--resume", "--restart-dir", "/nonexistent/run"], "--resume"),
+    (["dem", "--h", "0.05", "--out", "/proc/x.csv"], "--out"),
+    (["vdos", "--h", "0.05", "--gamma", "0", "--out", "/proc/x.npz"], "--out"),
+    (["dem", "--engine", "lammps", "--h", "0.05", "--restart-dir", "/proc/x"], "--restart-dir"),
+    (["dispersion", "collapse", "--hs", "1e-12"], "--hs"),
 ]
 
 
@@ -174,6 +186,11 @@ def test_bad_input_one_line_exit_2_naming_the_flag(argv, flag, tmp_path):
     assert time.perf_counter() - t < 15  # the size checks come before any work (plus interpreter start-up)
 
 
+def _default_sigint():
+    """The child starts with SIGINT at its default, whatever this process has (a background job ignores it)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize("argv", [
     ("vdos", "--h", "0.05", "--gamma", "0", "--N", "30000", "--backend", "numpy"),
     ("vdos", "--lattice", "fcc", "--h", "0.05", "--gamma", "0", "--N", "900", "--backend", "numba"),
@@ -183,7 +200,7 @@ def test_ctrl_c_stops_at_the_next_block_and_writes_nothing(argv, tmp_path):
     f = tmp_path / "v.npz"
     out = ("--out", str(f)) if argv[0] == "vdos" else ()
     p = subprocess.Popen([*PY, *argv, *out], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         env={**os.environ, "YIELDPHONON_CACHE": str(tmp_path / "cache")})
+                         env={**os.environ, "YIELDPHONON_CACHE": str(tmp_path / "cache")}, preexec_fn=_default_sigint)
     time.sleep(3.0)
     assert p.poll() is None, "finished before the interrupt: make the case larger"
     t = time.perf_counter()
@@ -193,6 +210,41 @@ def test_ctrl_c_stops_at_the_next_block_and_writes_nothing(argv, tmp_path):
     # block" (measured 0.1-0.3 s) from "runs to the end" without failing on a loaded CI machine
     assert time.perf_counter() - t < 5.0 and p.returncode == 130 and "interrupted" in err, (p.returncode, err[-500:])
     assert not f.exists() and not list(tmp_path.glob("v.npz*"))
+
+
+def test_dem_ctrl_c_writes_the_curve_so_far_and_says_so(tmp_path):
+    """dem keeps the partial curve on Ctrl-C (documented) and its message says where, not 'no partial output'."""
+    f = tmp_path / "c.csv"
+    p = subprocess.Popen([*PY, "dem", "--h", "0.05", "--cells", "12,12", "--gamma-end", "0.3", "--out", str(f)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint,
+                         env={**os.environ, "YIELDPHONON_CACHE": str(tmp_path / "cache")})
+    time.sleep(4.0)
+    assert p.poll() is None, "finished before the interrupt: make the case larger"
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130 and f"wrote the curve so far to {f}" in err, err[-800:]
+    assert "no partial output" not in err and "Traceback" not in err
+    from yieldphonon.dem import read_curve
+
+    c = read_curve(f)
+    assert c["gamma"].size >= 2 and c["gamma"][0] == 0.0 and json.loads((tmp_path / "c.csv.json").read_text())[
+        "summary"]["complete"] is False
+
+
+def test_unstable_at_rest_with_cells_is_exit_0_like_the_continuum():
+    for extra in (["--N", "6"], ["--cells", "4,0;2,4"]):
+        out, r = jrun("yield", "--lattice", "square", "--h", "0.05", *extra)
+        assert out["gamma_c"] is None and out["stable_at_rest"] is False and out["unstable_mode"]["lambda_min"] < 0
+        assert "unstable at rest" in r.stderr
+
+
+def test_cells_takes_a_supercell_matrix():
+    out, _ = jrun("yield", "--h", "0.05", "--cells", "6,0;0,6")
+    ref_, _ = jrun("yield", "--h", "0.05", "--N", "6")
+    assert out["gamma_c"] == ref_["gamma_c"] and out["supercell"] == [[6, 0], [0, 6]]
+    out, _ = jrun("dem", "--h", "0.05", "--cells", "4,0;2,4", "--gamma-start", "0.11", "--gamma-end", "0.113")
+    assert out["cell"]["supercell"] == [[4, 0], [2, 4]] and out["particles"] == 16
+    assert abs(out["gamma_drop"] - out["gamma_c_hessian"]) < 1e-8
 
 
 def test_user_potential_file_from_series_to_dispersion(tmp_path):

@@ -21,7 +21,14 @@ import time
 
 from yieldphonon.errors import ParameterError
 
-__all__ = ["check_writable", "atomic_output", "atomic_write", "deliver", "OutputError", "fallback_dir"]
+__all__ = ["check_writable", "atomic_output", "atomic_write", "deliver", "OutputError", "fallback_dir", "shown"]
+
+
+def shown(path) -> str:
+    """``path`` for a one-line message: as is if printable, else quoted with escapes (a name may hold a newline)."""
+    text = os.fspath(path)
+    text = text.decode("utf-8", "backslashreplace") if isinstance(text, bytes) else text
+    return text if text.isprintable() else repr(text)
 
 
 class OutputError(ParameterError):
@@ -42,13 +49,22 @@ class OutputError(ParameterError):
         return new
 
 
+_TMP_EXTRA = 40
+"""Room the temporary names of :func:`atomic_output` (and a ``.json`` sidecar) need beyond the file name."""
+
+
 def check_writable(path, name="--out", directory=False):
     """Raise ParameterError(name) unless ``path`` (a file, or a directory) can be written.
 
     For a file, its directory must exist and be writable; for ``directory=True``,
     the directory itself may not exist yet but its parent must be writable.
     """
-    path = os.path.abspath(os.fspath(path))
+    try:
+        path = os.path.abspath(os.fspath(path))
+        if "\0" in path:
+            raise ValueError("embedded null byte")
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(name, f"is not a usable path ({exc}): {path!r}") from None
     target = path if directory else os.path.dirname(path)
     probe = target
     while directory and not os.path.exists(probe):
@@ -59,6 +75,14 @@ def check_writable(path, name="--out", directory=False):
         raise ParameterError(name, f"directory is not writable: {probe!r}")
     if not directory and os.path.isdir(path):
         raise ParameterError(name, f"is a directory, expected a file path: {path!r}")
+    if not directory:
+        try:
+            name_max = os.pathconf(probe, "PC_NAME_MAX")
+        except (OSError, ValueError, AttributeError):
+            name_max = 255
+        if len(os.path.basename(path).encode("utf-8", "surrogateescape")) + _TMP_EXTRA > name_max:
+            raise ParameterError(name, f"the file name is too long (at most {name_max - _TMP_EXTRA} bytes here): "
+                                       f"{os.path.basename(path)[:40]!r}...")
     # os.access says yes to root everywhere (/proc, /sys, read-only mounts): create a file there to know
     try:
         fd, tmp = tempfile.mkstemp(dir=probe, prefix=".yieldphonon-probe-")
@@ -159,20 +183,25 @@ def deliver(path, writers, name="--out", result=None):
             done.append(path + suffix)
         return done
     except OSError as exc:
-        why = f"{exc.strerror or exc}" + (f": {exc.filename!r}" if getattr(exc, "filename", None) else "")
+        why = f"{exc.strerror or exc}" + (f": {shown(exc.filename)}" if getattr(exc, "filename", None) else "")
         for p in done:
             with contextlib.suppress(OSError):
                 os.unlink(p)
     try:
         where = fallback_dir()
         saved = []
+        base = os.path.basename(path) or "output"
+        if len(base.encode("utf-8", "surrogateescape")) > 200:  # the fallback keeps a name it can write
+            base = base[:100]
         for suffix, write in writers:
-            target = os.path.join(where, os.path.basename(path) + suffix)
+            target = os.path.join(where, base + suffix)
             with atomic_output(target, suffix=os.path.splitext(target)[1]) as tmp:
                 write(tmp)
             saved.append(target)
     except OSError as exc2:
-        raise OutputError(name, f"cannot write {path} ({why}), nor a copy in a fallback directory "
+        raise OutputError(name, f"cannot write {shown(path)} ({why}), nor a copy in a fallback directory "
                                 f"({exc2.strerror or exc2}): the output is lost", (), result) from None
-    files = saved[0] + (f" (and {', '.join(os.path.basename(p) for p in saved[1:])} beside it)" if saved[1:] else "")
-    raise OutputError(name, f"cannot write {path} ({why}); the result was saved to {files} instead", saved, result)
+    files = shown(saved[0]) + (f" (and {', '.join(shown(os.path.basename(p)) for p in saved[1:])} beside it)"
+                               if saved[1:] else "")
+    raise OutputError(name, f"cannot write {shown(path)} ({why}); the result was saved to {files} instead", saved,
+                      result)

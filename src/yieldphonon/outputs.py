@@ -37,7 +37,7 @@ import sys
 
 import numpy as np
 
-from yieldphonon._io import check_writable, deliver
+from yieldphonon._io import deliver
 from yieldphonon.errors import ParameterError
 
 __all__ = ["provenance", "json_safe", "dumps", "write_json", "write_arrays", "write_csv", "open_dataset", "open_table",
@@ -133,8 +133,7 @@ def write_arrays(path, variables: dict, prov: dict, name="--out"):
 
     Raises :class:`~yieldphonon._io.OutputError` (the files saved elsewhere) if the write fails.
     """
-    path = os.fspath(path)
-    check_writable(path, name)
+    path = os.fspath(path)  # not checked again here: after the work, a failing path means a fallback, not a loss
     if path.endswith(".nc"):
         ds = _to_xarray(variables, prov)
         return deliver(path, [("", lambda tmp: ds.to_netcdf(tmp, engine="scipy"))], name)
@@ -154,8 +153,7 @@ def write_csv(path, columns: dict, prov: dict, units: dict | None = None, name="
     ``summary`` (a dict) is stored in the sidecar. Raises :class:`~yieldphonon._io.OutputError` (the files
     saved elsewhere) if the write fails.
     """
-    path = os.fspath(path)
-    check_writable(path, name)
+    path = os.fspath(path)  # checked before the work by the caller (check_writable); here a failure falls back
     names = list(columns)
     cols = [np.asarray(columns[n]) for n in names]
     n = len(cols[0]) if cols else 0

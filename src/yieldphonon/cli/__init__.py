@@ -120,13 +120,13 @@ def main(argv=None) -> int:
         cmd = args.command
         return int(args.func(args) or 0)
     except ParameterError as exc:
-        print(f"yieldphonon {cmd}: error: {exc}", file=sys.stderr)
+        print(f"yieldphonon {cmd}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except ConvergenceError as exc:
-        print(f"yieldphonon {cmd}: error: {exc} (please report this with the command line)", file=sys.stderr)
+        print(f"yieldphonon {cmd}: error: {_one_line(exc)} (please report this with the command line)", file=sys.stderr)
         return 3
     except YieldphononError as exc:
-        print(f"yieldphonon {cmd}: error: {exc}", file=sys.stderr)
+        print(f"yieldphonon {cmd}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # e.g. piped into head
         return 0
@@ -145,6 +145,12 @@ def main(argv=None) -> int:
         _restore_logging(saved)
         if old_sigint is not _NOT_SET:
             signal.signal(signal.SIGINT, signal.SIG_DFL if old_sigint is None else old_sigint)
+
+
+def _one_line(exc) -> str:
+    """The message on one line: user text quoted back (a path, a flag value) may hold newlines or other controls."""
+    text = str(exc)
+    return text if text.isprintable() else "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def _own_sigint():

@@ -50,7 +50,7 @@ import numpy as np
 from yieldphonon.dem.contact import KN, RESTITUTION, tsuji_eta
 from yieldphonon.errors import ParameterError
 
-__all__ = ["load_lammps", "new_instance", "box_commands", "granular_commands", "create_atoms", "gather", "snapshot",
+__all__ = ["load_lammps", "new_instance", "box_commands", "quoted", "granular_commands", "create_atoms", "gather", "snapshot",
            "restore",
            "probe_contact_law", "probe_tilt_pairing", "check_potential", "PINNED_VERSION", "INSTALL_HINT"]
 
@@ -70,6 +70,18 @@ def check_potential(model, name="engine") -> None:
     if pot.name != "hertz":
         raise ParameterError(name, f"the lammps engine is Hertz-only (pair_style granular hertz), the model's "
                                    f"potential is {pot.name!r}: use engine='aqs', which runs any potential")
+
+
+def quoted(path, name="restart_dir") -> str:
+    """``path`` as one LAMMPS argument: triple-quoted, so spaces, ``$``, ``#`` and quotes are taken literally.
+
+    Raises ParameterError (``name``) for a path LAMMPS cannot take at all (a newline, or three double quotes).
+    """
+    p = os.fspath(path)
+    if '"""' in p or not p.isprintable():
+        raise ParameterError(name, f"LAMMPS cannot take this path (a newline, a control character or three double "
+                                   f"quotes in it): {p!r}")
+    return f'"""{p}"""'
 
 
 def find_libmpi():

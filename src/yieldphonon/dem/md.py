@@ -59,11 +59,11 @@ import time
 
 import numpy as np
 
-from yieldphonon._io import atomic_write
+from yieldphonon._io import atomic_write, shown
 from yieldphonon.dem.cell import build_cell
 from yieldphonon.dem.contact import KN, restitution_for, version_factor
 from yieldphonon.dem.lammps import box_commands, create_atoms, gather, granular_commands, new_instance, \
-    probe_contact_law, restore, snapshot
+    probe_contact_law, quoted, restore, snapshot
 from yieldphonon.dem.pairs import PairSystem
 from yieldphonon.dem.result import CSV_COLUMNS, DROP_REL, read_curve
 from yieldphonon.errors import ParameterError
@@ -173,7 +173,7 @@ class _Control:
             atomic_write(path, ",".join("1" if f else "0" for f in flags) + "\n")
         self.count += 1
         name = f"yp_ctl{self.count}"
-        self.lmp.command(f"variable {name} file {path}")
+        self.lmp.command(f"variable {name} file {quoted(path, 'np')}")
         text = str(self.lmp.extract_variable(name)).strip()
         self.lmp.command(f"variable {name} delete")
         return tuple(x == "1" for x in text.split(","))
@@ -183,41 +183,40 @@ def _read_restart(lmp, path, e_used, step, snap, cell, rdir):
     """``read_restart`` of a verified set, then its step, atoms, positions and velocities against the snapshot."""
     lammps_error = Exception  # the lammps module raises plain Exceptions (MPIAbortException is one) on an error
     try:
-        lmp.commands_string(f"atom_modify map array sort 0 0.0\nread_restart {path}\natom_modify sort 0 0.0\n"
+        lmp.commands_string(f"atom_modify map array sort 0 0.0\nread_restart {quoted(path)}\natom_modify sort 0 0.0\n"
                             "comm_modify vel yes\n" + granular_commands(KN, e_used))
     except lammps_error as exc:
         lines = [x for x in str(exc).splitlines() if x.strip()]
         msg = next((x for x in lines if "ERROR" in x), lines[0] if lines else type(exc).__name__)
         msg = msg.split(" (src/")[0].replace("ERROR: ", "")
-        raise ParameterError("resume", f"the restart in {rdir} is damaged (LAMMPS cannot read {os.path.basename(path)}:"
+        raise ParameterError("resume", f"the restart in {shown(rdir)} is damaged (LAMMPS cannot read {os.path.basename(path)}:"
                                        f" {msg}); nothing was run: remove the directory to start again, or choose "
                                        "another restart directory (restart_dir, --restart-dir)") from None
     n = int(lmp.get_natoms())
-    x = gather(lmp, "x", 3) if n == cell.particles else None
-    v = gather(lmp, "v", 3) if n == cell.particles else None
+    got = snapshot(lmp) if n == cell.particles else None
     at = int(lmp.extract_global("ntimestep"))
     problem = None
     if at != step:
         problem = f"it is at step {at}, state.json says {step}"
-    elif x is None:
+    elif got is None:
         problem = f"it has {n} atoms, the box {cell.particles}"
     else:
-        # write/read_restart round positions through fractional coordinates (last bits), and may wrap a particle
-        # on a face to the other side: compare modulo the box
+        # write/read_restart round positions through fractional coordinates (measured: 1 ulp of the box, 8.9e-16
+        # in a 5 d box) and may wrap a particle on a face to the other side (its image flag changes with it): the
+        # unwrapped positions x + image H are compared; velocities and spins come back exactly
         box = lmp.extract_box()
         lo, hi, xy, yz, xz = np.array(box[0]), np.array(box[1]), box[2], box[3], box[4]
         L = hi - lo
         Hl = np.array([[L[0], 0, 0], [xy, L[1], 0], [xz, yz, L[2]]])
-        d = np.linalg.solve(Hl.T, (x - snap["x"]).T).T
-        d -= np.round(d)
-        dx = np.abs(d @ Hl).max()
-        dv = np.abs(v - snap["v"]).max()
-        scale = float(np.abs(L).max())
-        # measured: positions differ by <= 1 ulp of the box (8.9e-16 in a 5 d box), velocities not at all
-        if not (dx <= 1e-13 * scale and dv <= 1e-14 * float(np.abs(snap["v"]).max()) + 1e-300):
-            problem = f"its positions or velocities differ from the snapshot's by {max(dx, dv):.3g}"
+        unwrapped = [a["x"] + a["image"].astype(float) @ Hl for a in (got, snap)]
+        dx = float(np.abs(unwrapped[0] - unwrapped[1]).max())
+        if not dx <= 1e-13 * float(np.abs(L).max()) * (1 + float(np.abs(snap["image"]).max())):
+            problem = f"positions differ from the snapshot's by {dx:.3g} d"
+        for k in ("v", "omega"):
+            if problem is None and not np.array_equal(got[k], snap[k]):
+                problem = f"{k} differs from the snapshot's"
     if problem is not None:
-        raise ParameterError("resume", f"the restart in {rdir} is damaged (the LAMMPS restart does not match the "
+        raise ParameterError("resume", f"the restart in {shown(rdir)} is damaged (the LAMMPS restart does not match the "
                                        f"snapshot: {problem}); nothing was run: remove the directory to start again, "
                                        "or choose another restart directory (restart_dir, --restart-dir)")
 
@@ -267,7 +266,7 @@ def drive(job, monitor=None, stop_file=None, workdir=None):
     rdir = job["restart_dir"]
     state = load_state(rdir, job, model) if (job["resume"] and rdir) else None
     if job["resume"] and rdir and state is None:
-        raise ParameterError("resume", f"{rdir} holds no restart (no state.json): nothing to resume")
+        raise ParameterError("resume", f"{shown(rdir)} holds no restart (no state.json): nothing to resume")
     meta = {"lammps_version": probe["version"], "probe": probe, "tsuji_factor": factor, "restitution_passed": e_used,
             "sample_every": every, "resumed_from_step": None if state is None else int(state["step"]),
             "job_key": job_key(job), "restart_error": None}
@@ -341,7 +340,7 @@ def drive(job, monitor=None, stop_file=None, workdir=None):
                 return
             name = f"restart-{step}.lmp"
             snap = snapshot(lmp)
-            lmp.command(f"write_restart {os.path.join(rdir, name + '.new')}")
+            lmp.command(f"write_restart {quoted(os.path.join(rdir, name + '.new'))}")
             restore(lmp, snap)
             if me == 0:
                 writer.commit(step, total, snap, curve, nprocs, seconds_before + time.perf_counter() - t_start,

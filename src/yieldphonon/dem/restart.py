@@ -45,7 +45,7 @@ import stat
 
 import numpy as np
 
-from yieldphonon._io import atomic_output, atomic_write
+from yieldphonon._io import atomic_output, atomic_write, shown
 from yieldphonon.errors import ParameterError
 
 __all__ = ["claim", "verify", "RestartWriter", "Claim", "FORMAT", "STATE", "LOCK", "set_names", "state_digest",
@@ -110,7 +110,7 @@ def _lock(path):
     try:
         fd = os.open(lock, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0), 0o644)
     except OSError as exc:
-        raise ParameterError("restart_dir", f"cannot create {lock}: {exc.strerror or exc}") from None
+        raise ParameterError("restart_dir", f"cannot create {shown(lock)}: {exc.strerror or exc}") from None
     try:
         import fcntl
     except ImportError:  # pragma: no cover - not POSIX: no locking, the other checks still apply
@@ -123,7 +123,7 @@ def _lock(path):
         except OSError:
             holder = "?"
         os.close(fd)
-        raise ParameterError("restart_dir", f"{path} is in use by another running job (pid {holder}): wait for it "
+        raise ParameterError("restart_dir", f"{shown(path)} is in use by another running job (pid {holder}): wait for it "
                                             "to finish, or choose another restart directory (restart_dir, "
                                             "--restart-dir)") from None
     with contextlib.suppress(OSError):
@@ -165,8 +165,11 @@ def claim(restart_dir, job, resume, model=None, default=False):
     """
     from yieldphonon.dem.md import job_key
 
+    from yieldphonon.dem.lammps import quoted
+
     path = os.path.abspath(os.fspath(restart_dir))
-    what = f"the default restart directory of this run, {path}," if default else path
+    quoted(path)  # LAMMPS must be able to take it: refused now, not after the work
+    what = f"the default restart directory of this run, {shown(path)}," if default else shown(path)
     if resume and not os.path.lexists(os.path.join(path, STATE)):
         there = "does not exist" if not os.path.lexists(path) else "holds no restart (no state.json)"
         raise ParameterError("resume", f"{what} {there}: nothing to resume; run without resume (--resume) to start "
@@ -174,9 +177,9 @@ def claim(restart_dir, job, resume, model=None, default=False):
     try:
         os.makedirs(path, exist_ok=True)
     except OSError as exc:
-        raise ParameterError("restart_dir", f"cannot create {path}: {exc.strerror or exc}") from None
+        raise ParameterError("restart_dir", f"cannot create {shown(path)}: {exc.strerror or exc}") from None
     if not os.path.isdir(path):
-        raise ParameterError("restart_dir", f"{path} is not a directory")
+        raise ParameterError("restart_dir", f"{shown(path)} is not a directory")
     fd = _lock(path)
     held = Claim(path, fd)
     try:
@@ -372,9 +375,9 @@ def verify(rdir, job, model=None):
         if state_digest(state) != state["digest"]:
             raise Damaged(f"{STATE} was edited after it was written (its digest does not match)")
     except Damaged as exc:
-        raise ParameterError("resume", f"the restart in {rdir} is damaged ({exc}); nothing was run: {_HOW}") from None
+        raise ParameterError("resume", f"the restart in {shown(rdir)} is damaged ({exc}); nothing was run: {_HOW}") from None
     if state["job_key"] != job_key(job):
-        raise ParameterError("resume", f"{rdir} holds another run's restart (different model, box, strains, rate or "
+        raise ParameterError("resume", f"{shown(rdir)} holds another run's restart (different model, box, strains, rate or "
                                        f"seed): {_HOW}")
     try:
         total = md_steps(job["gamma_start"], job["gamma_end"], job["rate"], job["dt"])
@@ -393,7 +396,7 @@ def verify(rdir, job, model=None):
         curve = _check_curve(rdir, state, job, total)
         _check_snapshot(rdir, state, curve, cell, model)
     except Damaged as exc:
-        raise ParameterError("resume", f"the restart in {rdir} is damaged ({exc}); nothing was run: {_HOW}") from None
+        raise ParameterError("resume", f"the restart in {shown(rdir)} is damaged ({exc}); nothing was run: {_HOW}") from None
     return state
 
 
@@ -418,14 +421,15 @@ class RestartWriter:
         """True if a set can be written now (a file can be created in the directory); records why not."""
         if self.error is not None:
             return False
-        try:
-            os.makedirs(self.rdir, exist_ok=True)
+        try:  # not re-created if it vanished: the claim (the lock) went with it
+            if not os.path.isdir(self.rdir):
+                raise FileNotFoundError(2, "the directory is gone")
             with atomic_output(os.path.join(self.rdir, ".probe")) as tmp:
                 del tmp
             os.unlink(os.path.join(self.rdir, ".probe"))
             return True
         except OSError as exc:
-            self.error = f"cannot write in {self.rdir} ({exc.strerror or exc}); no further restarts are written"
+            self.error = f"cannot write in {shown(self.rdir)} ({exc.strerror or exc}); no further restarts are written"
             return False
 
     def commit(self, step, total, snap, curve, ranks, seconds, complete) -> bool:
@@ -453,7 +457,7 @@ class RestartWriter:
             st["digest"] = state_digest(st)
             atomic_write(os.path.join(self.rdir, STATE), json.dumps(st, indent=1, allow_nan=False) + "\n")
         except OSError as exc:
-            self.error = (f"writing the restart at step {step} in {self.rdir} failed ({exc.strerror or exc}); no "
+            self.error = (f"writing the restart at step {step} in {shown(self.rdir)} failed ({exc.strerror or exc}); no "
                           "further restarts are written")
             return False
         keep = set(names.values())

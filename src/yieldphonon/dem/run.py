@@ -177,10 +177,12 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
                              "LAMMPS needs a box with its first edge along x and its second in the xy plane; "
                              + ("this supercell matrix does not give one" if given else
                                 "this orientation has no such lattice box") + ": use engine='aqs'")
-    if out is not None:
-        from yieldphonon._io import check_writable
+    from yieldphonon._io import check_writable
 
+    if out is not None:
         check_writable(out, "out")
+    if restart_dir is not None:  # before any work; the run claims it once the job (its key) is known
+        restart_dir = check_writable(restart_dir, "restart_dir", directory=True)
     g0 = _opt_float("gamma_start", gamma_start, 0.0)
     model.check_gamma(g0, "gamma_start")
     hess = why = None
@@ -267,7 +269,6 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
         restart_dir = None if base is None else base / job_key(job)
     held = None
     if restart_dir is not None:
-        from yieldphonon._io import check_writable
         from yieldphonon.dem.restart import claim
 
         restart_dir = check_writable(restart_dir, "restart_dir", directory=True)
