@@ -46,12 +46,18 @@ class Model:
         ``hertz`` (default), ``hooke``, ``wca``, ``powerlaw:ALPHA``, ``lj:RC``,
         a TOML file, or a :class:`~yieldphonon.model.potentials.Potential`.
     h : float or str, optional
-        Overlap: spacing (1 - h) d. Required for contacts unless ``spacing``. A
-        decimal string (``"1e-4"``) is exact on the 50-digit mpmath path.
+        Overlap of a contact: spacing (1 - h) d, 1e-12 <= h < 1. Required for
+        contacts unless ``spacing``; refused for other potentials (unless their
+        default spacing is written in h). A decimal string (``"1e-4"``) is exact
+        on the 50-digit mpmath path.
     spacing : float, optional
-        Nearest-neighbour distance (units d), instead of ``h``.
+        Nearest-neighbour distance (units d), instead of ``h``; for a contact it
+        is h = 1 - spacing, with the same bounds.
     orientation : optional
-        2D: degrees; 3D: ``"x=[1-10],y=[111]"``; default crystal axes = lab axes.
+        2D: degrees; 3D: ``"x=[1-10],y=[111]"`` (``"x=[1,10,1],y=[1,1,-11]"``
+        beyond one digit); either: a shear system ``{"normal": n, "direction": s}``
+        (crystal frame, floats) or a rotation matrix; default crystal axes = lab
+        axes (:func:`~yieldphonon.model.orientation.parse_orientation`).
     loading : optional
         ``simple-shear`` (default), ``pure-shear`` or a matrix G (F = I + gamma G).
     sense : {"positive", "negative"}

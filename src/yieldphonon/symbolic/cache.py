@@ -6,10 +6,11 @@ expression parser (:mod:`yieldphonon.symbolic.expr`: no ``sympify``, no
 ``eval``, no pickle) and a sha256 checksum of its content. The key covers the
 format, the package and SymPy versions, the potential's definition, the order,
 the model's bonds and loading sense and the source of the derivation modules.
-On load an entry is also checked numerically: its gamma_c and theta_c at a
-small h must agree with the float64 continuum yield point of the same model
-(:func:`yieldphonon.numeric.yielding.continuum_yield`) to the truncation
-order, so a tampered coefficient with a recomputed checksum is caught too. A
+On load an entry must be a trusted regular file of bounded size (the kernel
+cache's rule: no FIFO, device or symlink) and pass a check of *every*
+coefficient against an independent mpmath measurement
+(:mod:`yieldphonon.symbolic.series_check`, to 1e-30 relative), so a changed
+coefficient with a recomputed checksum is caught at any order. A
 corrupt, tampered, wrong-typed or stale entry is rebuilt, never trusted; an
 unwritable cache directory is a warning, and the series is then kept in memory.
 """
@@ -19,6 +20,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import os
 from functools import lru_cache
 from pathlib import Path
 
@@ -103,20 +105,61 @@ def _decode(data, key):
                        order=data["order"], series=out)
 
 
-def numeric_check(ys, model, h_check=1e-3) -> bool:
-    """The series' gamma_c and theta_c agree with the float64 continuum root at ``h_check`` to the truncation order."""
-    from yieldphonon.numeric.yielding import continuum_yield
-    from yieldphonon.symbolic.symbols import UNITS
+def numeric_check(ys, model, order=None) -> bool:
+    """Every coefficient of every quantity agrees with an independent mpmath measurement to 1e-30.
 
-    m = model.with_(h=h_check)
-    cy = continuum_yield(m)
+    See :func:`yieldphonon.symbolic.series_check.verify_series` (the yield point
+    solved at 50+ digits at a dozen tiny h and each order read off the
+    interpolating polynomial); any error counts as a failed check.
+    """
+    from yieldphonon.symbolic.series_check import verify_series
 
-    def value(name):
-        return float(sum(sp.N(t.coefficient.subs(UNITS), 30) * sp.Float(h_check, 30) ** t.power
-                         for t in ys.series[name]))
+    try:
+        return verify_series(ys, model, order)
+    except (ValueError, TypeError, ArithmeticError, AttributeError, KeyError, ParameterError) as exc:
+        log.debug("series check failed (%s)", exc)
+        return False
 
-    g, t = value("gamma_c"), value("theta_c")
-    return abs(g / cy.gamma_c - 1) < 1e-5 and abs(t - cy.theta_c) < 1e-5
+
+MAX_ENTRY_BYTES = 1 << 20
+"""Largest series-cache entry read (order 4 writes about 30 KB)."""
+
+
+def _read_entry(path: Path):
+    """The text of a cache entry if it is a trusted regular file of bounded size, else None.
+
+    The same trust rule as the kernel cache (:func:`yieldphonon._cache.trusted_file`:
+    a regular file of this user, not writable by others: no FIFO, device or
+    symlink), checked again on the open descriptor (no race to a symlink), opened
+    non-blocking and read to at most MAX_ENTRY_BYTES.
+    """
+    import os
+    import stat
+
+    from yieldphonon._cache import trusted_file
+
+    if not trusted_file(path):
+        return None
+    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+    try:
+        fd = os.open(path, flags)
+    except OSError:
+        return None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode) or st.st_size > MAX_ENTRY_BYTES:
+            return None
+        data = os.read(fd, MAX_ENTRY_BYTES + 1)
+    except OSError:
+        return None
+    finally:
+        os.close(fd)
+    if len(data) > MAX_ENTRY_BYTES:
+        return None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        return None
 
 
 def _path(key) -> Path | None:
@@ -134,15 +177,21 @@ def load_or_derive(potential, order, model=None):
     model = model or paper_model().with_(potential=pot.model)
     key = derivation_key(pot, order, model)
     path = _path(key)
-    if path is not None and path.exists():
-        try:
-            ys = _decode(json.loads(path.read_text()), key)
-        except (OSError, ValueError, TypeError, KeyError, AttributeError, ZeroDivisionError, ParameterError) as exc:
-            log.debug("series cache %s unreadable (%s): rebuilding", path, exc)
-            ys = None
-        if ys is not None and numeric_check(ys, model):
+    if path is not None and os.path.lexists(path):
+        text = _read_entry(path)
+        ys = None
+        if text is not None:
+            try:
+                ys = _decode(json.loads(text), key)
+            except (ValueError, TypeError, KeyError, AttributeError, ZeroDivisionError, RecursionError,
+                    ParameterError) as exc:
+                log.debug("series cache %s unreadable (%s): rebuilding", path, exc)
+                ys = None
+        if ys is not None and numeric_check(ys, model, order):
             return ys
-        log.warning("series cache entry %s is corrupt or fails its numeric check: rebuilding it", path.name)
+        # a FIFO, device or symlink there is replaced by the fresh entry (an atomic rename), never followed
+        log.warning("series cache entry %s is untrusted, corrupt or fails its coefficient check: rebuilding it",
+                    path.name)
     ys = yield_series(pot.model, order, model=model)
     if path is not None:
         try:
