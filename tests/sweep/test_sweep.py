@@ -434,8 +434,8 @@ def test_cli_sweep_json_and_its_store(tmp_path):
 
 @pytest.mark.slow
 def test_cli_ctrl_c_keeps_the_store_and_exits_130(tmp_path):
-    args = ["--h", "0.02,0.03,0.04,0.05,0.06,0.07,0.08,0.09", "--senses", "positive,negative", "--workers", "1",
-            "--out", "c.zarr"]
+    hs = ",".join(f"{h:.4f}" for h in np.linspace(0.01, 0.3, 100))  # 200 points: seconds of work even when fast
+    args = ["--h", hs, "--senses", "positive,negative", "--workers", "1", "--out", "c.zarr"]
     env = {**os.environ, "MPLBACKEND": "Agg"}
     p = subprocess.Popen([sys.executable, "-m", "yieldphonon", "sweep", *args], cwd=tmp_path, env=env,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
@@ -462,7 +462,7 @@ def test_cli_ctrl_c_keeps_the_store_and_exits_130(tmp_path):
     from yieldphonon.sweep import load
 
     kept = load(str(tmp_path / "c.zarr"))
-    assert 1 <= int(kept.done.sum()) < 16
+    assert 1 <= int(kept.done.sum()) < 200
     good = kept.done.values & (kept.error.values == "")
     ref = yp.stability(TRI.with_(h=float(kept.h.values[np.argwhere(good)[0][0]]),
                                  sense=str(kept.sense.values[np.argwhere(good)[0][1]])))
