@@ -104,6 +104,23 @@ def test_failing_points_are_recorded_and_the_rest_is_intact(client):
         assert math.isnan(ds.gamma_c.sel(lattice=lat, h=2.0).item())
 
 
+def test_lattice_and_vdos_exponent_sweeps_equal_their_single_calls(client):
+    ds = yp.sweep(TRI, "lattice", client=client, cells=6, h=[0.05, 0.1])
+    for h in (0.05, 0.1):
+        ly = yp.lattice_yield(TRI.with_(h=h), 6)
+        p = ds.sel(h=h)
+        assert p.gamma_c.item() == ly.gamma_c and _same(p.k_soft, ly.k_soft[0]) and p.n_soft.item() == len(ly.k_soft)
+    assert ds.k_soft.attrs["units"] == "1/d" and ds.attrs["quantity"] == "lattice"
+    v = yp.sweep(TRI, "vdos_exponent", client=client, cells=64, bins=40, sense=["positive", "negative"])
+    for s in ("positive", "negative"):
+        m = TRI.with_(sense=s)
+        st = yp.resolve_strain(m, dgamma=1e-8)
+        ref = yp.vdos(m, st.gamma, cells=64, bins=40)
+        p = v.sel(sense=s)
+        assert p.gamma.item() == st.gamma and p.low_omega_exponent.item() == ref.low_omega_exponent
+        assert p.negative_modes.item() == ref.negative_modes
+
+
 def test_an_unexpected_exception_is_recorded_with_its_type(monkeypatch):
     """The task itself (pure function, in process): a bug in a quantity becomes the point's error."""
     from yieldphonon.sweep import points
