@@ -60,8 +60,9 @@ def check_options(quantity, options, dim) -> dict:
     if "method" in out:
         from yieldphonon.numeric.vdos import METHODS
 
-        if out["method"] not in METHODS:
-            raise ParameterError("method", f"must be one of {', '.join(METHODS)}, got {out['method']!r:.80}")
+        if out["method"] not in METHODS[dim]:
+            raise ParameterError("method", f"must be one of {', '.join(METHODS[dim])} in {dim}D, got "
+                                           f"{out['method']!r:.80}")
     if "bins" in out:
         b = out["bins"]
         if isinstance(b, bool) or not isinstance(b, (int, np.integer)) or not 2 <= b <= 10**6:
