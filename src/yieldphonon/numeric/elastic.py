@@ -49,12 +49,16 @@ def stress(model, gamma) -> np.ndarray:
 
 
 def elastic_constants(model, gamma) -> np.ndarray:
-    """C_ijkl at the deformed state, shape (d, d, d, d)."""
-    st = state(bond_arrays(model), float(model.check_gamma(gamma)))
-    _, dphi, ddphi, _ = st.ba.pair(st.xi)
-    c = (ddphi - dphi / st.r) / st.r**2
-    vol = model.volume(gamma)
-    return np.einsum("b,bi,bj,bk,bl->ijkl", c, st.R, st.R, st.R, st.R) / vol
+    """C_ijkl at the deformed state, shape (..., d, d, d, d) (``gamma`` broadcasts)."""
+    ba = bond_arrays(model)
+    g = np.asarray(model.check_gamma(gamma), dtype=float)
+    from yieldphonon.numeric.geometry import geometry
+
+    R, r, xi, _ = geometry(ba, g)
+    _, dphi, ddphi, _ = ba.pair(xi)
+    c = (np.asarray(ddphi) - np.asarray(dphi) / r) / r**2
+    vol = np.asarray(model.volume(g))
+    return np.einsum("...b,...bi,...bj,...bk,...bl->...ijkl", c, R, R, R, R) / vol[..., None, None, None, None]
 
 
 def mandel_pairs(d):
@@ -65,24 +69,31 @@ def mandel_pairs(d):
 
 
 def born_matrix(model, gamma) -> np.ndarray:
-    """The symmetrised stress-strain coefficients B in Mandel notation, shape (3, 3) in 2D, (6, 6) in 3D."""
+    """The symmetrised stress-strain coefficients B in Mandel notation, shape (..., 3, 3) in 2D, (..., 6, 6) in 3D."""
     d = model.dim
     C = elastic_constants(model, gamma)
     s = stress(model, gamma)
     I = np.eye(d)
-    B = C + 0.5 * (np.einsum("ik,jl->ijkl", I, s) + np.einsum("jk,il->ijkl", I, s) + np.einsum("il,jk->ijkl", I, s)
-                   + np.einsum("jl,ik->ijkl", I, s) - 2 * np.einsum("kl,ij->ijkl", I, s))
+    B = C + 0.5 * (np.einsum("ik,...jl->...ijkl", I, s) + np.einsum("jk,...il->...ijkl", I, s)
+                   + np.einsum("il,...jk->...ijkl", I, s) + np.einsum("jl,...ik->...ijkl", I, s)
+                   - 2 * np.einsum("kl,...ij->...ijkl", I, s))
     pairs, w = mandel_pairs(d)
-    M = np.array([[w[a] * w[b] * B[i, j, k, l] for b, (k, l) in enumerate(pairs)] for a, (i, j) in enumerate(pairs)])
-    return 0.5 * (M + M.T)
+    ij = np.array(pairs)
+    M = B[..., ij[:, 0][:, None], ij[:, 1][:, None], ij[:, 0][None, :], ij[:, 1][None, :]] * np.outer(w, w)
+    return 0.5 * (M + np.swapaxes(M, -1, -2))
 
 
 def born_min_eigenvalue(model, gamma):
-    """(smallest eigenvalue of the Born matrix, its eigen-strain as a symmetric d x d tensor)."""
+    """(smallest eigenvalue of the Born matrix, its eigen-strain as a symmetric d x d tensor).
+
+    ``gamma`` may be an array: then arrays of shape (...) and (..., d, d).
+    """
     M = born_matrix(model, gamma)
     w, V = np.linalg.eigh(M)
     pairs, wt = mandel_pairs(model.dim)
-    eps = np.zeros((model.dim, model.dim))
+    eps = np.zeros(np.shape(w)[:-1] + (model.dim, model.dim))
     for a, (i, j) in enumerate(pairs):
-        eps[i, j] = eps[j, i] = V[a, 0] / wt[a]
-    return float(w[0]), eps
+        eps[..., i, j] = eps[..., j, i] = V[..., a, 0] / wt[a]
+    if np.ndim(w) == 1:
+        return float(w[0]), eps
+    return w[..., 0], eps

@@ -41,7 +41,7 @@ import numpy as np
 from yieldphonon.errors import ParameterError, check_choice, check_int, check_positive
 from yieldphonon.numeric.dynmat import lam, state
 from yieldphonon.numeric.eigen import KERNEL_ULPS, eigvalsh
-from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_arrays_mp, blocks_from, gap_error, geometry
+from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_arrays_mp, blocks_from, gap_error
 from yieldphonon.numeric.spectrum import wave_vectors
 from yieldphonon.numeric.strain import resolve_strain
 

@@ -3,7 +3,7 @@ r"""The 3D crystal: fcc Hertz, h = 0.05, oriented x || [1-10], y || [111], under
 fcc_criteria
     The three stability criteria against gamma (:func:`yieldphonon.numeric.stability.criteria_curves`):
     long-wave (strong ellipticity, min_u lambda_min(Lambda_2(u))), finite-k
-    (the lowest zone-interior local minimum of lambda_min(Lambda(k)) / k^2) and
+    (the lowest zone-interior local minimum of lambda_min(Lambda(k)) on the zone grid) and
     Born's (the smallest eigenvalue of the stressed stiffness), each divided by
     its value at gamma = 0, with the strain where each fails
     (:func:`~yieldphonon.numeric.stability.stability`).
@@ -43,7 +43,7 @@ SIZES = {
     "fcc_collapse": {"quick": {"hs": (0.05,), "n_x": 30}, "full": {"hs": (0.02, 0.05, 0.1), "n_x": 80}},
 }
 CRITERIA = (("long_wave", "long-wave", "long-wave: $\\min_u\\lambda_{\\min}(\\Lambda_2)$", "#D55E00", "-"),
-            ("finite_k", "finite-k", "finite-k: $\\min\\lambda_{\\min}(\\Lambda)/k^2$", "#0072B2", (0, (4, 1.6))),
+            ("finite_k", "finite-k", "finite-k: isolated $\\min\\lambda_{\\min}(\\Lambda(k))$", "#0072B2", (0, (4, 1.6))),
             ("born", "born", "Born: $\\lambda_{\\min}(B)$", "#009E73", (0, (1.2, 1.2))))
 
 
