@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import ast
 import decimal
+import functools
 import math
 import numbers
 import re
@@ -162,6 +163,12 @@ def parse(text, allowed=(), name="expression", functions=()) -> Expr:
         raise ParameterError(name, f"expression longer than {MAX_CHARS} characters")
     if not text.strip():
         raise ParameterError(name, "empty expression")
+    return _parse_text(text, frozenset(allowed), name, tuple(functions))
+
+
+@functools.lru_cache(maxsize=4096)
+def _parse_text(text, allowed, name, functions) -> Expr:
+    """:func:`parse` of a string (memoised: models are built by the thousand from the same few texts)."""
     if "__" in text or "lambda" in text:
         raise ParameterError(name, f"only numbers, names and arithmetic are allowed, got {text[:60]!r}")
     try:
@@ -170,7 +177,7 @@ def parse(text, allowed=(), name="expression", functions=()) -> Expr:
         raise ParameterError(name, f"not an arithmetic expression: {text[:60]!r}") from None
     used: set = set()
     try:
-        node = _convert(tree.body, frozenset(allowed), name, 0, used, text.strip(), FUNCTIONS + tuple(functions))
+        node = _convert(tree.body, allowed, name, 0, used, text.strip(), FUNCTIONS + functions)
     except RecursionError:
         raise ParameterError(name, f"expression nested deeper than {MAX_DEPTH} levels") from None
     return Expr(text=text.strip(), node=node, names=frozenset(used))

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 HELP = """The stability of the model along its loading path: stable at rest (long waves and the
 zone), the strain at which each criterion fails and which fails first --
-long-wave (strong ellipticity of Lambda_2), finite-k (a phonon of the zone away from k = 0)
-and Born's (the stressed stiffness) -- the soft direction and polarisation, and the
+long-wave (strong ellipticity of Lambda_2; by a softening, or by a stiffness jump where a
+bond crosses its cutoff, reported with the bond), finite-k (an isolated phonon of the zone
+away from k = 0) and Born's (the stressed stiffness) -- the soft direction and polarisation, and the
 near-yield laws exact at this h: omega_-^2 ~ A Delta_gamma k^2 + B k^4 along u_c, the
 principal curvatures of Omega_2 on the sphere, and D(omega) ~ C omega^(d - 3/2).
 
@@ -53,8 +54,11 @@ def run(args):
         return "never (on the path)" if c.gamma is None else ("at rest" if c.gamma == 0 else f"{c.gamma:.12g}")
 
     lw = r.long_wave.detail
-    rows.append(("long-wave (Lambda_2)", g(r.long_wave),
-                 f"u_c = {np.round(lw['soft_direction'], 6).tolist()}" if "soft_direction" in lw else lw.get("note", "")))
+    detail = f"u_c = {np.round(lw['soft_direction'], 6).tolist()}" if "soft_direction" in lw else lw.get("note", "")
+    if lw.get("kind") == "stiffness-jump":
+        detail = (f"stiffness jump: the bond n = {lw['bond']} crosses its cutoff, lambda_min(Lambda_2) falls by "
+                  f"{lw['jump']:.4g}; " + detail)
+    rows.append(("long-wave (Lambda_2)", g(r.long_wave), detail))
     fk = r.finite_k.detail
     rows.append(("finite-k (zone)", g(r.finite_k), f"k = {np.round(fk['k'], 6).tolist()}" if "k" in fk else ""))
     rows.append(("Born (stressed stiffness)", g(r.born), ""))
@@ -66,10 +70,10 @@ def run(args):
                      f"{np.round(r.at_rest['polarisation'], 6).tolist()}")
     lines += ["  " + "  ".join(x[i].ljust(w[i]) for i in range(3)) for x in rows]
     if r.first:
+        yields = (f"the crystal yields by a {r.instability} instability at gamma_c = {r.gamma_c:.12g}"
+                  if r.instability is not None else "no dynamical instability on the path (only Born's criterion fails)")
         lines.append(f"  first to fail: {r.first}" + (f" (together with {', '.join(x for x in r.simultaneous if x != r.first)},"
-                                                     " to 1e-11)" if r.simultaneous else "")
-                     + f"; the crystal yields by the {r.instability or 'no'} instability"
-                     + (f" at gamma_c = {r.gamma_c:.12g}" if r.gamma_c is not None else ""))
+                                                     " to 1e-11)" if r.simultaneous else "") + f"; {yields}")
     if ny is not None:
         lines.append(f"  near yield: A = {ny.A:.6g}, B = {ny.B:.6g}, curvatures {np.round(ny.curvatures, 6).tolist()}; "
                      f"D(omega) ~ {ny.vdos_C:.6g} omega^{ny.vdos_exponent:g} (Debye: omega^{model.dim - 1})")

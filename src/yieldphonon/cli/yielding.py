@@ -4,16 +4,18 @@ from __future__ import annotations
 
 HELP = """Without --N: the infinite crystal. It is first checked at rest (long-wave and finite-k);
 gamma_c is the first strain of the dynamical instabilities, "long-wave" (the continuum
-limit, eqmain:lambda_0, with the soft direction u_c and theta_c in 2D) or "finite-k" (a
-wave vector k != 0 of the zone goes soft first, given in k_soft). A crystal unstable at rest
-gets gamma_c null (exit 0, a note on stderr).
+limit, eqmain:lambda_0, with the soft direction u_c and theta_c in 2D), "stiffness-jump"
+(the long waves go unstable by a jump where a bond crosses its cutoff: Hooke and other
+contacts that do not soften, given in bond) or "finite-k" (a wave vector k != 0 of the
+zone goes soft first, given in k_soft). A crystal unstable at rest gets gamma_c null
+(exit 0, a note on stderr).
 
 With --N or --cells: the periodic crystal of N x N (x N) primitive cells (or the supercell
 given), k = x.b with x = S^-1 m mod 1 (b reciprocal to the deformed primitive vectors),
 and its soft wave vectors. At most 1e9 k-points (~an hour); a 4000 x 4000 crystal takes ~10 s.
 
 JSON keys: gamma_c, stable_at_rest, instability, theta_c (2D, radians), soft_direction,
-polarisation, relative_error, k_soft, unstable_mode (unstable at rest), warnings, provenance;
+polarisation, relative_error, bond, k_soft, unstable_mode (unstable at rest), warnings, provenance;
 finite crystal: gamma_c, theta_c, k_soft, supercell, k_points, k_set, stable_at_rest, warnings.
 
 examples:
@@ -78,6 +80,8 @@ def run(args):
                 return 0
             out = {"gamma_c": y.gamma_c, **y.summary(), "stable_at_rest": True, "warnings": []}
             text = f"{size} crystal ({model.label}): gamma_c = {y.gamma_c:.15g}; {len(y.k_soft)} soft wave vectors"
+            if y.kind == "stiffness-jump":
+                text += f" (a stiffness jump: the bond n = {list(y.bond)} crosses its cutoff)"
             if out.get("theta_c") is not None:
                 text += f" along theta = {out['theta_c'] / np.pi:.12g} pi"
             for kv in y.k_soft:
@@ -88,11 +92,13 @@ def run(args):
 
         r = stability(model)
     lw = r.long_wave.detail
+    long = r.instability in ("long-wave", "stiffness-jump")
     out = {"gamma_c": r.gamma_c, "stable_at_rest": r.stable_at_rest, "instability": r.instability,
-           "theta_c": lw.get("theta_c") if r.instability == "long-wave" else None,
-           "soft_direction": lw.get("soft_direction") if r.instability == "long-wave" else None,
-           "polarisation": lw.get("polarisation") if r.instability == "long-wave" else None,
-           "relative_error": lw.get("relative_error") if r.instability == "long-wave" else None,
+           "theta_c": lw.get("theta_c") if long else None,
+           "soft_direction": lw.get("soft_direction") if long else None,
+           "polarisation": lw.get("polarisation") if long else None,
+           "relative_error": lw.get("relative_error") if long else None,
+           "bond": lw.get("bond") if r.instability == "stiffness-jump" else None,
            "k_soft": [r.finite_k.detail["k"]] if r.instability == "finite-k" else [], "warnings": []}
     if not r.stable_at_rest:
         mode = r.at_rest
@@ -105,9 +111,11 @@ def run(args):
         note = f"{model.label}: no instability for |gamma| <= {model.gamma_max:g}"
         out["warnings"].append(note)
         text = note
-    elif r.instability == "long-wave":
+    elif long:
         th = out["theta_c"]
-        text = (f"continuum ({model.label}): gamma_c = {r.gamma_c:.15g} (long-wave; relative error <= "
+        how = ("long-wave" if r.instability == "long-wave" else
+               f"stiffness jump: the bond n = {lw['bond']} crosses its cutoff and lambda_min(Lambda_2) jumps below 0")
+        text = (f"continuum ({model.label}): gamma_c = {r.gamma_c:.15g} ({how}; relative error <= "
                 f"{out['relative_error']:.1g})" + (f", theta_c = {th:.15g} rad = {th / np.pi:.12g} pi" if th is not None
                                                     else f", soft direction u_c = {np.round(out['soft_direction'], 9).tolist()}"))
     else:

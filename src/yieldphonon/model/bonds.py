@@ -27,6 +27,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -115,35 +116,23 @@ def enumerate_bonds(lattice, Q, G, spacing, cutoff, gamma_max) -> BondSet:
                                         f"{MAX_CUTOFF_RATIO:g} spacings: a bond set of at most {MAX_BONDS} pairs)")
     # |R| = a |F e| >= a s_min(F) |e|: a bond inside the cutoff has |e| < L = r_c / (a min_gamma s_min(F)). s_min
     # over the whole path: on a grid, less the most it can drop between grid points (Weyl: |d s_min / d gamma| <= |G|)
-    gs = np.linspace(-gamma_max, gamma_max, 41)
-    smin_F = min(float(np.linalg.svd(np.eye(dim) + g * G, compute_uv=False)[-1]) for g in gs)
-    smin_F -= 0.5 * (gs[1] - gs[0]) * float(np.linalg.norm(G, 2))
+    smin_F = _smin_path(G.tobytes(), dim, gamma_max)
     if smin_F <= 1e-6:
         raise ParameterError("gamma_max", f"the loading F(gamma) becomes singular for |gamma| <= {gamma_max:g}")
     L = cutoff / (spacing * smin_F) * (1 + 1e-9)
     # e = M n with M = Q A^T, so n_i = (M^-1 e)_i and |n_i| <= |row i of M^-1| |e| < |row i of M^-1| L: the exact
     # box for any basis, however skewed (a reduced basis, as Lattice.custom gives, keeps it small)
     Minv = np.linalg.inv(Q @ A.T)
-    nmax_i = [int(math.floor(L * float(np.linalg.norm(Minv[i])) * (1 + 1e-9))) + 1 for i in range(dim)]
+    nmax_i = tuple(int(math.floor(L * float(np.linalg.norm(Minv[i])) * (1 + 1e-9))) + 1 for i in range(dim))
     est = math.prod(2 * n + 1 for n in nmax_i)
     vol_est = ratio**dim * (math.pi if dim == 2 else 4 * math.pi / 3) / abs(np.linalg.det(A)) / smin_F**dim
     if vol_est / 2 > MAX_BONDS or est > 50 * MAX_BONDS * 8:
         raise ParameterError("potential", f"cutoff {cutoff:g} d at spacing {spacing:g} d gives about {vol_est / 2:.0f} "
                                           f"bond pairs (at most {MAX_BONDS})")
-    ns = np.array([n for n in itertools.product(*(range(-m, m + 1) for m in nmax_i)) if any(n)], dtype=np.int64)
-    # one of each pair: first nonzero coordinate positive
-    first = ns[np.arange(ns.shape[0]), np.argmax(ns != 0, axis=1)]
-    ns = ns[first > 0]
+    c = _candidates(lattice, Q.tobytes(), G.tobytes(), gamma_max, nmax_i)
     # a float pre-filter on |e|, |R| >= a s_min(F) |e| (margin 1e-9), so the exact norms are taken of few candidates
-    e2f = np.einsum("bi,ij,bj->b", ns, lattice.gram_float, ns)
-    ns = ns[np.sqrt(e2f) * spacing * smin_F < cutoff * (1 + 1e-9)]
-    e_cry = ns @ A  # crystal frame
-    e = e_cry @ Q.T
-    norm2 = lattice.norm2(ns)
-    Ge = e @ G.T
-    lin = 2 * np.einsum("bi,bi->b", e, Ge) / norm2
-    quad = np.einsum("bi,bi->b", Ge, Ge) / norm2
-    wmin = _w_min(lin, quad, gamma_max)
+    pre = np.nonzero(np.sqrt(c["e2f"]) * spacing * smin_F < cutoff * (1 + 1e-9))[0]
+    norm2, wmin = c["norm2"][pre], c["wmin"][pre]
     rmin = spacing * np.sqrt(norm2) * np.sqrt(np.maximum(1 + wmin, 0.0))
     keep = rmin < cutoff * (1 + 1e-12)
     if np.count_nonzero(keep) > MAX_BONDS:
@@ -151,7 +140,47 @@ def enumerate_bonds(lattice, Q, G, spacing, cutoff, gamma_max) -> BondSet:
     if not np.any(keep):
         raise ParameterError("spacing", f"no contact: no neighbour comes within the cutoff {cutoff:g} d at spacing "
                                         f"{spacing:g} d for |gamma| <= {gamma_max:g}")
-    ns, e, Ge, lin, quad, norm2 = ns[keep], e[keep], Ge[keep], lin[keep], quad[keep], norm2[keep]
-    order = np.lexsort(tuple(ns[:, i] for i in reversed(range(dim))) + (np.round(norm2, 12),))
-    ns, e, Ge, lin, quad, norm2 = (x[order] for x in (ns, e, Ge, lin, quad, norm2))
-    return BondSet(n=ns, e=e, norm=np.sqrt(norm2), norm_minus_one=lattice.norm_minus_one(ns), Ge=Ge, lin=lin, quad=quad)
+    idx = pre[keep]
+    ns, norm2 = c["n"][idx], c["norm2"][idx]
+    idx = idx[np.lexsort(tuple(ns[:, i] for i in reversed(range(dim))) + (np.round(norm2, 12),))]
+    return BondSet(n=c["n"][idx], e=c["e"][idx], norm=np.sqrt(c["norm2"][idx]), norm_minus_one=c["nm1"][idx],
+                   Ge=c["Ge"][idx], lin=c["lin"][idx], quad=c["quad"][idx])
+
+
+@lru_cache(maxsize=16)
+def _smin_path(G_bytes, dim, gamma_max):
+    """min over |gamma| <= gamma_max of the smallest singular value of F = I + gamma G, from below.
+
+    On a grid of 41 strains, less the most it can drop between grid points (Weyl: |d s_min / d gamma| <= |G|).
+    """
+    G = np.frombuffer(G_bytes).reshape(dim, dim)
+    gs = np.linspace(-gamma_max, gamma_max, 41)
+    smin = float(np.linalg.svd(np.eye(dim) + gs[:, None, None] * G, compute_uv=False)[:, -1].min())
+    return smin - 0.5 * (gs[1] - gs[0]) * float(np.linalg.norm(G, 2))
+
+
+@lru_cache(maxsize=256)
+def _candidates(lattice, Q_bytes, G_bytes, gamma_max, nmax_i):
+    """Every lattice vector n of the search box (one of each +-pair) with what does not depend on the spacing.
+
+    e = Q (n_i a_i), |e|^2 exactly, |e| - 1, G e, lin, quad and the minimum of w over the path, as arrays
+    (cached: a sweep over h or over potentials rebuilds the same box). Read-only.
+    """
+    dim = lattice.dim
+    Q = np.frombuffer(Q_bytes).reshape(dim, dim)
+    G = np.frombuffer(G_bytes).reshape(dim, dim)
+    ns = np.array([n for n in itertools.product(*(range(-m, m + 1) for m in nmax_i)) if any(n)], dtype=np.int64)
+    first = ns[np.arange(ns.shape[0]), np.argmax(ns != 0, axis=1)]  # one of each pair: first nonzero positive
+    ns = ns[first > 0]
+    e2f = np.einsum("bi,ij,bj->b", ns, lattice.gram_float, ns)
+    e = (ns @ lattice.primitive) @ Q.T
+    out = {"n": ns, "e2f": e2f, "e": e}
+    # exact norms only for the vectors that can matter at any spacing of this box (|e| within the box's reach)
+    norm2 = lattice.norm2(ns)
+    Ge = e @ G.T
+    out.update(Ge=Ge, norm2=norm2, nm1=lattice.norm_minus_one(ns), lin=2 * np.einsum("bi,bi->b", e, Ge) / norm2,
+               quad=np.einsum("bi,bi->b", Ge, Ge) / norm2)
+    out["wmin"] = _w_min(out["lin"], out["quad"], gamma_max)
+    for v in out.values():
+        v.flags.writeable = False
+    return out

@@ -72,22 +72,31 @@ class Lattice:
             return np.array([[float(x) for x in row] for row in self.gram])
         return self.primitive @ self.primitive.T
 
+    @cached_property
+    def _gram_int(self):
+        """(integer Gram matrix D * gram, D) with D the common denominator (None for an inexact lattice)."""
+        if self.gram is None:
+            return None
+        D = math.lcm(*[x.denominator for row in self.gram for x in row])
+        return np.array([[int(x * D) for x in row] for row in self.gram], dtype=object), D
+
     def _exact_norm2(self, n):
-        """|n_i a_i|^2 as Fractions, one per row of ``n`` (shape (m, dim)), from the exact Gram matrix."""
-        return [sum(int(row[i]) * int(row[j]) * self.gram[i][j] for i in range(self.dim) for j in range(self.dim))
-                for row in n]
+        """|n_i a_i|^2 as (integers N, denominator D), N of shape (m,), for rows of ``n`` (m, dim): exact."""
+        Gi, D = self._gram_int
+        n = np.asarray(n, dtype=object)  # Python integers: no overflow, whatever the entries
+        return np.einsum("mi,ij,mj->m", n, Gi, n), D
 
     def norm2(self, n) -> np.ndarray:
         """|n_i a_i|^2 of integer coordinates ``n`` (shape (..., dim)), exactly for rational Gram matrices.
 
         Returns floats; with an exact Gram matrix the value is the correctly
-        rounded exact value (integer coordinates times rational entries).
+        rounded exact value (an integer over the common denominator, divided once).
         """
         n = np.asarray(n)
         if self.gram is None:
             return np.einsum("...i,ij,...j->...", n, self.gram_float, n)
-        vals = self._exact_norm2(n.reshape(-1, self.dim))
-        return np.array([float(v) for v in vals]).reshape(n.shape[:-1])
+        N, D = self._exact_norm2(n.reshape(-1, self.dim))
+        return _ratio(N, D).reshape(n.shape[:-1])
 
     def norm_minus_one(self, n) -> np.ndarray:
         """|n_i a_i| - 1 without cancellation ((|e|^2 - 1) / (|e| + 1), exact |e|^2 where possible)."""
@@ -95,8 +104,8 @@ class Lattice:
         if self.gram is None:
             e2 = self.norm2(n)
             return (e2 - 1.0) / (np.sqrt(e2) + 1.0)
-        vals = self._exact_norm2(n.reshape(-1, self.dim))
-        return np.array([float(v - 1) / (math.sqrt(float(v)) + 1.0) for v in vals]).reshape(n.shape[:-1])
+        N, D = self._exact_norm2(n.reshape(-1, self.dim))
+        return (_ratio(N - D, D) / (np.sqrt(_ratio(N, D)) + 1.0)).reshape(n.shape[:-1])
 
     def reciprocal(self) -> np.ndarray:
         """Reciprocal vectors b_i (rows) with b_i . a_j = 2 pi delta_ij."""
@@ -320,6 +329,13 @@ def _squarefree_fraction(q):
     from yieldphonon.expressions import exact_surd
 
     return exact_surd(parse(f"sqrt({q.numerator}/{q.denominator})"))
+
+
+def _ratio(N, D):
+    """float(N / D) correctly rounded for an object array of integers N and an integer D."""
+    if D < 2**53 and all(abs(int(x)) < 2**53 for x in N):
+        return np.asarray(N, dtype=float) / float(D)  # both exact in float64: one correctly rounded division
+    return np.array([float(Fraction(int(x), D)) for x in N])
 
 
 def _lat(name, rows, gram, cubic=False, description=""):

@@ -200,7 +200,10 @@ class Model:
         return isinstance(other, Model) and self.key == other.key
 
     def __hash__(self):
-        return hash(self.key)
+        h = self.__dict__.get("_hash")
+        if h is None:  # the key is exact data of an immutable model: hash it once (the caches ask every call)
+            h = self.__dict__["_hash"] = hash(self.key)
+        return h
 
     def describe(self) -> dict:
         """JSON-ready description of the model (provenance of every output)."""

@@ -29,7 +29,7 @@ import numpy as np
 from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, check_int
 from yieldphonon.numeric.dynmat import lam_from_factors, state
 from yieldphonon.numeric.eigen import eigvalsh
-from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_blocks, scan_strains
+from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_blocks, cutoff_crossings, scan_strains
 
 __all__ = ["PhaseTable", "parse_cells", "k_vectors", "lattice_spectrum", "min_eigenvalue", "LatticeYield",
            "lattice_yield", "BLOCK", "MAX_KPOINTS"]
@@ -242,6 +242,11 @@ class LatticeYield:
     theta_soft : ndarray or None
         2D: polar angles of k_soft in [0, pi).
     seconds : float
+    kind : str
+        ``"softening"`` (the lowest eigenvalue falls through 0) or ``"stiffness-jump"`` (it jumps below 0 where
+        a bond crosses its cutoff, as for Hooke contacts; gamma_c is then that crossing strain exactly).
+    bond : tuple of int or None
+        The bond that crosses its cutoff (stiffness jump).
     """
 
     model: object
@@ -251,6 +256,8 @@ class LatticeYield:
     x_soft: np.ndarray
     theta_soft: np.ndarray | None
     seconds: float
+    kind: str = "softening"
+    bond: tuple | None = None
 
     @property
     def h(self):
@@ -260,7 +267,8 @@ class LatticeYield:
         """JSON-ready summary (with the k-set convention)."""
         th = self.theta_soft
         theta = float(th[0]) if th is not None and th.size and np.ptp(th) < 1e-9 else None
-        return {"gamma_c": self.gamma_c, "theta_c": theta, "k_soft": self.k_soft.tolist(),
+        return {"gamma_c": self.gamma_c, "kind": self.kind, "bond": None if self.bond is None else list(self.bond),
+                "theta_c": theta, "k_soft": self.k_soft.tolist(),
                 **PhaseTable(self.model.bonds.n, self.supercell).describe()}
 
 
@@ -339,8 +347,11 @@ def _lattice_yield(model, N=6) -> LatticeYield:
         g = brentq(f, lo, hi, xtol=1e-300, rtol=4 * EPS, maxiter=200)
     except (RuntimeError, ValueError) as exc:
         raise ConvergenceError("lattice yield (brentq on min_k lambda_min)", f"on [{lo:.17g}, {hi:.17g}]: {exc}") from None
-    # the soft wave vectors: every k within rounding of the minimum
+    jump = _jump_at(model, pt, g)
+    # the soft wave vectors: every k within rounding of the minimum (just past a jump)
     st = state(bond_arrays(model), g)
+    if jump is not None:
+        g, bond, st = jump
     b = model.reciprocal_vectors(g)
     found_m, found_w, top = [], [], 0.0
     for m, fac in pt.blocks():
@@ -355,5 +366,37 @@ def _lattice_yield(model, N=6) -> LatticeYield:
     x = pt.reduced(mm[sel])
     k = x @ b
     theta = np.mod(np.arctan2(k[:, 1], k[:, 0]), np.pi) if model.dim == 2 else None
+    extra = {} if jump is None else {"kind": "stiffness-jump", "bond": tuple(int(v) for v in model.bonds.n[bond])}
     return LatticeYield(model=model, supercell=cells, gamma_c=float(g), k_soft=k, x_soft=x, theta_soft=theta,
-                        seconds=time.perf_counter() - t0)
+                        seconds=time.perf_counter() - t0, **extra)
+
+
+def _kset_min(st, pt):
+    """(min over the k-set of lambda_min(Lambda(k)), max of lambda_max) at one state."""
+    best, top = np.inf, 0.0
+    for _, fac in pt.blocks():
+        w = eigvalsh(lam_from_factors(st, fac))
+        best, top = min(best, float(w[:, 0].min())), max(top, float(np.abs(w[:, -1]).max()))
+    return best, top
+
+
+def _jump_at(model, pt, g):
+    """(gamma, bond, state just past) if the root g is a bond crossing its cutoff with a stiffness jump, else None.
+
+    The crossing strain is exact (:func:`~yieldphonon.numeric.geometry.cutoff_crossings`); the spectrum is taken
+    with the bond's gap at 0+ and at 0 there (the two sides of the crossing), so a contact whose stiffness
+    vanishes continuously (alpha > 1) is never mistaken for a jump.
+    """
+    from yieldphonon.numeric.yielding import JUMP_RTOL
+
+    ba = bond_arrays(model)
+    tiny = np.finfo(float).tiny
+    for gb, b, opens in cutoff_crossings(ba, model.sense, model.gamma_max):
+        if abs(gb - abs(g)) <= 1e-9 * abs(g):
+            st = state(ba, model.sense * float(gb))
+            before, after = st.with_gap(b, tiny if opens else 0.0), st.with_gap(b, 0.0 if opens else tiny)
+            wb, top = _kset_min(before, pt)
+            wa, _ = _kset_min(after, pt)
+            if wb > 0 >= wa and wb - wa > JUMP_RTOL * top:
+                return model.sense * float(gb), b, after
+    return None
