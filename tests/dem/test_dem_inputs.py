@@ -136,8 +136,8 @@ def test_drop_detector_on_synthetic_curves():
 
 def test_importing_dem_imports_neither_lammps_sympy_matplotlib_nor_tqdm():
     mods = ["yieldphonon.dem"] + [f"yieldphonon.dem.{m}" for m in
-                                  ("cell", "pairs", "aqs", "contact", "lammps", "md", "mpi", "worker", "progress",
-                                   "result", "run")]
+                                  ("cell", "pairs", "aqs", "contact", "lammps", "job", "md", "mpi", "worker",
+                                   "progress", "restart", "result", "run")]
     code = (f"import sys; import {', '.join(mods)}; "
             "bad = [m for m in ('lammps', 'sympy', 'matplotlib', 'tqdm', 'yieldphonon.symbolic', 'yieldphonon.codegen')"
             " if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)")

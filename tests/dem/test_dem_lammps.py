@@ -140,7 +140,10 @@ def test_only_hertz_and_lattice_boxes_run_in_lammps():
     assert exc.value.name == "engine"
     with pytest.raises(ParameterError, match="aqs") as exc:
         run_dem(Model("triangular", "hertz", h=H, orientation=17), "lammps")
-    assert exc.value.name == "cells"
+    assert exc.value.name == "orientation"  # what makes the box triclinic (the CLI names --orientation)
+    with pytest.raises(ParameterError, match="aqs") as exc:
+        run_dem(Model("triangular", "hertz", h=H), "lammps", cells=[[4, 1], [0, 4]])
+    assert exc.value.name == "cells"  # a given supercell matrix that has no LAMMPS box
     with pytest.raises(ParameterError, match="simple shear") as exc:
         run_dem(Model("triangular", "hertz", h=H, loading="pure-shear"), "lammps")
-    assert exc.value.name == "model"
+    assert exc.value.name == "loading"  # the CLI names --loading, not --potential

@@ -32,7 +32,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from yieldphonon.dem import DemInterrupted, read_curve, run_dem
 from yieldphonon.dem.cell import build_cell, orthogonal_supercell
-from yieldphonon.dem.md import job_key, make_job
+from yieldphonon.dem.job import job_key, make_job
 from yieldphonon.dem.restart import claim, sha256_file, state_digest, verify
 from yieldphonon.errors import ParameterError
 from yieldphonon.model import Model

@@ -88,8 +88,18 @@ def run(args):
     with flags({"cells": "--N" if args.cells is None else "--cells", "gamma_start": "--gamma-start",
                 "gamma_end": "--gamma-end", "restart_dir": "--restart-dir", "np": "--np", "model": "--potential",
                 "resume": "--resume", "loading": "--loading", "orientation": "--orientation"}):
+        from yieldphonon.dem.mpi import MpiError
+
         try:
             res = run_dem(model, **kw)  # no out=: the curve and its sidecar are written below, as one output
+        except MpiError as exc:  # the launcher or a rank failed (not the input): its stderr goes to the log
+            import logging
+
+            first, _, rest = str(exc).partition("\n")
+            logging.getLogger("yieldphonon").debug("%s", rest)
+            print(f"yieldphonon dem: error: {first}" + (" (the ranks' output with -v)" if rest else ""),
+                  file=sys.stderr)
+            return 1
         except DemInterrupted as exc:
             part = exc.result
             s = part.summary()

@@ -51,9 +51,6 @@ writes, at the same chunk.
 
 from __future__ import annotations
 
-import hashlib
-import json
-import math
 import os
 import time
 
@@ -62,6 +59,8 @@ import numpy as np
 from yieldphonon._io import atomic_write, shown
 from yieldphonon.dem.cell import build_cell
 from yieldphonon.dem.contact import KN, restitution_for, version_factor
+from yieldphonon.dem.job import JOB_VERSION, job_key, make_job, md_steps, model_from_spec, model_sense, model_spec, \
+    physics
 from yieldphonon.dem.lammps import box_commands, create_atoms, gather, granular_commands, new_instance, \
     probe_contact_law, quoted, restore, snapshot
 from yieldphonon.dem.pairs import PairSystem
@@ -70,78 +69,6 @@ from yieldphonon.errors import ParameterError
 
 __all__ = ["make_job", "drive", "job_key", "model_spec", "model_from_spec", "md_steps", "load_state", "physics",
            "model_sense", "JOB_VERSION"]
-
-JOB_VERSION = 1
-_PHYSICS = ("version", "model", "basis", "gamma_start", "gamma_end", "rate", "dt", "restitution", "noise", "seed",
-            "sample_every", "affine_velocity", "stop_after_drop")
-
-
-def model_spec(model) -> dict:
-    """A JSON-ready spec that rebuilds ``model`` (:func:`model_from_spec`); simple shear only.
-
-    Exact data only: the orientation's label parses back to the same matrix, the
-    spacing is passed as it was given (a decimal string stays one), a custom
-    lattice by its exact vectors and name; ``model_from_spec(model_spec(m)) == m``.
-    """
-    from yieldphonon.model import LATTICES
-
-    lat = model.lattice
-    lattice = lat.name if LATTICES.get(lat.name) == lat else {"name": lat.name,
-                                                               "vectors": [[x.text for x in r] for r in lat.vectors]}
-    ori = model.orientation.label
-    kind, val = model.spacing_source
-    spacing = {kind: val} if kind in ("h", "spacing") else {}
-    return {"lattice": lattice, "potential": model.potential.name, **spacing,
-            "orientation": None if ori == "default" else ori, "sense": model.loading.sense_name,
-            "gamma_max": model.gamma_max}
-
-
-def model_from_spec(spec):
-    """The Model of :func:`model_spec` (data only: names, numbers, exact texts)."""
-    from yieldphonon.model import Lattice, Model
-
-    lat = spec["lattice"]
-    if isinstance(lat, dict):
-        lat = Lattice.custom(lat["vectors"], name=lat["name"])
-    spacing = {k: spec[k] for k in ("h", "spacing") if k in spec}
-    return Model(lat, spec["potential"], **spacing, orientation=spec["orientation"], sense=spec["sense"],
-                 gamma_max=spec["gamma_max"])
-
-
-def md_steps(gamma_start, gamma_end, rate, dt) -> int:
-    """MD steps of the strain window: ``ceil(|gamma_end - gamma_start| / (rate dt))``."""
-    return max(1, int(math.ceil(abs(gamma_end - gamma_start) / (rate * dt) - 1e-6)))
-
-
-def make_job(model, cell, *, gamma_start, gamma_end, rate, dt=0.1, restitution=0.5, noise=1e-8, seed=0,
-             sample_dgamma=1e-6, stop_after_drop=None, affine_velocity=True, restart_dir=None, restart_every=300.0,
-             resume=False) -> dict:
-    """The JSON-ready job :func:`drive` runs (arguments validated by :func:`yieldphonon.dem.run.run_dem`)."""
-    every = max(1, int(round(sample_dgamma / (rate * dt))))
-    return {"version": JOB_VERSION, "model": model_spec(model), "basis": cell.basis.tolist(),
-            "gamma_start": float(gamma_start), "gamma_end": float(gamma_end), "rate": float(rate), "dt": float(dt),
-            "restitution": float(restitution), "noise": float(noise), "seed": int(seed), "sample_every": every,
-            "affine_velocity": bool(affine_velocity),
-            "stop_after_drop": None if stop_after_drop is None else float(stop_after_drop),
-            "restart_dir": None if restart_dir is None else os.path.abspath(os.fspath(restart_dir)),
-            "restart_every": float(restart_every), "resume": bool(resume)}
-
-
-def physics(job) -> dict:
-    """The part of ``job`` a restart must agree on (not ranks, paths or timing)."""
-    return {k: job[k] for k in _PHYSICS}
-
-
-def job_key(job) -> str:
-    """sha256 of the job's physics (what a restart must agree on; not ranks, paths or timing)."""
-    text = json.dumps(physics(job), sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:24]
-
-
-def model_sense(job) -> int:
-    """The loading sense (+1 or -1) of ``job``'s model."""
-    return -1 if job["model"]["sense"] == "negative" else 1
-
 
 def load_state(restart_dir, job, model=None):
     """The verified restart set of ``restart_dir`` for ``job`` (:func:`yieldphonon.dem.restart.verify`), or None.

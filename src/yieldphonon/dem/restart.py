@@ -163,7 +163,7 @@ def claim(restart_dir, job, resume, model=None, default=False):
         ``resume``: nothing to resume, or a damaged set (:func:`verify`); ``restart_dir``: the directory cannot be
         created, is in use by another running job, or holds a restart and ``resume`` is False.
     """
-    from yieldphonon.dem.md import job_key
+    from yieldphonon.dem.job import job_key
 
     from yieldphonon.dem.lammps import quoted
 
@@ -270,7 +270,7 @@ def first_done(curve, job, total):
     """
     from yieldphonon.dem.result import DROP_REL
 
-    from yieldphonon.dem.md import model_sense
+    from yieldphonon.dem.job import model_sense
 
     sense = model_sense(job)
     step = np.asarray(curve["step"])
@@ -293,7 +293,7 @@ def first_done(curve, job, total):
 def _check_curve(rdir, state, job, total):
     from yieldphonon.dem.result import CSV_COLUMNS, read_curve
 
-    from yieldphonon.dem.md import model_sense
+    from yieldphonon.dem.job import model_sense
 
     name = state["files"]["curve"]["name"]
     try:
@@ -366,7 +366,7 @@ def verify(rdir, job, model=None):
     """
     from yieldphonon.dem.cell import build_cell
 
-    from yieldphonon.dem.md import job_key, md_steps, model_from_spec
+    from yieldphonon.dem.job import job_key, md_steps, model_from_spec
 
     rdir = os.fspath(rdir)
     try:
@@ -439,7 +439,7 @@ class RestartWriter:
         """
         from yieldphonon.dem.result import write_curve
 
-        from yieldphonon.dem.md import job_key, physics
+        from yieldphonon.dem.job import job_key, physics
 
         names = set_names(step)
         try:

@@ -237,7 +237,7 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
     restart_every = float(check_finite("restart_every", restart_every))
     if restart_every < 0:
         raise ParameterError("restart_every", f"must be >= 0 seconds, got {restart_every!r}")
-    from yieldphonon.dem.md import job_key, make_job, md_steps
+    from yieldphonon.dem.job import job_key, make_job, md_steps
 
     steps = md_steps(g0, g1, rate, dt)
     cap = MAX_MD_STEPS if max_steps is None else check_int("max_steps", max_steps, minimum=1)
