@@ -113,8 +113,9 @@ def cells_flag(text, dim, flag="--cells", max_digits=9):
     """
     from yieldphonon.errors import ParameterError
 
+    eye = ";".join(",".join("4" if i == j else "0" for j in range(dim)) for i in range(dim))
     want = (f"needs {dim} comma-separated positive integers (e.g. {','.join(['4'] * dim)}) or a {dim} x {dim} "
-            f"integer matrix with rows separated by ';' (e.g. {';'.join(','.join('4' if i == j else '0' for j in range(dim)) for i in range(dim))})")
+            f"integer matrix with rows separated by ';' (e.g. {eye})")
     if not isinstance(text, str) or len(text) > 400:
         raise ParameterError(flag, f"{want}, got {text!r}")
     if ";" in text:

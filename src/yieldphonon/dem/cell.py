@@ -370,7 +370,8 @@ def build_cell(model, cells=None, name="cells", max_particles=MAX_PARTICLES, lim
         raise ParameterError(name, "the box needs at least 2 particles")
     limit = min(int(max_particles), MAX_PARTICLES)
     if det > limit:
-        raise ParameterError(name, f"{det:.4g} particles ({' x '.join(map(str, repeats)) + ' repeats, ' if repeats else ''}"
-                                   f"|det S| = {det}) exceeds max_particles = {limit}{limit_note}")
+        reps = " x ".join(map(str, repeats)) + " repeats, " if repeats else ""
+        raise ParameterError(name, f"{det:.4g} particles ({reps}|det S| = {det}) exceeds max_particles = "
+                                   f"{limit}{limit_note}")
     basis = _reduce(S, model.primitive_vectors(0.0), model.sense)
     return Cell(model=model, supercell=S, basis=basis, kind=kind, repeats=tuple(int(r) for r in repeats), unit=unit)

@@ -108,6 +108,8 @@ class _Control:
 
 def _read_restart(lmp, path, e_used, step, snap, cell, rdir):
     """``read_restart`` of a verified set, then its step, atoms, positions and velocities against the snapshot."""
+    from yieldphonon.dem.restart import refused
+
     lammps_error = Exception  # the lammps module raises plain Exceptions (MPIAbortException is one) on an error
     try:
         lmp.commands_string(f"atom_modify map array sort 0 0.0\nread_restart {quoted(path)}\natom_modify sort 0 0.0\n"
@@ -116,9 +118,7 @@ def _read_restart(lmp, path, e_used, step, snap, cell, rdir):
         lines = [x for x in str(exc).splitlines() if x.strip()]
         msg = next((x for x in lines if "ERROR" in x), lines[0] if lines else type(exc).__name__)
         msg = msg.split(" (src/")[0].replace("ERROR: ", "")
-        raise ParameterError("resume", f"the restart in {shown(rdir)} is damaged (LAMMPS cannot read {os.path.basename(path)}:"
-                                       f" {msg}); nothing was run: remove the directory to start again, or choose "
-                                       "another restart directory (restart_dir, --restart-dir)") from None
+        raise refused(rdir, f"LAMMPS cannot read {os.path.basename(path)}: {msg}") from None
     n = int(lmp.get_natoms())
     got = snapshot(lmp) if n == cell.particles else None
     at = int(lmp.extract_global("ntimestep"))
@@ -143,9 +143,7 @@ def _read_restart(lmp, path, e_used, step, snap, cell, rdir):
             if problem is None and not np.array_equal(got[k], snap[k]):
                 problem = f"{k} differs from the snapshot's"
     if problem is not None:
-        raise ParameterError("resume", f"the restart in {shown(rdir)} is damaged (the LAMMPS restart does not match the "
-                                       f"snapshot: {problem}); nothing was run: remove the directory to start again, "
-                                       "or choose another restart directory (restart_dir, --restart-dir)")
+        raise refused(rdir, f"the LAMMPS restart does not match the snapshot: {problem}")
 
 
 def _fixes(cell, box, rate, dt, sense):

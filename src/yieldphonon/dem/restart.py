@@ -48,8 +48,8 @@ import numpy as np
 from yieldphonon._io import atomic_output, atomic_write, shown
 from yieldphonon.errors import ParameterError
 
-__all__ = ["claim", "verify", "RestartWriter", "Claim", "FORMAT", "STATE", "LOCK", "set_names", "state_digest",
-           "sha256_file", "first_done"]
+__all__ = ["claim", "verify", "refused", "RestartWriter", "Claim", "FORMAT", "STATE", "LOCK", "set_names",
+           "state_digest", "sha256_file", "first_done"]
 
 FORMAT = 2
 """Version of ``state.json`` (1: before hashes; refused)."""
@@ -81,6 +81,11 @@ def state_digest(state: dict) -> str:
 
 class Damaged(Exception):
     """A part of a restart set that does not check (internal; becomes a ParameterError ``resume``)."""
+
+
+def refused(rdir, what) -> ParameterError:
+    """The one-line refusal of a damaged set in ``rdir`` (named ``resume``)."""
+    return ParameterError("resume", f"the restart in {shown(rdir)} is damaged ({what}); nothing was run: {_HOW}")
 
 
 # --------------------------------------------------------------------------- claim
@@ -123,8 +128,8 @@ def _lock(path):
         except OSError:
             holder = "?"
         os.close(fd)
-        raise ParameterError("restart_dir", f"{shown(path)} is in use by another running job (pid {holder}): wait for it "
-                                            "to finish, or choose another restart directory (restart_dir, "
+        raise ParameterError("restart_dir", f"{shown(path)} is in use by another running job (pid {holder}): wait "
+                                            "for it to finish, or choose another restart directory (restart_dir, "
                                             "--restart-dir)") from None
     with contextlib.suppress(OSError):
         os.ftruncate(fd, 0)
@@ -229,7 +234,8 @@ def _read_state(path):
         raise Damaged(f"{STATE} is not a JSON object")
     fmt = state.get("format")
     if fmt != FORMAT:
-        raise Damaged(f"{STATE} has format {fmt!r}, this version reads format {FORMAT} (sets with hashes)")
+        raise Damaged(f"{STATE} has format {fmt!r}: another version of yieldphonon wrote it, this one reads format "
+                      f"{FORMAT} (sets with hashes)")
     return state
 
 
@@ -375,10 +381,10 @@ def verify(rdir, job, model=None):
         if state_digest(state) != state["digest"]:
             raise Damaged(f"{STATE} was edited after it was written (its digest does not match)")
     except Damaged as exc:
-        raise ParameterError("resume", f"the restart in {shown(rdir)} is damaged ({exc}); nothing was run: {_HOW}") from None
+        raise refused(rdir, exc) from None
     if state["job_key"] != job_key(job):
-        raise ParameterError("resume", f"{shown(rdir)} holds another run's restart (different model, box, strains, rate or "
-                                       f"seed): {_HOW}")
+        raise ParameterError("resume", f"{shown(rdir)} holds another run's restart (different model, box, strains, "
+                                       f"rate or seed): {_HOW}")
     try:
         total = md_steps(job["gamma_start"], job["gamma_end"], job["rate"], job["dt"])
         if state["total_steps"] != total or state["step"] > total:
@@ -396,7 +402,7 @@ def verify(rdir, job, model=None):
         curve = _check_curve(rdir, state, job, total)
         _check_snapshot(rdir, state, curve, cell, model)
     except Damaged as exc:
-        raise ParameterError("resume", f"the restart in {shown(rdir)} is damaged ({exc}); nothing was run: {_HOW}") from None
+        raise refused(rdir, exc) from None
     return state
 
 
@@ -457,8 +463,8 @@ class RestartWriter:
             st["digest"] = state_digest(st)
             atomic_write(os.path.join(self.rdir, STATE), json.dumps(st, indent=1, allow_nan=False) + "\n")
         except OSError as exc:
-            self.error = (f"writing the restart at step {step} in {shown(self.rdir)} failed ({exc.strerror or exc}); no "
-                          "further restarts are written")
+            self.error = (f"writing the restart at step {step} in {shown(self.rdir)} failed "
+                          f"({exc.strerror or exc}); no further restarts are written")
             return False
         keep = set(names.values())
         for f in self.owned - keep:
