@@ -226,6 +226,16 @@ def cutoff_crossings(ba: BondArrays, sense=1, gamma_max=None):
     return sorted(out, key=lambda c: (float(c[0]), c[1]))
 
 
+_NEAR_OPENING = np.concatenate([1 - np.geomspace(1e-1, 1e-13, 13), [1 + 1e-13]])
+
+
+@lru_cache(maxsize=8)
+def _base_strains(gmax, n_lin):
+    out = np.unique(np.concatenate([[0.0], np.geomspace(gmax * 1e-14, gmax, 57), np.linspace(0.0, gmax, n_lin)[1:]]))
+    out.flags.writeable = False
+    return out
+
+
 @lru_cache(maxsize=64)
 def scan_strains(model, n_lin=41, gamma_max=None):
     """The |gamma| grid of every strain scan along the loading path, ascending, shape (n,).
@@ -237,12 +247,12 @@ def scan_strains(model, n_lin=41, gamma_max=None):
     instability is as narrow as h^2 |gamma_b| and no regular grid sees it.
     """
     gmax = model.gamma_max if gamma_max is None else gamma_max
-    parts = [[0.0], np.geomspace(gmax * 1e-14, gmax, 57), np.linspace(0.0, gmax, n_lin)[1:]]
+    parts = [_base_strains(gmax, n_lin)]
     ba = bond_arrays(model)
     opening = {float(x) for x, b, opens in cutoff_crossings(ba, model.sense) if opens and ba.deficit - ba.a * ba.nm1[b] > 0}
     for gb in sorted(opening):
         if gb <= gmax:
-            parts += [gb * (1 - np.geomspace(1e-1, 1e-13, 13)), [gb * (1 + 1e-13)]]
+            parts.append(gb * _NEAR_OPENING)
     out = np.unique(np.concatenate(parts))
     out.flags.writeable = False  # cached: shared by every scan of the model
     return out

@@ -104,6 +104,11 @@ def _flat(T):
     return np.ascontiguousarray(T.reshape(d * d, d * d))
 
 
+_PAIRS = {k: (np.array([0] + list(range(1, k + 1)) + [a for a in range(1, k + 1) for b in range(a, k + 1)]),
+              np.array([0] + [0] * k + [b for a in range(1, k + 1) for b in range(a, k + 1)])) for k in (1, 2)}
+"""Vector pairs (u, u), (e_a, u), (e_a, e_b) for a <= b whose Lambda_2 a Newton step needs (indices into u, e)."""
+
+
 def _grad_hess_batch(Tf, U, E):
     """lambda, gradient (m, d-1), Hessian (m, d-1, d-1), eigenvalues (m, d), vectors (m, d, d) at unit rows U.
 
@@ -113,10 +118,10 @@ def _grad_hess_batch(Tf, U, E):
     + 2 sum_{n > 0} P_an P_bn / (lambda - w_n), P_an = 2 V_n.Lambda_2(e_a, u) v.
     """
     m, d, k = E.shape
-    pairs = [(U, U)] + [(E[:, :, a], U) for a in range(k)] + [(E[:, :, a], E[:, :, b]) for a in range(k)
-                                                             for b in range(a, k)]
-    X = np.stack([(x[:, :, None] * y[:, None, :]).reshape(m, d * d) for x, y in pairs], 1)
-    Ms = (X @ Tf).reshape(m, len(pairs), d, d)
+    I, J = _PAIRS[k]
+    P = np.concatenate([U[:, None, :], np.swapaxes(E, 1, 2)], 1)  # (m, 1 + k, d): u, e_1, ..., e_k
+    X = (P[:, I, :, None] * P[:, J, None, :]).reshape(m, len(I), d * d)
+    Ms = (X @ Tf).reshape(m, len(I), d, d)
     w, V = np.linalg.eigh(Ms[:, 0])
     lam, v = w[:, 0], V[:, :, 0]
     F = (Ms[:, 1:] @ v[:, None, :, None])[..., 0] @ V  # (m, p, d): V_n . M_p v
@@ -271,12 +276,18 @@ def polish(T, U0, max_iter=40):
         s = np.where((nrm > 0.2)[:, None], s * (0.2 / np.where(nrm > 0.2, nrm, 1.0))[:, None], s)
         Un = Ua + np.einsum("mdk,mk->md", E, s)
         Un /= np.linalg.norm(Un, axis=1, keepdims=True)
-        tiny = nrm < 1e-15
+        # converged: Newton's next error is the square of this step (and the value's error its square again)
+        tiny = (nrm < 1e-11) & (hmin > 0)
         stall = (nrm < 1e-9) & (lam >= lam_prev[idx]) & ~tiny
         take = ~(stationary | bad | stall)
         U[idx[take]] = Un[take]
         lam_prev[idx] = lam
-        active[idx[stationary | bad | tiny | stall]] = False
+        # a start converging (quadratic regime, positive curvature) to a minimum well above the best one found
+        # cannot be the global minimum: stop polishing it
+        final = lam + 0.5 * np.einsum("mk,mk->m", g, s)
+        best = float(np.min(lam_prev))
+        hopeless = (nrm < 0.02) & (hmin > 0) & (final > best + 1e-3 * (np.abs(lam).max() + abs(best)))
+        active[idx[stationary | bad | tiny | stall | hopeless]] = False
         if not active.any():
             break
     U = _canonical(U)

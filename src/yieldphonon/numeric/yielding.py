@@ -285,16 +285,23 @@ def _scan(E, model):
     grid = s * scan_strains(model)
     d = E.dim
     Tf = E.tensors(grid).reshape(len(grid), d * d, d * d)
-    rest = E.at(0.0)
-    if not rest.value > 1e-12 * E.scale0:
-        raise _unstable_at_rest(model)
     vals = np.full(len(grid), np.nan)
     dirs = np.zeros((len(grid), d))
-    vals[0], dirs[0] = rest.value, rest.u
+    if d == 2:  # the screen is exact in 2D
+        v0, u0 = E.screen_tensors(Tf[:1])
+        vals[0], dirs[0] = v0[0], u0[0]
+    else:
+        rest = E.at(0.0)
+        vals[0], dirs[0] = rest.value, rest.u
+    if not vals[0] > 1e-12 * E.scale0:
+        raise _unstable_at_rest(model)
     dT = np.sqrt(np.einsum("gij,gij->g", Tf - Tf[0], Tf - Tf[0]))
-    certified = dT < rest.value * (1 - 1e-9)
-    vals[certified] = rest.value - dT[certified]  # lower bounds (> 0)
-    todo = np.nonzero(~certified)[0]
+    certified = dT < vals[0] * (1 - 1e-9)
+    certified[0] = True
+    vals[certified] = vals[0] - dT[certified]  # lower bounds (> 0); the strain before the first screened one is
+    todo = np.nonzero(~certified)[0]  # screened too, so that the bracket's lower end has its exact value
+    if todo.size and todo[0] > 1:
+        todo = np.concatenate([[todo[0] - 1], todo])
     for j0 in range(0, len(todo), CHUNK):
         idx = todo[j0:j0 + CHUNK]
         vals[idx], dirs[idx] = E.screen_tensors(Tf[idx])
@@ -308,27 +315,21 @@ def _scan(E, model):
 def _bracket(E, model, grid, screened, i):
     """The final bracket (lo point, hi point): E(lo) > 0 >= E(hi) by the full global search.
 
-    In 2D the screen is that search already (exact); in 3D both ends are searched again.
+    In 2D the screen is that search already (exact). In 3D the screen's value at the upper end is that of a
+    polished direction, so E <= it <= 0 there for certain; the lower end is searched again with the full grid
+    (a valley the coarse screen missed would put the first crossing earlier: then step back).
     """
     vals, dirs = screened
-    if E.dim == 2:  # (the value at lo may be the certificate's lower bound: take the exact one)
-        v, u = E.screen_tensors(E.tensors(grid[i - 1:i]).reshape(1, 4, 4))
-        return _Point(float(grid[i - 1]), float(v[0]), u=u[0]), _Point(float(grid[i]), float(vals[i]), u=dirs[i])
+    hi = _Point(float(grid[i]), float(vals[i]), u=dirs[i])
+    if E.dim == 2:  # exact values at both ends (the scan screens the strain before the first uncertified one)
+        return _Point(float(grid[i - 1]), float(vals[i - 1]), u=dirs[i - 1]), hi
     j = i - 1
     lo = E.at(grid[j])
     while j > 0 and not lo.value > 0:  # the screen can miss a valley that the full search sees
         j -= 1
-        lo = E.at(grid[j])
+        hi, lo = lo, E.at(grid[j])
     if not lo.value > 0:
         raise _unstable_at_rest(model)
-    hi = E.at(grid[j + 1])
-    g = grid[j + 1]
-    while not hi.value <= 0:  # the screen saw a sign change the full search does not: walk up
-        if abs(g) >= model.gamma_max:
-            raise ConvergenceError("continuum yield", f"no sign change of E confirmed on [{lo.gamma:.6g}, {g:.6g}]")
-        lo = hi
-        g = math.copysign(min(abs(g) + 2 * abs(g - grid[j]), model.gamma_max), g)
-        hi = E.at(g)
     return lo, hi
 
 
@@ -422,7 +423,8 @@ def _joint_newton(E, lo, hi, u0, max_iter=30):
             return None
         u = u + B @ ds
         u = u / np.linalg.norm(u)
-        done = abs(step[0]) <= 2 * EPS * abs(g_new) and nrm <= 1e-13
+        # quadratic convergence: a step below 1e-9 leaves an error of its square, below rounding
+        done = abs(step[0]) <= 1e-9 * abs(g_new) and nrm <= 1e-9
         g = g_new
         if done:
             return g, u
