@@ -56,6 +56,20 @@ def test_distinct_miller_matrices_give_distinct_keys(t1, t2):
     same_matrix = np.array_equal(np.rint(o1.Q * 1e12), np.rint(o2.Q * 1e12))
     assert (o1 == o2) == same_matrix
     assert (o1.label == o2.label) <= (o1 == o2)
+    # and distinct results: two fcc crystals turned differently have different lab-frame bonds (and models)
+    m1, m2 = (Model("fcc", "hertz", h=0.05, orientation=o) for o in (t1, t2))
+    bonds = [{tuple(x) for x in np.round(np.concatenate([m.bonds.e, -m.bonds.e]), 9)} for m in (m1, m2)]
+    assert (m1 == m2) == (o1 == o2)
+    if o1 == o2:
+        assert bonds[0] == bonds[1]
+    else:  # another crystal, unless the two rotations differ by a symmetry of the cube
+        assert (bonds[0] != bonds[1]) or _cubic_symmetric(o1.Q, o2.Q)
+
+
+def _cubic_symmetric(Q1, Q2):
+    """Q2 = Q1 S for a symmetry S of the cube (the same fcc crystal in the lab, though another rotation)."""
+    S = Q1.T @ Q2
+    return np.allclose(S, np.rint(S), atol=1e-12)
 
 
 def test_the_issue_pair_are_two_crystals_with_their_own_yield_points():
