@@ -24,7 +24,7 @@ pytest.importorskip("matplotlib")
 
 NO_LEGEND = {"fig2a", "fig3a"}  # like the paper: one curve and annotations; colour maps
 NAMES = ["fig2a", "fig2b", "fig3a", "fig3b", "fig3c", "fig3d", "fig4", "fig5",
-         "fcc_criteria", "fcc_angular", "fcc_line", "fcc_vdos", "fcc_collapse"]
+         "fcc_criteria", "fcc_angular", "fcc_line", "fcc_vdos", "fcc_collapse", "fcc_surface"]
 
 
 def test_registry_lists_every_panel_and_the_3d_scenes():

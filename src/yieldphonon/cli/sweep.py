@@ -25,8 +25,8 @@ vdos_exponent (--N or --cells, --dgamma, --method). Dataset: dims = the axes (+ 
 variables with units and long names; seconds, error, done; attrs: the base model (JSON), version.
 
 Limits: at most 1e6 points, 1000 values per list flag or file, 10000 normals, --shear-angles
-STEP in [0.1, 360] degrees, --workers at most 4 x the cores. Time: about 0.3 s per 2D and
-3 s per fcc stability point and core today.
+STEP in [0.1, 360] degrees, --workers at most 4 x the cores (0: in this process, no cluster).
+Time (one core, medians): about 5 ms per 2D and 0.1 s per fcc stability point.
 
 JSON keys: quantity, dims, points, done, failed, failures [{point, error}], weakest {point,
 gamma_c, ... every value there} (null without gamma_c), seconds_total, seconds_median (worker
@@ -99,8 +99,9 @@ def register(sub):
     r = p.add_argument_group("cluster and output")
     r.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="a running dask scheduler: tcp://HOST:PORT, or a scheduler file (.json)")
-    r.add_argument("--workers", type=integer("--workers", 1, 4096), default=None,
-                   help="local cluster: worker processes (one thread each; default one per core)")
+    r.add_argument("--workers", type=integer("--workers", 0, 4096), default=None,
+                   help="local cluster: worker processes (one thread each; default one per core); 0: no cluster, "
+                        "every point in this process")
     r.add_argument("--out", default=None, metavar="MAP.zarr", help="zarr store written as results arrive (resumable)")
     r.add_argument("--netcdf", default=None, metavar="MAP.nc", help="also write the dataset as netCDF at the end")
     r.add_argument("--no-resume", dest="resume", action="store_false", help="overwrite --out instead of resuming")

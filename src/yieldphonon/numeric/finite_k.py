@@ -39,13 +39,14 @@ inversion symmetry, its neighbours and keep-out region, once per model).
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
 from yieldphonon.numeric.eigen import screen_min
-from yieldphonon.numeric.geometry import EPS, blocks_from, bond_arrays, geometry, scan_strains
+from yieldphonon.numeric.geometry import EPS, _base_strains, blocks_from, bond_arrays, geometry, scan_strains
 
 __all__ = ["KEEP_OUT", "Zone", "zone", "FiniteK", "finite_k_yield", "finite_k_curve"]
 
@@ -81,6 +82,7 @@ class Zone:
     M: int
     X: np.ndarray
     f: np.ndarray
+    f_half: np.ndarray
     half: np.ndarray
     mirror: np.ndarray
     neighbours: np.ndarray
@@ -107,9 +109,11 @@ def zone(model, M=None) -> Zone:
     out = np.linalg.norm(X @ b, axis=1) < kappa
     near = out | np.any(out[nbr], axis=1)
     f = 4 * np.sin(np.pi * (X @ model.bonds.n.T)) ** 2
-    for a in (X, f, half, mirror, nbr):
+    f_half = np.ascontiguousarray(f[half])
+    for a in (X, f, f_half, half, mirror, nbr):
         a.flags.writeable = False
-    return Zone(M=M, X=X, f=f, half=half, mirror=mirror, neighbours=nbr, allowed=~near, kappa=kappa * 0.999)
+    return Zone(M=M, X=X, f=f, f_half=f_half, half=half, mirror=mirror, neighbours=nbr, allowed=~near,
+                kappa=kappa * 0.999)
 
 
 def _blocks(ba, gammas):
@@ -122,8 +126,8 @@ def _blocks(ba, gammas):
 def _grid_values(z, K):
     """lambda_min(Lambda(x)) on the zone grid for blocks K (n, nb, d, d), shape (n, nk) (half by inversion)."""
     n, nb, d, _ = K.shape
-    Lh = z.f[z.half] @ K.reshape(n, nb, d * d)  # (n, n_half, d*d)
-    return screen_min(Lh, d)[:, z.mirror]
+    Lh = z.f_half @ np.ascontiguousarray(np.swapaxes(K.reshape(n, nb, d * d), 0, 1)).reshape(nb, n * d * d)
+    return screen_min(np.swapaxes(Lh.reshape(-1, n, d * d), 0, 1), d)[:, z.mirror]  # one GEMM, (n, nk)
 
 
 def _soft_local_minima(z, s):
@@ -324,15 +328,28 @@ def _joint_root(model, z, lo, hi, x0, max_iter=30):
     return None
 
 
-def finite_k_yield(model, M=None, at_rest_only=False) -> FiniteK:
+def finite_k_yield(model, M=None, at_rest_only=False, long_wave=None) -> FiniteK:
     """The finite-k criterion: the first strain where an isolated k away from 0 goes soft, and that k.
 
     A soft grid minimum is polished and followed back along the strain scan to where it is still
     positive, and its root is found there. One that turns into a saddle or runs into the keep-out
     radius on the way back is part of the long-wave valley (issue 17: fcc along the cube axes at
     h = 0.05 was reported at the keep-out radius, where the long waves are soft all the way to
-    k = 0) and is passed over, as are the later strains' minima in the same place. ``at_rest_only``:
-    look at gamma = 0 only (a crystal unstable at rest by another criterion).
+    k = 0) and is passed over, as are the later strains' minima in the same place.
+
+    Parameters
+    ----------
+    model : Model
+    M : int, optional
+        Zone grid points per axis.
+    at_rest_only : bool
+        Look at gamma = 0 only (a crystal unstable at rest by another criterion).
+    long_wave : float, optional
+        The long-wave yield strain, if known. More than 1e-6 past it, where the long-wave valley has spread
+        out, a soft grid minimum whose segment to the keep-out radius is soft throughout (24 points) is that
+        valley and is passed over at once, and the scan takes the regular strains only; nearer it, every one
+        is followed back (a zone-boundary mode can soften together with the long waves where a bond opens,
+        fcc at small h).
 
     Examples
     --------
@@ -343,32 +360,57 @@ def finite_k_yield(model, M=None, at_rest_only=False) -> FiniteK:
     """
     z = zone(model, M)
     grid = model.sense * scan_strains(model)
-    rejected = []  # soft places that belong to the long-wave valley (or to a saddle): not tried again
+    rejected = np.zeros((0, model.dim))  # soft places of the long-wave valley (or saddles): not tried again
 
-    def new(x):  # (Lambda(x) = Lambda(-x) = Lambda(x + n): the same place up to inversion and periodicity)
-        return not any(min(np.abs(((x - r) + 0.5) % 1 - 0.5).max(), np.abs(((x + r) + 0.5) % 1 - 0.5).max()) < 0.1
-                       for r in rejected)
+    def new(X):  # (Lambda(x) = Lambda(-x) = Lambda(x + n): the same place up to inversion and periodicity)
+        if len(rejected) == 0:
+            return np.ones(len(X), dtype=bool)
+        dm = np.abs((X[:, None, :] - rejected[None] + 0.5) % 1 - 0.5).max(axis=2)
+        dp = np.abs((X[:, None, :] + rejected[None] + 0.5) % 1 - 0.5).max(axis=2)
+        return np.minimum(dm, dp).min(axis=1) >= 0.1
 
+    far = math.inf if long_wave is None else abs(long_wave) * (1 + 1e-6)
+    if math.isfinite(far):  # past the long-wave yield point the regular strains only, not the dense ones near
+        base = _base_strains(model.gamma_max, 41)  # openings (those resolve windows of the long-wave criterion)
+        a = np.abs(grid)
+        grid = grid[(a <= far) | np.isin(a, base)]
+    ba = bond_arrays(model)
     for i, cand in _scan(model, z, grid[:1] if at_rest_only else grid):
-        cand = np.array([c for c in cand if new(z.X[c])], dtype=int)[:4]
+        cand = cand[new(z.X[cand])]
+        if cand.size and abs(grid[i]) > far:
+            keep = _separated(model, z, _blocks(ba, grid[i:i + 1])[0], z.X[cand])
+            rejected = np.concatenate([rejected, z.X[cand][~keep]])
+            cand = cand[keep]
+        cand = cand[:4]
         if cand.size == 0:
             continue
         X, lam, valid = _polish(model, z, grid[i], z.X[cand])
-        rejected += list(z.X[cand][~valid])
+        rejected = np.concatenate([rejected, z.X[cand][~valid]])
         order = np.argsort(np.where(valid, lam, np.inf))
         X, lam = X[order][valid[order]], lam[order][valid[order]]
         if i == 0 and len(X):
             return _result(model, z, 0.0, X[0], float(lam[0]))
         if at_rest_only:
             break
-        for x in X:
-            if not new(x):
-                continue
+        for x in X[new(X)]:
             out = _onset(model, z, grid, i, x)
             if out is not None:
                 return _result(model, z, float(out[0]), out[1], 0.0)
-            rejected.append(x)
+            rejected = np.concatenate([rejected, x[None]])
     return FiniteK(None, grid=z.M)
+
+
+def _separated(model, z, K, X):
+    """For rows of X (m, d): is lambda_min > 0 somewhere on the segment from the keep-out radius to x (24 points
+    along the same direction of k; K the blocks (nb, d, d) at the strain)?"""
+    b = model.reciprocal_vectors(0.0)
+    kn = np.linalg.norm(X @ b, axis=1)
+    t0 = np.minimum(z.kappa / np.maximum(kn, 1e-300), 1.0)[:, None, None]
+    t = np.linspace(0.0, 1.0, 24)[None, :, None]
+    f = 4 * np.sin(np.pi * ((X[:, None, :] * (t0 + (1 - t0) * t)) @ model.bonds.n.T)) ** 2  # (m, 24, nb)
+    d = model.dim
+    lam = screen_min(f @ K.reshape(len(K), d * d), d)
+    return np.any(lam[:, :-1] > 0, axis=1)
 
 
 def _tracked(model, z, g, x):

@@ -163,7 +163,7 @@ def stability(model, M=None) -> StabilityReport:
         lw_stable = not unstable
     else:
         lw = Criterion("long-wave", 0.0, {"unstable_at_rest": True})
-    fk_res = finite_k_yield(model, M, at_rest_only=not lw_stable)
+    fk_res = finite_k_yield(model, M, at_rest_only=not lw_stable, long_wave=lw.gamma)
     fk = Criterion("finite-k", fk_res.gamma, fk_res.detail())
     born = born_yield(model)
     stable = lw_stable and fk.gamma != 0.0

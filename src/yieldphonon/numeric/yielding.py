@@ -302,12 +302,14 @@ def _scan(E, model):
     todo = np.nonzero(~certified)[0]  # screened too, so that the bracket's lower end has its exact value
     if todo.size and todo[0] > 1:
         todo = np.concatenate([[todo[0] - 1], todo])
-    for j0 in range(0, len(todo), CHUNK):
-        idx = todo[j0:j0 + CHUNK]
+    j0, size = 0, 4
+    while j0 < len(todo):  # batches growing from 4 strains: the crossing is usually among the first few screened
+        idx = todo[j0:j0 + size]
         vals[idx], dirs[idx] = E.screen_tensors(Tf[idx])
         neg = np.nonzero(vals[idx] <= 0)[0]
         if neg.size:
             return grid, (vals, dirs), int(idx[neg[0]])
+        j0, size = j0 + size, min(2 * size, CHUNK)
     raise NoYieldError("gamma", f"no long-wave softening of {model.label} for |gamma| <= {model.gamma_max:g} "
                                 f"(min over directions of lambda_min(Lambda_2) stays > 0)")
 

@@ -133,6 +133,8 @@ def fcc_surface(quick=False, *, model=None, n_normals=None, step=None, store=Non
                     store = _store_path(model, n_normals, step)
                 normals = triangle_normals(n_normals)
                 angles = np.arange(0.0, 360.0 - 1e-9, step)
+                if quick and client is None and workers is None:
+                    workers = 0  # 48 points: a cluster's start would cost more than they do
                 dataset = sweep(model, "stability", client=client, workers=workers, store=store, progress=None,
                                 normal=normals, shear_angle=angles)
         ds = dataset

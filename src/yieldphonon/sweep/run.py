@@ -62,7 +62,8 @@ def sweep(model, quantity="stability", *, client=None, store=None, resume=True, 
     scheduler : str, optional
         Address (``tcp://HOST:8786``) or scheduler file (``.json``) of a running scheduler.
     workers : int, optional
-        Size of the default LocalCluster.
+        Size of the default LocalCluster; 0: no cluster, every point in this process, one after another
+        (small sweeps, where a cluster's start costs more than the points).
     **axes
         Sweep axes, in dim order: model parameters with lists (or NumPy ranges) of values
         (``h``, ``spacing``, ``potential``, ``sense``, ``orientation`` (2D degrees; 3D Miller
@@ -99,7 +100,7 @@ def sweep(model, quantity="stability", *, client=None, store=None, resume=True, 
     from yieldphonon.model.model import Model
     from yieldphonon.sweep.axes import AXES, Grid
     from yieldphonon.sweep.points import OPTIONS, check_options
-    from yieldphonon.sweep.schedule import open_client, run_points
+    from yieldphonon.sweep.schedule import open_client, run_points, run_serial
     from yieldphonon.sweep.store import Results
 
     if not isinstance(model, Model):
@@ -125,8 +126,11 @@ def sweep(model, quantity="stability", *, client=None, store=None, resume=True, 
     if results.todo():
         update, close = _bar(progress, grid.size, results.n_done)
         try:
-            with open_client(client, scheduler, workers) as c:
-                run_points(c, results, model.spec(), quantity, options, progress=update)
+            if workers == 0 and client is None and scheduler is None:
+                run_serial(results, model.spec(), quantity, options, progress=update)
+            else:
+                with open_client(client, scheduler, workers) as c:
+                    run_points(c, results, model.spec(), quantity, options, progress=update)
         finally:
             close()
     if netcdf is not None:

@@ -112,6 +112,31 @@ class _Batcher:
         return max(1, min(want, fair, MAX_BATCH))
 
 
+def run_serial(results, spec, quantity, options, progress=None):
+    """Compute every point not done in this process, one after another (``workers=0``: no dask at all).
+
+    For small sweeps (a quick scene, a test), where starting a cluster costs more than the points; the same
+    store, resume and flushing as :func:`run_points`. Returns the number of points computed.
+    """
+    from yieldphonon.sweep.points import evaluate_batch
+
+    grid = results.grid
+    computed, last_flush = 0, time.monotonic()
+    try:
+        for flat in results.todo():
+            for i, values in evaluate_batch(spec, quantity, options, results.n_xyz, [(flat, grid.changes(flat))]):
+                results.record(i, values)
+            computed += 1
+            if time.monotonic() - last_flush >= FLUSH_SECONDS:
+                results.flush()
+                last_flush = time.monotonic()
+            if progress is not None:
+                progress(results.n_done, grid.size)
+    finally:
+        results.flush()
+    return computed
+
+
 def run_points(client, results, spec, quantity, options, progress=None):
     """Compute every point of ``results`` not done (:class:`~yieldphonon.sweep.store.Results`), recording as they
     finish; ``progress(done, total)`` is called after each task. Returns the number of points computed.
