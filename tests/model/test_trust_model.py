@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings, strategies as st
+from hypothesis import assume, event, given, settings, strategies as st
 
 from reference import crystal as ref
 from yieldphonon.errors import ParameterError
@@ -332,3 +332,38 @@ def test_a_contact_spacing_is_its_h():
     for sp in ("-d", "0", "d - d"):
         with pytest.raises(ParameterError, match="spacing"):
             custom("neg", "kappa*(d - r)**2/2", "d", spacing=sp)
+
+
+N_FUZZ = 200
+
+_leaf = st.sampled_from(["r", "d", "kappa", "(d - r)", "(r - d)", "1", "2", "0", "1/2", "19/20", "1e400", "1e-300",
+                         "pi", "E", "1000000"])
+
+
+def _expr_text(children):
+    return st.one_of(
+        st.tuples(children, st.sampled_from(["+", "-", "*", "/", "**"]), children).map(lambda t: f"({t[0]}{t[1]}{t[2]})"),
+        st.tuples(st.sampled_from(["sqrt", "exp", "log", "sin", "cos", "tan", "sinh", "cosh", "tanh", "atan"]),
+                  children).map(lambda t: f"{t[0]}({t[1]})"),
+        children.map(lambda c: f"-{c}"))
+
+
+@settings(derandomize=True, max_examples=N_FUZZ, deadline=None)
+@given(energy=st.recursive(_leaf, _expr_text, max_leaves=8), h=st.sampled_from([0.05, 1e-12, 0.5]))
+def test_any_energy_text_gives_a_model_or_a_one_line_parameter_error(energy, h):
+    """Issue 17.12: user energies gave LinAlgError, OverflowError, AxisError, ZeroDivisionError tracebacks."""
+    text = f"kappa*(d - r)**2/2 + {energy}"
+    try:
+        pot = custom("fuzz", text, "d")
+        m = Model("triangular", pot, h=h)
+    except ParameterError as exc:
+        assert "\n" not in str(exc) and exc.name in ("energy", "spacing", "cutoff", "name", "potential", "h")
+        event(f"refused ({exc.name})")
+        return
+    from yieldphonon.model.validity import _bond_ranges, jets
+
+    event("accepted")
+
+    ranges, _ = _bond_ranges(m)
+    r = np.concatenate([np.linspace(a, min(b, 1 - 1e-9), 257) for a, b in ranges])
+    assert all(np.all(np.isfinite(v)) for v in jets(pot.energy, r, {"d": 1.0, "kappa": 1.0}))
