@@ -186,3 +186,6 @@ def test_models_round_trip_through_the_dem_job_spec():
         for h in (0.05, "0.05", 1e-7):
             m = Model("fcc", "hertz", h=h, **kw)
             assert model_from_spec(json.loads(json.dumps(model_spec(m)))) == m
+    for lat in ([[4, 3], [5, 4]], [["1", "0"], ["0.5", "sqrt(3)/2"]], [[0, 2, 2], [2, 0, 2], [2, 2, 1]]):
+        m = Model(lat, "hertz", h=0.1)  # custom lattices: reduced once, the same lattice when rebuilt
+        assert model_from_spec(json.loads(json.dumps(model_spec(m)))) == m
