@@ -475,7 +475,9 @@ def test_ctrl_c_stops_a_long_run(backend):
             "def p(f, seen=[]):\n    if not seen: seen.append(1); print('started', flush=True)\n"
             f"vdos(Model({model}), 0.0, cells={cells}, bins=50, backend='{backend}', progress=p)\n"
             "print('finished', flush=True)\n")
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # the child's SIGINT handling set explicitly: a background job's children inherit SIGINT ignored
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         assert proc.stdout.readline().strip() == "started"
         time.sleep(0.2)
@@ -664,7 +666,7 @@ def test_modules_are_small_and_acyclic():
                 names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
                 assert not any(n.split(".")[0] in ("sympy", "matplotlib") or "symbolic" in n or "codegen" in n
                                for n in names), path.name
-                if path.stem != "numba_backend":
+                if not path.stem.startswith("numba_"):  # the compiled backend and its interrupt guard
                     assert not any(n.split(".")[0] in ("numba", "llvmlite") for n in names), path.name
         graph[path.stem] = {d for d in deps if d != path.stem}
     graph.pop("__init__", None)

@@ -89,6 +89,19 @@ def test_2d_stability_sweep_equals_the_single_model_calls(client):
     assert json.loads(ds.attrs["model"])["lattice"] == "triangular" and ds.attrs["version"] == yp.__version__
 
 
+def test_in_process_sweep_equals_the_cluster_sweep_and_the_single_calls(client, tmp_path):
+    """workers=0 computes in this process (no cluster): the same dataset, the same resumable store."""
+    axes = {"h": [0.02, 0.05, 0.3], "sense": ["positive", "negative"]}
+    a = yp.sweep(TRI, "continuum", workers=0, store=str(tmp_path / "a.zarr"), **axes)
+    b = yp.sweep(TRI, "continuum", client=client, **axes)
+    for name in ("gamma_c", "theta_c", "relative_error"):
+        assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name
+    assert list(a.error.values.ravel()) == list(b.error.values.ravel())
+    again = yp.sweep(TRI, "continuum", workers=0, store=str(tmp_path / "a.zarr"), **axes)  # resumed: nothing to do
+    assert np.array_equal(again.seconds.values, a.seconds.values)
+    assert a.gamma_c.sel(h=0.05, sense="positive").item() == yp.continuum_yield(TRI).gamma_c
+
+
 def test_failing_points_are_recorded_and_the_rest_is_intact(client):
     ds = yp.sweep(TRI, "continuum", client=client, lattice=["triangular", "square"], h=[0.05, 2.0])
     assert bool(ds.done.all())
@@ -497,7 +510,7 @@ def test_cli_ctrl_c_keeps_the_store_and_exits_130(tmp_path):
     (["--lattice", "fcc", "--h", "0.05", "--normals", "100000", "--shear-angles", "5"], "--normals"),
     (["--lattice", "fcc", "--h", "0.05", "--normals", "10", "--shear-angles", "0"], "--shear-angles"),
     (["--h", "0.05", "--normals", "10", "--shear-angles", "30"], "--normals"),
-    (["--h", "0.05,0.1", "--workers", "0"], "--workers"),
+    (["--h", "0.05,0.1", "--workers", "-1"], "--workers"),
     (["--h", "0.05,0.1", "--N", "6"], "--N"),
     (["--h", "0.05,0.1", "--out", "map.nc"], "--out"),
     (["--h", "0.05"], "--h"),

@@ -52,8 +52,12 @@ examples:
 """
 
 
-def build_parser():
-    """The argument parser (exposed for the docs and tests)."""
+def build_parser(only=None):
+    """The argument parser (exposed for the docs and tests).
+
+    ``only``: register just that subcommand (``main`` does, when the command line names one: the others'
+    modules are not imported; ``yieldphonon -h`` and an unknown name still see them all).
+    """
     from yieldphonon import __version__
 
     p = Parser(prog="yieldphonon", description=DESCRIPTION)
@@ -62,7 +66,7 @@ def build_parser():
     p.add_argument("-q", "--quiet", action="store_true", help="only warnings and errors on stderr, no progress bars")
     sub = p.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=Parser)
     sub.required = True
-    for name in SUBCOMMANDS:
+    for name in SUBCOMMANDS if only not in SUBCOMMANDS else (only,):
         importlib.import_module(f"yieldphonon.cli.{_MODULE.get(name, name)}").register(sub)
     return p
 
@@ -114,7 +118,7 @@ def main(argv=None) -> int:
     saved = None
     old_sigint = _own_sigint()
     try:  # a Ctrl-C during start-up (imports, parsing) is an interruption too, not a traceback
-        parser = build_parser()
+        parser = build_parser(next((a for a in argv if not a.startswith("-")), None))
         args = parser.parse_args(argv)
         saved = _setup_logging(args)
         cmd = args.command

@@ -98,10 +98,22 @@ def _load_cached(potential):
     return tuple(mods)
 
 
+class _OnFirstUse:
+    """A module imported when first used (the mpmath twins: ``import mpmath`` is ~50 ms a float64 run never needs)."""
+
+    def __init__(self, name):
+        self._name = name
+
+    def __getattr__(self, attr):
+        mod = importlib.import_module(self._name)
+        self.__dict__.update(vars(mod))
+        return getattr(mod, attr)
+
+
 @lru_cache(maxsize=None)
 def _builtin(kernel):
     return (importlib.import_module(f"yieldphonon.numeric._generated.pair_{kernel}"),
-            importlib.import_module(f"yieldphonon.numeric._generated.pair_{kernel}_mp"))
+            _OnFirstUse(f"yieldphonon.numeric._generated.pair_{kernel}_mp"))
 
 
 def pair_kernel(potential) -> PairKernel:

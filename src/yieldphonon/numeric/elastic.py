@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from yieldphonon.numeric.dynmat import state
 from yieldphonon.numeric.geometry import bond_arrays
 
 __all__ = ["stress", "elastic_constants", "born_matrix", "born_min_eigenvalue", "mandel_pairs"]

@@ -46,6 +46,7 @@ from functools import lru_cache
 import numpy as np
 
 from yieldphonon.numeric.eigen import screen_min
+from yieldphonon.numeric.roots import bracketed_root
 from yieldphonon.numeric.geometry import EPS, _base_strains, blocks_from, bond_arrays, geometry, scan_strains
 
 __all__ = ["KEEP_OUT", "Zone", "zone", "FiniteK", "finite_k_yield", "finite_k_curve"]
@@ -445,22 +446,18 @@ def _onset(model, z, grid, i, x):
     out = _joint_root(model, z, lo, hi, x)
     if out is not None:
         return out
-    from scipy.optimize import brentq
-
-    state = {"x": x}
+    state = {"x": x, "lost": False}
 
     def f(g):
         v, xn = _tracked(model, z, g, state["x"])
-        if v is None or np.abs(xn - state["x"]).max() > 0.05:
-            raise ValueError("lost")
+        if v is None or np.abs(xn - state["x"]).max() > 0.05:  # lost: it left its valley
+            state["lost"] = True
+            return -1.0, xn  # stop: a value <= 0 shrinks the bracket; the result is discarded
         state["x"] = xn
-        return v
+        return v, xn
 
-    try:
-        g = brentq(f, lo, hi, xtol=1e-300, rtol=4 * EPS, maxiter=100)
-    except ValueError:
-        return None
-    return g, state["x"]
+    g, _, _ = bracketed_root(f, lo, hi, method="finite-k onset")
+    return None if state["lost"] else (g, state["x"])
 
 
 def _fixed(model, x, gammas):

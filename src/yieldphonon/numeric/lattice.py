@@ -26,10 +26,11 @@ from functools import lru_cache
 
 import numpy as np
 
-from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, check_int
+from yieldphonon.errors import NoYieldError, ParameterError, check_int
 from yieldphonon.numeric.dynmat import lam_from_factors, state
 from yieldphonon.numeric.eigen import eigvalsh
-from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_blocks, cutoff_crossings, scan_strains
+from yieldphonon.numeric.geometry import bond_arrays, bond_blocks, cutoff_crossings, scan_strains
+from yieldphonon.numeric.roots import bracketed_root
 
 __all__ = ["PhaseTable", "parse_cells", "k_vectors", "lattice_spectrum", "min_eigenvalue", "LatticeYield",
            "lattice_yield", "BLOCK", "MAX_KPOINTS"]
@@ -338,15 +339,10 @@ def _lattice_yield(model, N=6) -> LatticeYield:
     cells = parse_cells(N, model.dim)
     pt = PhaseTable(model.bonds.n, cells)
     lo, hi = _scan(model, pt)
-    from scipy.optimize import brentq
-
     def f(x):
         return float(min_eigenvalue(model, cells, [x], pt)[0][0])
 
-    try:
-        g = brentq(f, lo, hi, xtol=1e-300, rtol=4 * EPS, maxiter=200)
-    except (RuntimeError, ValueError) as exc:
-        raise ConvergenceError("lattice yield (brentq on min_k lambda_min)", f"on [{lo:.17g}, {hi:.17g}]: {exc}") from None
+    g, _, _ = bracketed_root(f, lo, hi, method="lattice yield (regula falsi on min_k lambda_min)")
     jump = _jump_at(model, pt, g)
     # the soft wave vectors: every k within rounding of the minimum (just past a jump)
     st = state(bond_arrays(model), g)

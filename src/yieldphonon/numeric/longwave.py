@@ -309,10 +309,15 @@ def _grid_neighbours(dim: int, n: int | None = None) -> np.ndarray:
     if dim == 2:
         i = np.arange(m)
         return np.stack([(i - 1) % m, (i + 1) % m], -1)  # angles in [0, pi): the ends meet through -u
-    from scipy.spatial import cKDTree
-
-    _, idx = cKDTree(np.concatenate([U, -U])).query(U, k=9)
-    return idx[:, 1:] % m
+    # the 8 nearest of +-U by |u.v| (brute force in blocks: no scipy.spatial import on the 3D path, ~10 ms once)
+    out = np.empty((m, 8), dtype=np.int64)
+    for s in range(0, m, 256):
+        c = np.abs(U[s:s + 256] @ U.T)
+        c[np.arange(len(c)), np.arange(s, s + len(c))] = -1.0  # not itself
+        part = np.argpartition(-c, 8, axis=1)[:, :8]
+        order = np.argsort(-np.take_along_axis(c, part, 1), axis=1)
+        out[s:s + 256] = np.take_along_axis(part, order, 1)
+    return out
 
 
 def _candidates(vals, dim, n_grid, best, local_max=32, avoid=None):

@@ -33,8 +33,9 @@ from yieldphonon.errors import NoYieldError
 from yieldphonon.numeric.dynmat import state
 from yieldphonon.numeric.elastic import born_min_eigenvalue
 from yieldphonon.numeric.finite_k import KEEP_OUT, finite_k_curve, finite_k_yield
-from yieldphonon.numeric.geometry import EPS, bond_arrays, scan_strains
+from yieldphonon.numeric.geometry import bond_arrays, scan_strains
 from yieldphonon.numeric.longwave import min_over_sphere
+from yieldphonon.numeric.roots import bracketed_root
 
 __all__ = ["Criterion", "StabilityReport", "stability", "first_instability", "finite_k_yield", "born_yield",
            "criteria_curves", "KEEP_OUT", "INSTABILITIES"]
@@ -58,7 +59,7 @@ class Criterion:
 def born_yield(model) -> Criterion:
     """Born's criterion: the first strain where the stressed stiffness B loses positive definiteness.
 
-    The scan's strains in one batch, then brentq between the last positive and the first non-positive one.
+    The scan's strains in one batch, then the root between the last positive and the first non-positive one.
     """
     s = model.sense
     grid = s * scan_strains(model)
@@ -70,10 +71,10 @@ def born_yield(model) -> Criterion:
     if neg.size == 0:
         return Criterion("born", None, {})
     i = int(neg[0])
-    from scipy.optimize import brentq
-
-    g = brentq(lambda x: born_min_eigenvalue(model, x)[0], grid[i - 1], grid[i], xtol=1e-300, rtol=4 * EPS)
-    _, e = born_min_eigenvalue(model, g)
+    g, _, e = bracketed_root(lambda x: born_min_eigenvalue(model, x), grid[i - 1], grid[i],
+                             (vals[i - 1], None), (vals[i], None), method="Born criterion")
+    if e is None:
+        _, e = born_min_eigenvalue(model, g)
     return Criterion("born", float(g), {"strain_mode": e.tolist()})
 
 

@@ -50,8 +50,9 @@ from yieldphonon.numeric.dynmat import dgamma_omega2, lam2_tensor_dgamma, state
 from yieldphonon.numeric.eigen import KERNEL_ULPS, screen_min
 from yieldphonon.numeric.geometry import (EPS, blocks_from, bond_arrays, cutoff_crossings, gap_error, geometry,
                                           scan_strains)
-from yieldphonon.numeric.longwave import (SoftDirection, _grid_outer, circle_local, circle_min_lambda, circle_minima,
-                                          local_expansion, min_over_sphere, screen)
+from yieldphonon.numeric.roots import bracketed_root
+from yieldphonon.numeric.longwave import (SoftDirection, _det_trig, _grid_outer, circle_coefficients, circle_local,
+                                          circle_min_lambda, circle_minima, local_expansion, min_over_sphere, screen)
 
 __all__ = ["ContinuumYield", "continuum_yield", "ellipticity", "UnstableAtRest", "error_bound", "KINDS"]
 
@@ -276,23 +277,46 @@ def _scan(E, model):
     """(strains, values, i): the scan's signed strains, E on them up to the first E <= 0, and its index.
 
     How it works: T(gamma) of every scan strain in one batch; E(0) by the full search (E(0) <= 0, to
-    1e-12 of the stiffness: UnstableAtRest). Weyl's inequality bounds |E(gamma) - E(0)| by the norm of
-    T(gamma) - T(0) as a d^2 x d^2 matrix (|lambda_min(Lambda_2(u)) changes by at most ||Delta Lambda_2(u)||
-    <= ||Delta T||_F for unit u), so every strain with ||T(gamma) - T(0)||_F < E(0) is stable without a
-    search; the rest is screened in batches (:meth:`_Ellipticity.screen_tensors`) up to the first E <= 0.
+    1e-12 of the stiffness: UnstableAtRest). Strains certified stable need no search: in 3D by Weyl's
+    inequality, which bounds |E(gamma) - E(0)| by the norm of T(gamma) - T(0) as a d^2 x d^2 matrix
+    (lambda_min(Lambda_2(u)) changes by at most ||Delta Lambda_2(u)|| <= ||Delta T||_F for unit u); in 2D by
+    the trigonometric bounds of det Lambda_2 and tr Lambda_2 over all directions. The rest is screened in
+    batches (:meth:`_Ellipticity.screen_tensors`) up to the first E <= 0.
     """
     s = model.sense
     grid = s * scan_strains(model)
     d = E.dim
-    Tf = E.tensors(grid).reshape(len(grid), d * d, d * d)
+    Ts = E.tensors(grid)
+    Tf = Ts.reshape(len(grid), d * d, d * d)
     vals = np.full(len(grid), np.nan)
     dirs = np.zeros((len(grid), d))
-    if d == 2:  # the screen is exact in 2D
-        v0, u0 = E.screen_tensors(Tf[:1])
-        vals[0], dirs[0] = v0[0], u0[0]
-    else:
-        rest = E.at(0.0)
-        vals[0], dirs[0] = rest.value, rest.u
+    if d == 2:
+        # det Lambda_2(phi) >= d0 - |(d1, d2)| - |(d3, d4)| and tr >= t0 - |(t1, t2)|: both > 0 certify E > 0
+        # (rigorously, and tighter than Weyl's bound); the rest, with the rest state, in one exact batch
+        A, B, C = circle_coefficients(Ts)
+        dc = _det_trig(A, B, C)
+        tr0 = A[:, 0, 0] + A[:, 1, 1]
+        tr_min = tr0 - np.hypot(B[:, 0, 0] + B[:, 1, 1], C[:, 0, 0] + C[:, 1, 1])
+        lb = dc[:, 0] - np.hypot(dc[:, 1], dc[:, 2]) - np.hypot(dc[:, 3], dc[:, 4])
+        certified = (lb > 0) & (tr_min > 0)
+        vals[certified] = lb[certified] / tr0[certified]  # lower bounds of E (lambda_min >= det / tr)
+        todo = np.nonzero(~certified)[0]
+        first = todo[0] if todo.size else len(grid)
+        todo = np.unique(np.concatenate([[0], todo, [first - 1] if first > 1 else []])).astype(int)
+        j0, size = 0, 5
+        while j0 < len(todo):  # exact, in batches growing from 5 (the rest state, then the first uncertified ones)
+            idx = todo[j0:j0 + size]
+            vals[idx], dirs[idx] = E.screen_tensors(Tf[idx])
+            if j0 == 0 and not vals[0] > 1e-12 * E.scale0:
+                raise _unstable_at_rest(model)
+            neg = np.nonzero(vals[idx] <= 0)[0]
+            if neg.size:
+                return grid, (vals, dirs), int(idx[neg[0]])
+            j0, size = j0 + size, 2 * size
+        raise NoYieldError("gamma", f"no long-wave softening of {model.label} for |gamma| <= {model.gamma_max:g} "
+                                    f"(min over directions of lambda_min(Lambda_2) stays > 0)")
+    rest = E.at(0.0)
+    vals[0], dirs[0] = rest.value, rest.u
     if not vals[0] > 1e-12 * E.scale0:
         raise _unstable_at_rest(model)
     dT = np.sqrt(np.einsum("gij,gij->g", Tf - Tf[0], Tf - Tf[0]))
@@ -355,43 +379,20 @@ def _crossing(E, model, lo, hi):
     return "smooth", lo, hi
 
 
-def _root(E, lo, hi, max_iter=100):
-    """Safeguarded Newton on E in the bracket (E(lo) > 0 >= E(hi)); returns the point at the root.
+def _root(E, lo, hi):
+    """Safeguarded Newton on E in the bracket (E(lo) > 0 >= E(hi)); the point at the root.
 
-    Newton steps with dE/dgamma where they stay inside the bracket, else the
-    Illinois-weighted secant of the bracket; every strain gets the global search.
+    :func:`~yieldphonon.numeric.roots.bracketed_root` with dE/dgamma (Hellmann-Feynman), the global search at
+    every strain it evaluates.
     """
-    a, b = lo, hi
-    fa, fb = a.value, b.value
-    x = a.gamma - fa * (b.gamma - a.gamma) / (fb - fa)
-    side = 0
-    for _ in range(max_iter):
-        left, right = sorted((a.gamma, b.gamma))
-        if not left < x < right:
-            x = 0.5 * (left + right)
-        p = E.at(x)
-        if p.value == 0:
-            return p
-        if p.value > 0:
-            a, fa = p, p.value
-            fb = 0.5 * fb if side == 1 else fb  # Illinois: the same end moved twice
-            side = 1
-        else:
-            b, fb = p, p.value
-            fa = 0.5 * fa if side == -1 else fa
-            side = -1
-        if abs(b.gamma - a.gamma) <= 4 * EPS * max(abs(a.gamma), abs(b.gamma)):
-            return p
-        d = E.slope(p)
-        xn = x - p.value / d if d != 0 and math.isfinite(d) else math.nan
-        left, right = sorted((a.gamma, b.gamma))
-        if not left < xn < right:
-            xn = a.gamma - fa * (b.gamma - a.gamma) / (fb - fa)
-        if abs(xn - x) <= 2 * EPS * abs(x):
-            return p  # the next step is below rounding
-        x = xn
-    raise ConvergenceError("continuum yield (safeguarded Newton on min_u lambda_min)",
-                           f"bracket [{a.gamma:.17g}, {b.gamma:.17g}] after {max_iter} steps")
+    def f(g):
+        p = E.at(g)
+        return p.value, p
+
+    g, _, p = bracketed_root(f, lo.gamma, hi.gamma, (lo.value, lo), (hi.value, hi),
+                             derivative=lambda x, pt: E.slope(pt),
+                             method="continuum yield (safeguarded Newton on min_u lambda_min)")
+    return p if p is not None and p.sd is not None else E.at(g)
 
 
 def _joint_newton(E, lo, hi, u0, max_iter=30):

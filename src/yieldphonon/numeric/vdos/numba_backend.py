@@ -29,7 +29,7 @@ compile): LLVM runs in C for seconds, the signal stays pending, and Python's
 handler runs at the next bytecode, which is often inside llvmlite's ctypes
 callback ``ExecutionEngine._raw_object_cache_notify``; ctypes prints the
 KeyboardInterrupt ("Exception ignored on calling ctypes callback function")
-and drops it, and the run goes on to exit 0. :func:`_interruptible` (around
+and drops it, and the run goes on to exit 0. :func:`~.numba_interrupt.interruptible` (around
 every compile and kernel call here) records a SIGINT before passing it on,
 (and a KeyboardInterrupt that ctypes drops, through ``sys.unraisablehook``,
 without printing it) and re-raises it at the next numba compiler event
@@ -42,9 +42,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import signal
-import sys
-import threading
 
 import numpy as np
 
@@ -64,6 +61,7 @@ from numba.extending import intrinsic
 from yieldphonon.numeric.vdos.blockeig import CUBIC_ROOT, EPS, KAPPA, sum_margin
 from yieldphonon.numeric.vdos.grid import KGrid
 from yieldphonon.numeric.vdos.histogram import Counts, count_rects, recount_points
+from yieldphonon.numeric.vdos.numba_interrupt import interruptible as _interruptible
 
 __all__ = ["histogram_counts", "CALL_POINTS", "FLAG_CAP"]
 
@@ -349,80 +347,6 @@ def histogram_counts(grid: KGrid, Kf, bins, *, half_zone=True, chunk=1 << 20, pr
     """As :func:`yieldphonon.numeric.vdos.histogram.histogram_counts` (same arguments and result), compiled."""
     with _interruptible():
         return _histogram_counts(grid, Kf, bins, half_zone=half_zone, chunk=chunk, progress=progress)
-
-
-class _PendingInterrupt:
-    """A SIGINT seen during numba work, re-raised until it reaches the caller (see the module docstring)."""
-
-    def __init__(self):
-        self.pending = False
-        self.active = False
-
-    def check(self):
-        if self.pending:
-            raise KeyboardInterrupt
-
-
-_STATE = _PendingInterrupt()
-
-
-class _Reraise(numba.core.event.Listener):
-    """Raise a recorded SIGINT at the next numba compiler event (outside llvmlite's callbacks)."""
-
-    def on_start(self, event):
-        _STATE.check()
-
-    def on_end(self, event):
-        _STATE.check()
-
-
-@contextlib.contextmanager
-def _interruptible():
-    """Numba compiles and calls in which a Ctrl-C is never swallowed (module docstring, "Ctrl-C during ...").
-
-    The SIGINT handler in force (Python's, the CLI's) is wrapped: the signal
-    is recorded, then passed on; a handler that does not raise (a stop
-    request) is left to decide. Nested use, and use outside the main thread
-    (where no signal arrives), are no-ops.
-    """
-    if _STATE.active or threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    old = signal.getsignal(signal.SIGINT)
-    if not callable(old):  # SIG_IGN / SIG_DFL / not set from Python: nothing raises, nothing to keep
-        yield
-        return
-
-    def on_sigint(signum, frame):
-        if old is signal.default_int_handler:
-            _STATE.pending = True
-        old(signum, frame)
-
-    old_hook = sys.unraisablehook
-
-    def unraisable(u):  # a KeyboardInterrupt dropped by ctypes: recorded (re-raised below), not printed
-        if isinstance(u.exc_value, KeyboardInterrupt):
-            _STATE.pending = True
-        else:
-            old_hook(u)
-
-    signal.signal(signal.SIGINT, on_sigint)
-    sys.unraisablehook = unraisable
-    _STATE.active, _STATE.pending = True, False
-    listener = _Reraise()
-    try:
-        with contextlib.ExitStack() as stack:
-            for kind in ("numba:compile", "numba:run_pass", "numba:llvm_lock"):
-                stack.enter_context(numba.core.event.install_listener(kind, listener))
-            yield
-            _STATE.check()  # swallowed inside a callback and no compiler event since: raise it here
-    except KeyboardInterrupt:
-        _STATE.pending = False
-        raise
-    finally:
-        _STATE.active = False
-        sys.unraisablehook = old_hook
-        signal.signal(signal.SIGINT, old)
 
 
 def _histogram_counts(grid, Kf, bins, *, half_zone, chunk, progress):

@@ -1,0 +1,148 @@
+"""Per-point cost of the stability criteria and of whole commands: the goals of the maps issue (18).
+
+Usage::
+
+    python benchmarks/bench_criteria.py [--repeat 7] [--quick]
+
+Each in-process figure is a median over fresh models (a new h or a new shear system per call, the
+model built inside the timing, as a map does), wall and CPU time, printed against the reference
+workload of ``../shared/tools/speedcheck.py`` measured in the same run (NumPy ``eigvalsh`` on 1e5
+stacked 3 x 3 matrices, 63 ms on a quiet 2-core machine): every goal is scaled by reference / 63 ms.
+The whole-command figures are fresh interpreters, medians; the VDOS command is given as a ratio to
+the plain chunked closed form of the same 4000 x 4000 crystal measured in this run (the phase
+factors, Lambda's entries, the stable 2 x 2 roots and ``np.histogram``, block by block).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+REFERENCE_MS = 63.0
+ORIENTATIONS = ["x=[1-10],y=[111]", "x=[11-2],y=[111]", "x=[1-10],y=[11-2]", "x=[100],y=[011]"]
+
+
+def timed(fn, args):
+    """(median wall ms, median CPU ms) of fn(a) over args."""
+    wall, cpu = [], []
+    for a in args:
+        t, c = time.perf_counter(), time.process_time()
+        fn(a)
+        wall.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
+    return 1e3 * statistics.median(wall), 1e3 * statistics.median(cpu)
+
+
+def reference():
+    M = np.random.default_rng(0).standard_normal((100000, 3, 3))
+    M = M + M.transpose(0, 2, 1)
+    return timed(lambda _: np.linalg.eigvalsh(M), range(5))[0]
+
+
+def whole(cmd, repeat):
+    """Median wall seconds of a fresh ``python -m yieldphonon ...``."""
+    ts = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "yieldphonon", *cmd], check=True, capture_output=True)
+        ts.append(time.perf_counter() - t)
+    return statistics.median(ts)
+
+
+def plain_closed_form(N=4000, bins=400):
+    """The baseline of the VDOS command: every k of the N x N crystal, block by block, plainly."""
+    import yieldphonon as yp
+    from yieldphonon.numeric.dynmat import state
+    from yieldphonon.numeric.geometry import bond_arrays
+    from yieldphonon.numeric.lattice import PhaseTable
+
+    m = yp.Model("triangular", "hertz", h=0.05)
+    g = yp.continuum_yield(m).gamma_c - 1e-8
+    st = state(bond_arrays(m), g)
+    pt = PhaseTable(m.bonds.n, N)
+    K = st.K.reshape(len(st.K), 4)
+    edges = np.linspace(0.0, 2.5, bins + 1)
+    counts = np.zeros(bins)
+    t = time.perf_counter()
+    for _, f in pt.blocks(1 << 18):
+        L = f @ K
+        a, b, c = L[:, 0], L[:, 1], L[:, 3]
+        tr, disc = a + c, np.sqrt((a - c) ** 2 + 4 * b * b)
+        wp = 0.5 * (tr + disc)
+        wm = np.where(wp > 0, (a * c - b * b) / np.where(wp > 0, wp, 1.0), 0.0)
+        for w2 in (wm, wp):
+            counts += np.histogram(np.sqrt(np.abs(w2)), edges)[0]
+    return time.perf_counter() - t
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--quick", action="store_true", help="3 repeats, no whole-command figures")
+    a = ap.parse_args(argv)
+    n = 3 if a.quick else a.repeat
+    import yieldphonon as yp
+    from yieldphonon.sweep.systems import shear_direction, system_orientation, triangle_normals
+
+    ref = reference()
+    scale = ref / REFERENCE_MS
+    rows = []
+
+    def row(name, ms, goal_ms=None):
+        wall, cpu = ms
+        g = "" if goal_ms is None else f"{goal_ms * scale:9.1f}   {wall / (goal_ms * scale):5.2f}"
+        rows.append(f"  {name:<52} {wall:9.2f} {cpu:9.2f}   {g}")
+
+    cy = yp.continuum_yield
+    cy(yp.Model("triangular", "hertz", h=0.05))
+    row("2D continuum gamma_c (rtol 1e-8)", timed(lambda h: cy(yp.Model("triangular", "hertz", h=h), rtol=1e-8),
+                                                  [0.0501 + 1e-4 * i for i in range(4 * n)]), 1.0)
+    for o in ORIENTATIONS:
+        cy(yp.Model("fcc", "hertz", h=0.04, orientation=o), rtol=1e-8)
+    row("fcc long-wave gamma_c (rtol 1e-8), README orientations",
+        timed(lambda i: cy(yp.Model("fcc", "hertz", h=0.05 + 1e-5 * i, orientation=ORIENTATIONS[i % 4]), rtol=1e-8),
+              range(max(4, n))), 20.0)
+    row("fcc stability (3 criteria), README orientations",
+        timed(lambda i: yp.stability(yp.Model("fcc", "hertz", h=0.05 + 1e-5 * i, orientation=ORIENTATIONS[i % 3])),
+              range(max(3, n))), 100.0)
+    normals = triangle_normals(12)
+    systems = [(nv, psi) for nv in normals for psi in (17.0, 151.0)][: 2 * n + 4]
+    row("fcc stability, shear systems of the map (new each call)",
+        timed(lambda sp: yp.stability(yp.Model("fcc", "hertz", h=0.05, orientation=system_orientation(
+            sp[0], shear_direction(sp[0], sp[1])))), systems), 100.0)
+    user = yp.custom("hertz_user", "2*kappa*(d - r)**(5/2)/5", "d", exponent="3/2")
+    m_u = yp.Model("fcc", user, h=0.05, orientation=ORIENTATIONS[0])
+    yp.stability(m_u)
+    tu = timed(lambda i: yp.stability(m_u.with_(h=0.05 + 1e-5 * (i + 1))), range(max(3, n)))
+    tb = timed(lambda i: yp.stability(yp.Model("fcc", "hertz", h=0.05 + 1e-5 * (i + 1),
+                                               orientation=ORIENTATIONS[0])), range(max(3, n)))
+    row("fcc stability, a user Hertz potential", tu)
+    row("fcc stability, the built-in hertz (same model)", tb)
+    print(f"reference workload {ref:.0f} ms in this run (63 ms quiet): goals scaled x{scale:.2f}\n")
+    print(f"  {'median per point':<52} {'wall ms':>9} {'CPU ms':>9}   {'goal ms':>9}  {'ratio':>5}")
+    print("\n".join(rows))
+    print(f"  user / built-in potential (wall): {tu[0] / tb[0]:.2f} (goal <= 2)")
+    if a.quick:
+        return
+    env_cmds = [("yield --h 0.05 --json", ["yield", "--h", "0.05", "--json"]),
+                ("vdos --h 0.05 --dgamma 1e-8 --N 4000 --json",
+                 ["vdos", "--h", "0.05", "--dgamma", "1e-8", "--N", "4000", "--json"])]
+    base = statistics.median(plain_closed_form() for _ in range(3))
+    print(f"\n  whole command (fresh interpreter, median of {n})      wall s")
+    for label, cmd in env_cmds:
+        whole(cmd, 1)  # byte-compile once
+        t = whole(cmd, n)
+        extra = f"   goal 0.5 s" if cmd[0] == "yield" else f"   / plain closed form {base:.2f} s = {t / base:.2f} (goal <= 0.3)"
+        print(f"  {label:<52} {t:6.2f}{extra}")
+    if os.environ.get("PYTHONDONTWRITEBYTECODE"):
+        print("  (PYTHONDONTWRITEBYTECODE is set: every run compiles the modules it imports)")
+
+
+if __name__ == "__main__":
+    main()
