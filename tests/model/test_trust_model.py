@@ -297,18 +297,22 @@ def test_jets_are_exact_derivatives():
                     assert got[k][i] == pytest.approx(want, rel=1e-11, abs=1e-12), (text, k)
 
 
-def test_builtin_potentials_are_proved_once_and_cost_nothing_after():
+@pytest.mark.parametrize("spec", ["hertz", "hooke", "wca", "powerlaw:1", "powerlaw:1.0001", "powerlaw:5/4",
+                                  "powerlaw:7/2", "powerlaw:6", "lj:1.0001", "lj:2.5", "lj:5"])
+def test_builtin_potentials_are_proved_by_the_suite_over_every_distance_a_model_has(spec):
+    """The built-ins are not checked at every model build (they are the package's own): this proof stands in,
+    at the ends of the parameters' ranges and inside, from the floor R_FLOOR r_c that no model goes below."""
     from yieldphonon.model import validity
+    from yieldphonon.model.potentials import get_potential
 
-    Model("triangular", "wca")
-    key = validity._key(Model("triangular", "wca").potential)
-    lo, hi = validity._PROVED[key][0]
-    assert lo <= validity.R_FLOOR * 2 ** (1 / 6) * 1.0000001 and hi == 2 ** (1 / 6)
-    # the smallest bond distance a model can have is above the floor the built-ins are proved from
+    pot = get_potential(spec)
+    (lo, hi), = validity.prove_builtin(pot)
+    assert lo <= validity.R_FLOOR * pot.cutoff_value * 1.0000001 and hi == pot.cutoff_value
+    # the smallest bond distance a model can have is above that floor
     m = Model("square", "wca", loading="pure-shear", gamma_max=0.9)
     from yieldphonon.model.validity import _bond_ranges
 
-    assert min(a for a, _ in _bond_ranges(m)[0]) >= lo
+    assert min(a for a, _ in _bond_ranges(m)[0]) >= validity.R_FLOOR * m.potential.cutoff_value
 
 
 @pytest.mark.parametrize("kw,flag", [({"potential": "wca", "h": -5}, "h"), ({"potential": "wca", "h": 0.1}, "h"),

@@ -20,7 +20,8 @@ base model. --h LIST, --senses LIST, --potentials LIST, --loadings LIST (comma-s
 projection of [1-10]; the full circle holds both senses).
 
 Quantities: stability (gamma_c as `yield` defines it, each criterion's signed strain, first,
-instability, u_c, k_soft, relative_error), continuum (--rtol), lattice (--N or --cells),
+instability, u_c, k_soft, relative_error; --path first: finite-k only up to the first
+instability), continuum (--rtol), lattice (--N or --cells),
 vdos_exponent (--N or --cells, --dgamma, --method). Dataset: dims = the axes (+ xyz);
 variables with units and long names; seconds, error, done; attrs: the base model (JSON), version.
 
@@ -96,6 +97,9 @@ def register(sub):
                    help="vdos_exponent: distance below gamma_c (default 1e-8)")
     q.add_argument("--method", choices=("histogram", "triangle", "tetrahedron"), default=None,
                    help="vdos_exponent: D(omega) method")
+    q.add_argument("--path", choices=("full", "first"), default=None,
+                   help="stability: follow the finite-k criterion over the whole path (full, the default) or up "
+                        "to the first instability only (first: enough for gamma_c, instability and first; a map)")
     r = p.add_argument_group("cluster and output")
     r.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="a running dask scheduler: tcp://HOST:PORT, or a scheduler file (.json)")
@@ -114,7 +118,8 @@ def register(sub):
 _FLAGS = {"h": "--h", "sense": "--senses", "potential": "--potentials", "loading": "--loadings",
           "orientation": "--orientation", "normal": "--normals", "shear_angle": "--shear-angles", "store": "--out",
           "netcdf": "--netcdf", "scheduler": "--scheduler", "workers": "--workers", "cells": "--N",
-          "quantity": "--quantity", "rtol": "--rtol", "dgamma": "--dgamma", "method": "--method", "axes": "--h"}
+          "quantity": "--quantity", "rtol": "--rtol", "dgamma": "--dgamma", "method": "--method", "path": "--path",
+          "axes": "--h"}
 
 
 def _orientations(args):
@@ -182,7 +187,8 @@ def run(args):
                                  "is for --quantity lattice or vdos_exponent")
     for flag, key, value, quantities in (("--rtol", "rtol", args.rtol, ("continuum",)),
                                          ("--dgamma", "dgamma", args.dgamma, ("vdos_exponent",)),
-                                         ("--method", "method", args.method, ("vdos_exponent",))):
+                                         ("--method", "method", args.method, ("vdos_exponent",)),
+                                         ("--path", "path", args.path, ("stability",))):
         if value is not None:
             if args.quantity not in quantities:
                 raise ParameterError(flag, f"is for --quantity {' or '.join(quantities)}")

@@ -30,9 +30,11 @@ cutoff is checked in three ways:
 
 The compiled kernels of a user potential are checked at the same samples when
 they are loaded (:func:`check_kernel`). Results are cached per potential (the
-proved ranges), so a map of many models of one potential pays once; built-in
-potentials are proved once over every distance a model can produce
-(r >= 1e-9 r_c, from the bounds on the spacing and on F).
+proved ranges), so a map of many models of one potential pays once. The
+built-in potentials are not user input: :func:`prove_builtin` proves each (for
+the parameters' whole ranges, at their ends and inside) over every distance a
+model can produce (r >= 1e-9 r_c, from the bounds on the spacing and on F), in
+the test suite, rather than ~50 ms at every start of the command line.
 """
 
 from __future__ import annotations
@@ -45,7 +47,7 @@ import numpy as np
 from yieldphonon.errors import ParameterError
 from yieldphonon.expressions import MAX_INT_EXPONENT, fold
 
-__all__ = ["check_potential", "check_kernel", "jets", "interval", "R_FLOOR"]
+__all__ = ["check_potential", "check_kernel", "prove_builtin", "jets", "interval", "R_FLOOR"]
 
 R_FLOOR = 1e-9
 """Smallest bond distance any model can have, in units of r_c (spacing >= r_c / 1000, s_min(F) >= 1e-6)."""
@@ -504,6 +506,18 @@ def _key(pot):
     return (pot.definition(), pot.kernel, pot.params)
 
 
+def prove_builtin(pot):
+    """Prove a built-in potential over r in [1e-9 r_c, r_c) (what :func:`check_potential` does for a user one).
+
+    Returns the proved ranges; ParameterError (named ``potential``) if it cannot be proved.
+    """
+    rc = pot.cutoff_value
+    top = rc * (1 - _EDGE)
+    found = [(a, b) + _prove(pot, a, b, "potential") for a, b in [(rc * R_FLOOR, top)]]
+    _check_cutoff_limit(pot, rc, "potential")
+    return [(a, rc) for a, b, _, _ in found]
+
+
 def check_potential(model):
     """Refuse a potential that is not real and finite (with phi', phi'', phi''') at the model's bond distances.
 
@@ -513,12 +527,12 @@ def check_potential(model):
         Named ``energy`` for a user potential, ``potential`` for a built-in.
     """
     pot = model.potential
+    if pot.kernel != "user":
+        return  # the package's own potentials: proved over every distance a model can produce by the test suite
     key = _key(pot)
     proved = _PROVED.get(key)
     rc = pot.cutoff_value
-    builtin = pot.kernel != "user"
-    if builtin and proved is not None:
-        return  # proved once over every distance a model can produce
+    builtin = False
     ranges, rest = _bond_ranges(model)
     if proved is not None and _covered(proved, ranges):
         return

@@ -57,7 +57,10 @@ def elastic_constants(model, gamma) -> np.ndarray:
     _, dphi, ddphi, _ = ba.pair(xi)
     c = (np.asarray(ddphi) - np.asarray(dphi) / r) / r**2
     vol = np.asarray(model.volume(g))
-    return np.einsum("...b,...bi,...bj,...bk,...bl->...ijkl", c, R, R, R, R) / vol[..., None, None, None, None]
+    d = R.shape[-1]
+    RR = (R[..., :, None] * R[..., None, :]).reshape(R.shape[:-1] + (d * d,))  # (..., nb, d*d)
+    C = np.swapaxes(c[..., None] * RR, -1, -2) @ RR  # sum_b c_b (R R)_ij (R R)_kl: one matrix product
+    return C.reshape(C.shape[:-2] + (d, d, d, d)) / vol[..., None, None, None, None]
 
 
 def mandel_pairs(d):

@@ -91,27 +91,35 @@ class Zone:
     kappa: float
 
 
-@lru_cache(maxsize=32)
-def zone(model, M=None) -> Zone:
-    """The :class:`Zone` of ``model`` with M points per axis (default 32 in 2D, 16 in 3D), cached."""
-    d = model.dim
-    M = M or (32 if d == 2 else 16)
+@lru_cache(maxsize=8)
+def _grid(M, d):
+    """The model-independent part of a zone grid: X, the inversion pairs, the neighbour table (read-only)."""
     ax = (np.arange(M) - M // 2) / M
     idx = np.stack(np.meshgrid(*([np.arange(M)] * d), indexing="ij"), -1).reshape(-1, d)
     X = ax[idx]
     flat = np.ravel_multi_index(tuple(idx.T), (M,) * d)
     neg = np.ravel_multi_index(tuple(((2 * (M // 2) - idx) % M).T), (M,) * d)  # index of -x (mod 1)
-    rep = np.minimum(flat, neg)
-    half, mirror = np.unique(rep, return_inverse=True)
+    half, mirror = np.unique(np.minimum(flat, neg), return_inverse=True)
     shifts = [s for s in itertools.product((-1, 0, 1), repeat=d) if any(s)]
     nbr = np.stack([np.ravel_multi_index(tuple(((idx + np.array(s)) % M).T), (M,) * d) for s in shifts], -1)
+    for a in (X, half, mirror, nbr):
+        a.flags.writeable = False
+    return X, half, mirror, nbr
+
+
+@lru_cache(maxsize=32)
+def zone(model, M=None) -> Zone:
+    """The :class:`Zone` of ``model`` with M points per axis (default 32 in 2D, 16 in 3D), cached."""
+    d = model.dim
+    M = M or (32 if d == 2 else 16)
+    X, half, mirror, nbr = _grid(M, d)
     b = model.reciprocal_vectors(0.0)
     kappa = KEEP_OUT * float(np.min(np.linalg.norm(b, axis=1)))
     out = np.linalg.norm(X @ b, axis=1) < kappa
     near = out | np.any(out[nbr], axis=1)
     f = 4 * np.sin(np.pi * (X @ model.bonds.n.T)) ** 2
     f_half = np.ascontiguousarray(f[half])
-    for a in (X, f, f_half, half, mirror, nbr):
+    for a in (f, f_half):
         a.flags.writeable = False
     return Zone(M=M, X=X, f=f, f_half=f_half, half=half, mirror=mirror, neighbours=nbr, allowed=~near,
                 kappa=kappa * 0.999)
@@ -329,7 +337,7 @@ def _joint_root(model, z, lo, hi, x0, max_iter=30):
     return None
 
 
-def finite_k_yield(model, M=None, at_rest_only=False, long_wave=None) -> FiniteK:
+def finite_k_yield(model, M=None, at_rest_only=False, long_wave=None, until=None) -> FiniteK:
     """The finite-k criterion: the first strain where an isolated k away from 0 goes soft, and that k.
 
     A soft grid minimum is polished and followed back along the strain scan to where it is still
@@ -351,6 +359,8 @@ def finite_k_yield(model, M=None, at_rest_only=False, long_wave=None) -> FiniteK
         valley and is passed over at once, and the scan takes the regular strains only; nearer it, every one
         is followed back (a zone-boundary mode can soften together with the long waves where a bond opens,
         fcc at small h).
+    until : float, optional
+        Follow the path only up to |gamma| <= until (a failure later is not looked for).
 
     Examples
     --------
@@ -375,6 +385,8 @@ def finite_k_yield(model, M=None, at_rest_only=False, long_wave=None) -> FiniteK
         base = _base_strains(model.gamma_max, 41)  # openings (those resolve windows of the long-wave criterion)
         a = np.abs(grid)
         grid = grid[(a <= far) | np.isin(a, base)]
+    if until is not None:
+        grid = grid[np.abs(grid) <= until]
     ba = bond_arrays(model)
     for i, cand in _scan(model, z, grid[:1] if at_rest_only else grid):
         cand = cand[new(z.X[cand])]

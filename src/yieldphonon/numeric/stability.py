@@ -30,15 +30,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from yieldphonon.errors import NoYieldError
-from yieldphonon.numeric.dynmat import state
 from yieldphonon.numeric.elastic import born_min_eigenvalue
 from yieldphonon.numeric.finite_k import KEEP_OUT, finite_k_curve, finite_k_yield
-from yieldphonon.numeric.geometry import bond_arrays, scan_strains
-from yieldphonon.numeric.longwave import min_over_sphere
+from yieldphonon.numeric.geometry import scan_strains
 from yieldphonon.numeric.roots import bracketed_root
 
 __all__ = ["Criterion", "StabilityReport", "stability", "first_instability", "finite_k_yield", "born_yield",
-           "criteria_curves", "KEEP_OUT", "INSTABILITIES"]
+           "criteria_curves", "KEEP_OUT", "INSTABILITIES", "PATHS"]
 
 TIE_RTOL = 1e-11
 """Criteria whose failure strains agree to this relative tolerance fail together (``simultaneous``): the finite-k
@@ -140,8 +138,24 @@ def _long_wave(model):
     return Criterion("long-wave", cy.gamma_c, detail), False
 
 
-def stability(model, M=None) -> StabilityReport:
+PATHS = ("full", "first")
+"""How far the finite-k criterion is followed: the whole path, or up to the first instability (a map)."""
+
+
+def stability(model, M=None, path="full") -> StabilityReport:
     """Check the crystal at rest and follow all three criteria along the path.
+
+    Parameters
+    ----------
+    model : Model
+    M : int, optional
+        Zone grid points per axis (finite-k).
+    path : {"full", "first"}
+        ``full``: every criterion over the whole path |gamma| <= gamma_max. ``first``: the finite-k
+        criterion only up to the long-wave yield point (to 1e-9): enough for ``gamma_c``, ``instability``
+        and ``first`` (what a map of the yield surface needs); a finite-k failure later is then not
+        looked for (``finite_k.detail["not_after"]`` says up to where it was). Born's criterion, cheap,
+        is always followed over the whole path.
 
     Examples
     --------
@@ -154,7 +168,9 @@ def stability(model, M=None) -> StabilityReport:
     ('stiffness-jump', 0.113574947, [0, 1])
     """
     t0 = time.perf_counter()
-    sd = min_over_sphere(state(bond_arrays(model), 0.0).T)
+    from yieldphonon.numeric.yielding import rest_direction
+
+    sd = rest_direction(model)
     bw, _ = born_min_eigenvalue(model, 0.0)
     at_rest = {"k_direction": sd.u.tolist(), "polarisation": sd.polarisation.tolist(), "lambda_min": sd.value,
                "born_min_eigenvalue": bw}
@@ -164,8 +180,12 @@ def stability(model, M=None) -> StabilityReport:
         lw_stable = not unstable
     else:
         lw = Criterion("long-wave", 0.0, {"unstable_at_rest": True})
-    fk_res = finite_k_yield(model, M, at_rest_only=not lw_stable, long_wave=lw.gamma)
-    fk = Criterion("finite-k", fk_res.gamma, fk_res.detail())
+    from yieldphonon.errors import check_choice
+
+    check_choice("path", path, PATHS)
+    until = abs(lw.gamma) * (1 + 1e-9) if path == "first" and lw.gamma else None
+    fk_res = finite_k_yield(model, M, at_rest_only=not lw_stable, long_wave=lw.gamma, until=until)
+    fk = Criterion("finite-k", fk_res.gamma, {**fk_res.detail(), **({"not_after": until} if until else {})})
     born = born_yield(model)
     stable = lw_stable and fk.gamma != 0.0
     if not stable:

@@ -54,7 +54,8 @@ from yieldphonon.numeric.roots import bracketed_root
 from yieldphonon.numeric.longwave import (SoftDirection, _det_trig, _grid_outer, circle_coefficients, circle_local,
                                           circle_min_lambda, circle_minima, local_expansion, min_over_sphere, screen)
 
-__all__ = ["ContinuumYield", "continuum_yield", "ellipticity", "UnstableAtRest", "error_bound", "KINDS"]
+__all__ = ["ContinuumYield", "continuum_yield", "ellipticity", "UnstableAtRest", "error_bound", "rest_direction",
+           "KINDS"]
 
 KINDS = ("long-wave", "stiffness-jump")
 """How E reaches 0: a softening, or a jump where a bond crosses its cutoff."""
@@ -189,6 +190,8 @@ class _Ellipticity:
             w, V = np.linalg.eigh(L[0])
             u = np.array([math.cos(0.5 * phi[0]), math.sin(0.5 * phi[0])])
             sd = SoftDirection(u=u, value=float(w[0]), polarisation=V[:, 0], eigenvalues=w, iterations=0)
+        elif gamma == 0 and force is None:
+            sd = rest_direction(self.model)
         else:
             warm = None if self.last is None else self.last.sd.u[None, :]
             sd = min_over_sphere(st.T, extra=warm)
@@ -222,8 +225,15 @@ def ellipticity(model, gamma, n_grid=None, polish=False):
     return screen_min(_grid_outer(d, n_grid) @ Ts, d).min(axis=1)
 
 
+@lru_cache(maxsize=256)
+def rest_direction(model) -> SoftDirection:
+    """The global minimum of lambda_min(Lambda_2(u)) at rest (cached: the stability report and the yield point
+    both start from it)."""
+    return min_over_sphere(state(bond_arrays(model), 0.0).T)
+
+
 def _unstable_at_rest(model):
-    sd = min_over_sphere(state(bond_arrays(model), 0.0).T)
+    sd = rest_direction(model)
     mode = {"k_direction": sd.u.tolist(), "polarisation": sd.polarisation.tolist(), "lambda_min": sd.value}
     return UnstableAtRest("lattice", f"{model.label} is unstable at rest: lambda_min(Lambda_2) = {sd.value:.4g} "
                                      f"along u = {np.round(sd.u, 6).tolist()} (polarisation "

@@ -46,7 +46,7 @@ def _store_path(model, n_normals, step):
     if d is None:
         return None
     pot = model.potential.name.replace(":", "_").replace("/", "_")
-    return str(d / f"fcc_surface-{pot}-h{model.h:g}-n{n_normals}-step{step:g}-v{__version__}.zarr")
+    return str(d / f"fcc_surface-{pot}-h{model.h:g}-n{n_normals}-step{step:g}-first-v{__version__}.zarr")
 
 
 def surface(ds) -> dict:
@@ -136,7 +136,7 @@ def fcc_surface(quick=False, *, model=None, n_normals=None, step=None, store=Non
                 if quick and client is None and workers is None:
                     workers = 0  # 48 points: a cluster's start would cost more than they do
                 dataset = sweep(model, "stability", client=client, workers=workers, store=store, progress=None,
-                                normal=normals, shear_angle=angles)
+                                normal=normals, shear_angle=angles, path="first")
         ds = dataset
         s = surface(ds)
         nv = ds["normal_vector"].values

@@ -18,7 +18,7 @@ from yieldphonon.errors import ParameterError
 
 __all__ = ["evaluate_batch", "evaluate", "point_model", "OPTIONS", "check_options", "QUANTITY_HELP"]
 
-OPTIONS = {"stability": {}, "continuum": {"rtol": 1e-12}, "lattice": {"cells": 6},
+OPTIONS = {"stability": {"path": "full"}, "continuum": {"rtol": 1e-12}, "lattice": {"cells": 6},
            "vdos_exponent": {"cells": None, "dgamma": 1e-8, "method": "histogram", "bins": 200}}
 """Quantity -> its options and their defaults."""
 QUANTITY_HELP = {
@@ -41,6 +41,11 @@ def check_options(quantity, options, dim) -> dict:
         extra = f"; {quantity} takes {', '.join(allowed)}" if allowed else f"; {quantity} takes none"
         raise ParameterError(bad[0], f"is not an option of the quantity {quantity!r}{extra}")
     out = {**allowed, **options}
+    if "path" in out:
+        from yieldphonon.numeric.stability import PATHS
+
+        if out["path"] not in PATHS:
+            raise ParameterError("path", f"must be one of {', '.join(PATHS)}, got {out['path']!r:.80}")
     if "rtol" in out:
         r = out["rtol"]
         if isinstance(r, bool) or not isinstance(r, (int, float)) or not (math.isfinite(r) and 0 < r < 1):
@@ -94,10 +99,10 @@ def _vec(v, n):
     return out
 
 
-def _stability(model, n):
+def _stability(model, n, path="full"):
     from yieldphonon.numeric.stability import stability
 
-    r = stability(model)
+    r = stability(model, path=path)
     lw, fk = r.long_wave.detail, r.finite_k.detail
     return {"gamma_c": math.nan if r.gamma_c is None else float(r.gamma_c), "gamma_long_wave": _g(r.long_wave),
             "gamma_finite_k": _g(r.finite_k), "gamma_born": _g(r.born), "first": r.first or "",
