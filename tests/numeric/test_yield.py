@@ -272,3 +272,15 @@ def test_property_float64_error_bound_bounds_the_error(logh, pot, case, sense):
     p = continuum_yield(m, precise=True, digits=30)
     g = float(p.precise[0])
     assert abs(c.gamma_c - g) <= c.error * abs(g) + 1e-300, (c.gamma_c, g, c.error)
+
+
+def test_precise_root_in_a_window_narrower_than_float64_before_an_opening():
+    """alpha = 5/4 at h = 3.8e-6: the instability starts ~h^5 of the strain before a bond opens. float64 puts the
+    root at the opening (its bound says 8e-15, right) and its bracket's upper end a rounding short of it; the mpmath
+    refinement looks below and just past the opening for the soft side instead of giving up."""
+    m = Model("triangular", "powerlaw:5/4", h=3.831509392531155e-06, orientation=30)
+    c = continuum_yield(m, precise=False)
+    p = continuum_yield(m, precise=True, digits=30)
+    g = float(p.precise[0])
+    assert abs(c.gamma_c - g) <= c.error * g and p.method.startswith("mpmath")
+    assert ellipticity(m, [g * (1 - 1e-12)], polish=True)[0] > 0

@@ -120,6 +120,26 @@ def refine_precise(cy, digits: int = 30, bracket=None):
 
         lo, hi = (mp.mpf(float(x)) for x in bracket)
         flo, fhi = F(lo), F(hi)
+        if flo > 0 and not fhi <= 0:
+            # the window of the instability can lie just before a bond opens, narrower than float64 resolves
+            # (~h^(1 + 1/(alpha - 1)) of the strain; the crystal restabilises once it has opened): look for it
+            # below every opening in the bracket, at 10^-k of the opening strain for k up to the digits
+            from yieldphonon.numeric.geometry import cutoff_crossings
+
+            a, b = min(abs(lo), abs(hi)), max(abs(lo), abs(hi))
+            for gb, _, opens in cutoff_crossings(ba, model.sense):
+                # (the float64 bracket's end may lie a rounding short of an opening that float64 put before it)
+                if not (opens and a < gb <= b * (1 + mp.mpf(10) ** -12)):
+                    continue
+                for x in [gb * (1 + mp.mpf(10) ** -(work - 5))] + [gb * (1 - mp.mpf(10) ** -k) for k in range(1, work - 5)]:
+                    if not a < x:
+                        continue
+                    fx = F(model.sense * x)
+                    if fx <= 0:
+                        hi, fhi = model.sense * x, fx
+                        break
+                if fhi <= 0:
+                    break
         if not (flo > 0 and fhi <= 0):
             raise ConvergenceError("continuum yield (mpmath)", f"no sign change of min lambda_min(Lambda_2) on "
                                                                f"[{mp.nstr(lo, 17)}, {mp.nstr(hi, 17)}]")
