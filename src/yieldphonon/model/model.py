@@ -279,7 +279,7 @@ def _spacing(pot, rc, h, spacing):
         a = float(check_finite("spacing", spacing))
         if not a > 0:
             raise ParameterError("spacing", f"must be > 0, got {spacing!r}")
-        if pot.is_contact and not H_MIN <= 1.0 - a < 1:
+        if pot.is_contact and rc == 1.0 and not H_MIN <= 1.0 - a < 1:  # (a cutoff beyond d: no overlap to bound)
             raise ParameterError("spacing", f"a contact's spacing is (1 - h) d with {H_MIN:g} <= h < 1, so it must be "
                                             f"in (0, 1 - {H_MIN:g}] d for {pot.name}, got {spacing!r}")
         return a, 1.0 - a, rc - a, ("spacing", a)
