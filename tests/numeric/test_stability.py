@@ -1,5 +1,7 @@
 """Three criteria side by side, each against a brute-force reference (zone search, direct elastic sums)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -105,3 +107,30 @@ def test_small_h_fcc_zone_boundary_softens_with_the_long_waves():
     x = np.array(r.finite_k.detail["k_reduced"])
     assert np.allclose(np.abs(x), 0.5, atol=1e-6) and r.finite_k.detail["k_over_bmin"] > 0.5  # the L point, not Gamma
     assert set(r.simultaneous) >= {"long-wave", "finite-k"} and r.instability == "long-wave" and r.gamma_c == lw
+
+
+@pytest.mark.parametrize("spec", [("triangular", "hertz", {"h": 0.65}), ("triangular", "hooke", {"h": 0.05}),
+                                  ("fcc", "hertz", {"h": 0.05, "orientation": "x=[1-10],y=[111]"}),
+                                  ("fcc", "hertz", {"h": 1e-6, "orientation": "x=[11-2],y=[111]", "sense": "negative"}),
+                                  ("fcc", "hertz", {"h": 0.05})])
+def test_path_first_gives_the_same_first_instability_as_the_full_path(spec):
+    """path='first' (maps) stops the finite-k scan at the long-wave yield point: gamma_c, the instability's kind,
+    the first criterion and every strain up to gamma_c are the full report's."""
+    lat, pot, kw = spec
+    m = Model(lat, pot, **kw)
+    full, first = stability(m), stability(m, path="first")
+    assert (first.gamma_c, first.instability, first.first, first.simultaneous) == \
+           (full.gamma_c, full.instability, full.first, full.simultaneous)
+    assert first.long_wave.gamma == full.long_wave.gamma and first.born.gamma == full.born.gamma
+    if full.finite_k.gamma is not None and abs(full.finite_k.gamma) <= abs(full.long_wave.gamma or math.inf):
+        assert first.finite_k.gamma == full.finite_k.gamma
+
+
+def test_path_first_leaves_out_a_finite_k_failure_past_the_first_instability():
+    from yieldphonon.sweep.systems import shear_direction, system_orientation, triangle_normals
+
+    n = triangle_normals(12)[7]
+    m = Model("fcc", "lj:2.5", orientation=system_orientation(n, shear_direction(n, 0.0)))
+    full, first = stability(m), stability(m, path="first")
+    assert full.finite_k.gamma is not None and first.finite_k.gamma is None
+    assert first.finite_k.detail["not_after"] >= abs(full.long_wave.gamma) and first.gamma_c == full.gamma_c
