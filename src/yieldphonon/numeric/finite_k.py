@@ -295,8 +295,12 @@ def _polish(model, z, gamma, X0, max_iter=40):
         hmin = np.linalg.eigvalsh(H)[:, 0]
         scale = np.abs(H).reshape(len(idx), -1).max(axis=1) + 1e-300
         mu = np.maximum(0.0, -hmin) * 1.5 + 1e-12 * scale
-        step = -np.linalg.solve(H + mu[:, None, None] * np.eye(d), g[:, :, None])[..., 0]
-        nrm = np.linalg.norm(step, axis=1)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            step = -np.linalg.solve(H + mu[:, None, None] * np.eye(d), g[:, :, None])[..., 0]
+            nrm = np.sqrt(np.einsum("md,md->m", step, step))
+        lost = ~np.isfinite(nrm)  # a singular Newton system: this start is not an interior minimum
+        valid[idx[lost]] = False
+        step = np.where(lost[:, None], 0.0, step)
         step = np.where((nrm > 0.05)[:, None], step * (0.05 / np.where(nrm > 0.05, nrm, 1.0))[:, None], step)
         xn = x + step
         y = xn - np.round(xn)

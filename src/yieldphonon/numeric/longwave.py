@@ -264,13 +264,14 @@ def polish(T, U0, max_iter=40):
         # Levenberg-Marquardt: Newton where H is positive, damped where it is flat or negative
         mu = np.maximum(0.0, -hmin) * 1.5 + 1e-12 * scale
         A = Hs + mu[:, None, None] * np.eye(k)
-        if k == 1:
-            s = -g / A[:, 0]
-        else:
-            det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] ** 2
-            s = -np.stack([A[:, 1, 1] * g[:, 0] - A[:, 0, 1] * g[:, 1],
-                           A[:, 0, 0] * g[:, 1] - A[:, 0, 1] * g[:, 0]], -1) / det[:, None]
-        nrm = np.linalg.norm(s, axis=1)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # a flat direction: a huge step, capped
+            if k == 1:
+                s = -g / A[:, 0]
+            else:
+                det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] ** 2
+                s = -np.stack([A[:, 1, 1] * g[:, 0] - A[:, 0, 1] * g[:, 1],
+                               A[:, 0, 0] * g[:, 1] - A[:, 0, 1] * g[:, 0]], -1) / det[:, None]
+            nrm = np.sqrt(np.einsum("mk,mk->m", s, s))
         bad = ~np.isfinite(nrm)
         s = np.where(bad[:, None], 0.0, s)
         s = np.where((nrm > 0.2)[:, None], s * (0.2 / np.where(nrm > 0.2, nrm, 1.0))[:, None], s)
