@@ -98,9 +98,23 @@ def lam_from_factors(st: State, f):
     return (f.reshape(-1, f.shape[-1]) @ st.K.reshape(st.K.shape[0], d * d)).reshape(f.shape[:-1] + (d, d))
 
 
+def _bond_sum(P, K):
+    """sum_b P_b (x) K_b for P (..., nb, d, d) and K (..., nb, d, d): shape (..., d, d, d, d) [j, l, i, k].
+
+    A stack of states by one batched matrix product of the flattened blocks (3-6x einsum); one state and
+    mpmath objects by einsum (faster for a single small bond set).
+    """
+    if P.ndim == 3 or P.dtype == object or K.dtype == object:
+        return np.einsum("...bjl,...bik->...jlik", P, K)
+    nb, d = P.shape[-3], P.shape[-1]
+    lead = P.shape[:-3]
+    out = np.swapaxes(P.reshape(lead + (nb, d * d)), -1, -2) @ K.reshape(lead + (nb, d * d))
+    return out.reshape(lead + (d,) * 4)
+
+
 def lam2_tensor(R, K):
-    """T_jl (i, k) = sum_R R_j R_l K_R,ik, shape (d, d, d, d)."""
-    return np.einsum("bj,bl,bik->jlik", R, R, K)
+    """T_jl (i, k) = sum_R R_j R_l K_R,ik, shape (..., d, d, d, d) for R (..., nb, d) and K (..., nb, d, d)."""
+    return _bond_sum(R[..., :, None] * R[..., None, :], K)
 
 
 def lam2(T, u):
@@ -137,7 +151,7 @@ def lam2_tensor_dgamma(st: State):
     """dT/dgamma = sum_R (dR_j R_l + R_j dR_l) K_R + R_j R_l dK_R/dgamma, shape (d, d, d, d) (analytic)."""
     dR, dK = _dgamma_blocks(st)
     RdR = dR[:, :, None] * st.R[:, None, :]
-    return np.einsum("bjl,bik->jlik", RdR + np.swapaxes(RdR, 1, 2), st.K) + lam2_tensor(st.R, dK)
+    return _bond_sum(RdR + np.swapaxes(RdR, 1, 2), st.K) + lam2_tensor(st.R, dK)
 
 
 def lam2_dgamma(st: State, u):
@@ -155,11 +169,15 @@ def omega2_omega4(st: State, u):
     return w[..., 0], -np.einsum("...i,...ij,...j->...", v, L4, v)
 
 
-def dgamma_omega2(st: State, u):
-    """d Omega_2 / d gamma at fixed unit u (Hellmann-Feynman: v.(dLambda_2/dgamma) v), shape (...)."""
+def dgamma_omega2(st: State, u, v=None):
+    """d Omega_2 / d gamma at fixed unit u (Hellmann-Feynman: v.(dLambda_2/dgamma) v), shape (...).
+
+    ``v`` (..., d): the soft eigenvector of Lambda_2(u), if the caller has it (else it is computed).
+    """
     u = np.asarray(u, dtype=float)
-    w, V = eigh(lam2(st.T, u))
-    v = V[..., :, 0]
+    if v is None:
+        w, V = eigh(lam2(st.T, u))
+        v = V[..., :, 0]
     return np.einsum("...i,...ij,...j->...", v, lam2_dgamma(st, u), v)
 
 

@@ -46,7 +46,7 @@ from functools import lru_cache
 import numpy as np
 
 from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, check_int, check_positive
-from yieldphonon.numeric.dynmat import dgamma_omega2, lam2_tensor_dgamma, state
+from yieldphonon.numeric.dynmat import dgamma_omega2, lam2_tensor, lam2_tensor_dgamma, state
 from yieldphonon.numeric.eigen import KERNEL_ULPS, screen_min
 from yieldphonon.numeric.geometry import (EPS, blocks_from, bond_arrays, cutoff_crossings, gap_error, geometry,
                                           scan_strains)
@@ -159,17 +159,20 @@ class _Ellipticity:
     def scale0(self) -> float:
         """The largest eigenvalue of Lambda_2 at rest over the grid directions (the scale of E)."""
         if not hasattr(self, "_scale0"):
-            d = self.dim
-            L = (_grid_outer(d, 90 if d == 3 else 36) @ self.tensors(np.zeros(1)).reshape(d * d, d * d))
-            self._scale0 = float(np.abs(L).max())
+            self.set_rest(self.tensors(np.zeros(1))[0])
         return self._scale0
+
+    def set_rest(self, T0):
+        """Take the scale of E from the rest tensor T(0) (d, d, d, d) that a scan has computed already."""
+        d = self.dim
+        self._scale0 = float(np.abs(_grid_outer(d, 90 if d == 3 else 36) @ T0.reshape(d * d, d * d)).max())
 
     def tensors(self, gammas):
         """T at strains ``gammas`` (n,), shape (n, d, d, d, d)."""
         R, r, xi, _ = geometry(self.ba, gammas)
         _, dphi, ddphi, _ = self.ba.pair(xi)
         K = blocks_from(R, r, np.asarray(dphi), np.asarray(ddphi))
-        return np.einsum("gbj,gbl,gbik->gjlik", R, R, K)
+        return lam2_tensor(R, K)
 
     def screen_tensors(self, Tf):
         """(E, u) for a stack of flattened tensors (n, d*d, d*d): exact in 2D, polished on the coarse grid in 3D."""
@@ -201,7 +204,7 @@ class _Ellipticity:
 
     def slope(self, p: _Point) -> float:
         """dE/dgamma at the point's minimiser (Hellmann-Feynman)."""
-        return float(dgamma_omega2(p.st, p.sd.u))
+        return float(dgamma_omega2(p.st, p.sd.u, p.sd.polarisation))
 
     def local(self, gamma, u):
         """The local expansion at (gamma, u) for a joint Newton step (2D: det Lambda_2; 3D: lambda_min)."""
@@ -297,6 +300,7 @@ def _scan(E, model):
     grid = s * scan_strains(model)
     d = E.dim
     Ts = E.tensors(grid)
+    E.set_rest(Ts[0])  # grid[0] = 0
     Tf = Ts.reshape(len(grid), d * d, d * d)
     vals = np.full(len(grid), np.nan)
     dirs = np.zeros((len(grid), d))
@@ -505,7 +509,7 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
         return _jump_result(model, split, t0, precise, digits)
     _, lo, hi = split
     p = hi if hi.sd is not None and hi.value == 0 else _solve(E, model, lo, hi)
-    dE = float(dgamma_omega2(p.st, p.sd.u))
+    dE = E.slope(p)
     err = error_bound(E.ba, p.st, p.sd, dE)
     u = p.sd.u
     theta = None if model.dim != 2 else float(np.mod(np.arctan2(u[1], u[0]), np.pi))
