@@ -388,7 +388,8 @@ def finite_k_yield(model, M=None, at_rest_only=False, long_wave=None, until=None
     if math.isfinite(far):  # past the long-wave yield point the regular strains only, not the dense ones near
         base = _base_strains(model.gamma_max, 41)  # openings (those resolve windows of the long-wave criterion)
         a = np.abs(grid)
-        grid = grid[(a <= far) | np.isin(a, base)]
+        regular = base[np.minimum(np.searchsorted(base, a), len(base) - 1)] == a  # np.isin, without numpy.ma
+        grid = grid[(a <= far) | regular]
     if until is not None:
         grid = grid[np.abs(grid) <= until]
     ba = bond_arrays(model)

@@ -26,7 +26,7 @@ from functools import lru_cache
 import numpy as np
 
 __all__ = ["BondArrays", "bond_arrays", "bond_arrays_mp", "geometry", "bond_blocks", "gap_error", "cutoff_crossings",
-           "scan_strains"]
+           "scan_strains", "sorted_set"]
 
 EPS = np.finfo(float).eps
 
@@ -226,12 +226,19 @@ def cutoff_crossings(ba: BondArrays, sense=1, gamma_max=None):
     return sorted(out, key=lambda c: (float(c[0]), c[1]))
 
 
+def sorted_set(*parts):
+    """The sorted distinct values of 1-D arrays ``parts``, shape (n,): np.unique of their concatenation, without
+    the import of numpy.ma that np.unique makes at its first call (~20 ms of every command's start)."""
+    x = np.sort(np.concatenate(parts))
+    return x[np.concatenate([[True], x[1:] != x[:-1]])] if len(x) else x
+
+
 _NEAR_OPENING = np.concatenate([1 - np.geomspace(1e-1, 1e-13, 13), [1 + 1e-13]])
 
 
 @lru_cache(maxsize=8)
 def _base_strains(gmax, n_lin):
-    out = np.unique(np.concatenate([[0.0], np.geomspace(gmax * 1e-14, gmax, 57), np.linspace(0.0, gmax, n_lin)[1:]]))
+    out = sorted_set([0.0], np.geomspace(gmax * 1e-14, gmax, 57), np.linspace(0.0, gmax, n_lin)[1:])
     out.flags.writeable = False
     return out
 
@@ -253,6 +260,6 @@ def scan_strains(model, n_lin=41, gamma_max=None):
     for gb in sorted(opening):
         if gb <= gmax:
             parts.append(gb * _NEAR_OPENING)
-    out = np.unique(np.concatenate(parts))
+    out = sorted_set(*parts)
     out.flags.writeable = False  # cached: shared by every scan of the model
     return out

@@ -29,7 +29,7 @@ import numpy as np
 from yieldphonon.errors import NoYieldError, ParameterError, check_int
 from yieldphonon.numeric.dynmat import lam_from_factors, state
 from yieldphonon.numeric.eigen import eigvalsh
-from yieldphonon.numeric.geometry import bond_arrays, bond_blocks, cutoff_crossings, scan_strains
+from yieldphonon.numeric.geometry import bond_arrays, bond_blocks, cutoff_crossings, scan_strains, sorted_set
 from yieldphonon.numeric.roots import bracketed_root
 
 __all__ = ["PhaseTable", "parse_cells", "k_vectors", "lattice_spectrum", "min_eigenvalue", "LatticeYield",
@@ -283,8 +283,8 @@ def _scan(model, pt):
 
         try:
             g0 = abs(first_instability(model))
-            grid = np.unique(np.concatenate([[0.0], g0 * (1 - np.geomspace(1e-2, 1e-9, 8)),
-                                             g0 * (1 + np.geomspace(1e-9, 1e-1, 17)), grid[grid > 1.2 * g0]]))
+            grid = sorted_set([0.0], g0 * (1 - np.geomspace(1e-2, 1e-9, 8)), g0 * (1 + np.geomspace(1e-9, 1e-1, 17)),
+                              grid[grid > 1.2 * g0])
         except NoYieldError:
             pass
     vals = []

@@ -49,7 +49,7 @@ from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, c
 from yieldphonon.numeric.dynmat import dgamma_omega2, lam2_tensor, lam2_tensor_dgamma, state
 from yieldphonon.numeric.eigen import KERNEL_ULPS, screen_min
 from yieldphonon.numeric.geometry import (EPS, blocks_from, bond_arrays, cutoff_crossings, gap_error, geometry,
-                                          scan_strains)
+                                          scan_strains, sorted_set)
 from yieldphonon.numeric.roots import bracketed_root
 from yieldphonon.numeric.longwave import (SoftDirection, _det_trig, _grid_outer, circle_coefficients, circle_local,
                                           circle_min_lambda, circle_minima, local_expansion, min_over_sphere, screen)
@@ -316,7 +316,7 @@ def _scan(E, model):
         vals[certified] = lb[certified] / tr0[certified]  # lower bounds of E (lambda_min >= det / tr)
         todo = np.nonzero(~certified)[0]
         first = todo[0] if todo.size else len(grid)
-        todo = np.unique(np.concatenate([[0], todo, [first - 1] if first > 1 else []])).astype(int)
+        todo = sorted_set([0], todo, [first - 1] if first > 1 else []).astype(int)
         j0, size = 0, 5
         while j0 < len(todo):  # exact, in batches growing from 5 (the rest state, then the first uncertified ones)
             idx = todo[j0:j0 + size]
