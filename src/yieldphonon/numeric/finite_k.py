@@ -46,7 +46,7 @@ from functools import lru_cache
 import numpy as np
 
 from yieldphonon.numeric.eigen import screen_min
-from yieldphonon.numeric.roots import bracketed_root
+from yieldphonon.numeric.roots import bordered_newton_step, bracketed_root
 from yieldphonon.numeric.geometry import EPS, _base_strains, blocks_from, bond_arrays, geometry, scan_strains
 
 __all__ = ["KEEP_OUT", "Zone", "zone", "FiniteK", "finite_k_yield", "finite_k_curve"]
@@ -320,16 +320,10 @@ def _joint_root(model, z, lo, hi, x0, max_iter=30):
     a, b = sorted((lo, hi))
     g = 0.5 * (a + b)
     x = np.array(x0, dtype=float)
-    d = model.dim
     for _ in range(max_iter):
         lam, grad, H, lg, gg = (v[0] for v in _local(model, z, g, x[None, :], with_gamma=True))
-        J = np.empty((d + 1, d + 1))
-        J[0, 0], J[0, 1:], J[1:, 0], J[1:, 1:] = lg, grad, gg, H
-        try:
-            step = np.linalg.solve(J, -np.concatenate([[lam], grad]))
-        except np.linalg.LinAlgError:
-            return None
-        if not np.all(np.isfinite(step)) or np.linalg.norm(step[1:]) > 0.05:
+        step = bordered_newton_step(lam, grad, H, lg, gg)
+        if step is None or np.linalg.norm(step[1:]) > 0.05:
             return None
         gn = g + step[0]
         if not a <= gn <= b:

@@ -1,4 +1,5 @@
-r"""One bracketed scalar root finder for every strain root of the numeric layer (yield strains, Born, finite k).
+r"""The strain roots of the numeric layer (yield strains, Born, finite k): one bracketed scalar root finder, and
+the Newton step of a root at the floor of a valley (the joint solves of the long-wave and finite-k criteria).
 
 Each root is a sign change of a criterion along the strain path, bracketed by
 the strain scan: f(a) > 0 >= f(b). :func:`bracketed_root` keeps that bracket
@@ -18,9 +19,11 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from yieldphonon.errors import ConvergenceError
 
-__all__ = ["bracketed_root"]
+__all__ = ["bracketed_root", "bordered_newton_step"]
 
 EPS = 2.220446049250313e-16
 
@@ -88,3 +91,20 @@ def bracketed_root(f, a, b, fa=None, fb=None, *, derivative=None, rtol=4 * EPS, 
             return x, v, p  # the next step is below the tolerance
         x = xn
     raise ConvergenceError(method, f"bracket [{a:.17g}, {b:.17g}] after {max_iter} steps")
+
+
+def bordered_newton_step(f, grad, H, f_gamma, grad_gamma):
+    """One Newton step of the joint system f = 0, grad_s f = 0 in (gamma, s): a strain root at a valley's floor.
+
+    Solves [[f_gamma, grad^T], [grad_gamma, H]] (dgamma, ds) = -(f, grad) for a scalar f, its gradient ``grad``
+    (k,) and Hessian ``H`` (k, k) in the valley's coordinates s, and their strain derivatives; returns the step
+    (k + 1,) = (dgamma, ds...), or None where the system is singular or the step not finite.
+    """
+    k = len(grad)
+    J = np.empty((k + 1, k + 1))
+    J[0, 0], J[0, 1:], J[1:, 0], J[1:, 1:] = f_gamma, grad, grad_gamma, H
+    try:
+        step = np.linalg.solve(J, -np.concatenate([[f], grad]))
+    except np.linalg.LinAlgError:
+        return None
+    return step if np.all(np.isfinite(step)) else None

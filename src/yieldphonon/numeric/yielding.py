@@ -50,7 +50,7 @@ from yieldphonon.numeric.dynmat import dgamma_omega2, lam2_tensor, lam2_tensor_d
 from yieldphonon.numeric.eigen import KERNEL_ULPS, screen_min
 from yieldphonon.numeric.geometry import (EPS, blocks_from, bond_arrays, cutoff_crossings, gap_error, geometry,
                                           scan_strains, sorted_set)
-from yieldphonon.numeric.roots import bracketed_root
+from yieldphonon.numeric.roots import bordered_newton_step, bracketed_root
 from yieldphonon.numeric.longwave import (SoftDirection, _det_trig, _grid_outer, circle_coefficients, circle_local,
                                           circle_min_lambda, circle_minima, local_expansion, min_over_sphere, screen)
 
@@ -422,14 +422,8 @@ def _joint_newton(E, lo, hi, u0, max_iter=30):
     u = np.asarray(u0, dtype=float)
     for _ in range(max_iter):
         f, grad, H, f_g, g_g, B = E.local(g, u)
-        k = len(grad)
-        J = np.empty((k + 1, k + 1))
-        J[0, 0], J[0, 1:], J[1:, 0], J[1:, 1:] = f_g, grad, g_g, H
-        try:
-            step = np.linalg.solve(J, -np.concatenate([[f], grad]))
-        except np.linalg.LinAlgError:
-            return None
-        if not np.all(np.isfinite(step)):
+        step = bordered_newton_step(f, grad, H, f_g, g_g)
+        if step is None:
             return None
         ds = step[1:]
         nrm = float(np.linalg.norm(ds))
