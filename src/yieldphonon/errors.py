@@ -80,6 +80,10 @@ def check_finite(name, value):
 
     Complex input is refused (its imaginary part would be lost silently).
     """
+    if type(value) is float:  # the common case, without NumPy
+        if math.isfinite(value):
+            return value
+        raise ParameterError(name, f"must be finite, got {value!r}")
     if isinstance(value, (str, bytes)):
         raise ParameterError(name, f"must be a real number, got {value!r}")
     if np.iscomplexobj(value) or isinstance(value, complex):
@@ -88,6 +92,8 @@ def check_finite(name, value):
     if arr.dtype == object:
         try:
             arr = arr.astype(float)
+        except OverflowError:  # an int beyond the float range
+            raise ParameterError(name, "must be finite, got an integer beyond the float range") from None
         except (TypeError, ValueError):
             raise ParameterError(name, f"must be a real number, got {value!r}") from None
     if arr.dtype == bool or not np.issubdtype(arr.dtype, np.number):

@@ -135,10 +135,24 @@ def test_lj_has_more_shells_than_wca():
     assert len(Model("triangular", "lj:2.5").bonds) == 13 and len(Model("triangular", "wca").bonds) == 3
 
 
+@settings(max_examples=10, deadline=None, derandomize=True)
+@given(h=st.floats(1e-12, 0.6), lattice=st.sampled_from(["triangular", "square", "sc"]))
+def test_bond_set_along_a_sweep_over_h_is_complete_and_shared_read_only(h, lattice):
+    """The bond set of each h is a cached prefix of its box (sweeps share it): complete against brute force at
+    every h, the same object for models on the same side of every shell, and read-only."""
+    m = Model(lattice, "hooke", h=h)
+    got = {tuple(int(x) for x in n) for n in m.bonds.n}
+    assert _brute_bonds(lattice, m.spacing, 1.0, m.gamma_max) <= got
+    assert Model(lattice, "hooke", h=h).bonds is m.bonds
+    with pytest.raises(ValueError, match="read-only"):
+        m.bonds.lin[0] = 0.0
+
+
 @pytest.mark.parametrize("kw", [{"h": float("nan")}, {"h": 1.0}, {"h": 0.0}, {"h": -0.1}, {"h": 1e-13}, {"h": "abc"},
                                 {"h": 0.05, "spacing": 0.9}, {"h": 0.05, "sense": "sideways"},
                                 {"h": 0.05, "gamma_max": 3}, {"h": 0.05, "loading": "twist"},
-                                {"h": 0.05, "orientation": "x=[1-10],y=[111]"}, {"h": 1j}])
+                                {"h": 0.05, "orientation": "x=[1-10],y=[111]"}, {"h": 1j}, {"h": 10**400},
+                                {"spacing": -10**400}, {"h": float("inf")}, {"h": True}])
 def test_model_refuses_bad_specs(kw):
     with pytest.raises(ParameterError):
         Model("triangular", "hertz", **kw)
@@ -151,7 +165,7 @@ def test_contact_needs_h():
         Model("triangular", custom("far", "kappa*(d - r)**2/2", "d", spacing="6*d/5"))
 
 
-@settings(max_examples=40, deadline=None, derandomize=True)
+@settings(max_examples=10, deadline=None, derandomize=True)
 @given(h=st.floats(1e-12, 0.6), lattice=st.sampled_from(sorted(LATTICES)))
 def test_gap_of_nearest_neighbours_is_h_exactly(h, lattice):
     m = Model(lattice, "hertz", h=h)

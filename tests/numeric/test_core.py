@@ -141,3 +141,37 @@ def test_bad_strain(bad):
 def test_bad_wave_vectors(bad):
     with pytest.raises(ParameterError, match="k"):
         omega2(Model("triangular", "hertz", h=0.05), bad, 0.0)
+
+
+# ------------------------------------------------------------------ the exact 2D direction search
+def _random_T(rng, kind):
+    """A 2D tensor T_jl,ik (symmetric in (j, l) and in (i, k)): generic, or with det(phi) of degree 1 or flat."""
+    T = rng.standard_normal((2, 2, 2, 2))
+    T = T + T.transpose(1, 0, 2, 3)
+    T = T + T.transpose(0, 1, 3, 2)
+    if kind == "isotropic":  # Lambda_2(u) = a 1 + b u u^T: det constant in phi
+        a, b = rng.uniform(0.5, 2, 2)
+        T = np.einsum("jl,ik->jlik", np.eye(2), a * np.eye(2)) + b / 2 * (np.einsum("ji,lk->jlik", np.eye(2), np.eye(2))
+                                                                          + np.einsum("jk,li->jlik", np.eye(2), np.eye(2)))
+    return T
+
+
+@pytest.mark.parametrize("seed", range(40))
+@pytest.mark.parametrize("kind", ["generic", "isotropic"])
+def test_circle_minima_is_the_global_minimum_of_det_over_directions(seed, kind):
+    """circle_minima (roots of a quartic in e^{i phi}) against a brute-force scan of det Lambda_2(theta) on 20001
+    angles: never above the scan, and within the scan's resolution of it."""
+    from yieldphonon.numeric.longwave import circle_minima
+
+    rng = np.random.default_rng(seed)
+    T = _random_T(rng, kind)
+    phi, L = circle_minima(T[None])
+    th = np.linspace(0, np.pi, 20001)
+    U = np.stack([np.cos(th), np.sin(th)], -1)
+    dets = np.linalg.det(np.einsum("tj,tl,jlik->tik", U, U, T))
+    scale = np.abs(T).max() ** 2
+    got = np.linalg.det(L[0])
+    u = np.array([np.cos(phi[0] / 2), np.sin(phi[0] / 2)])
+    assert np.allclose(L[0], np.einsum("j,l,jlik->ik", u, u, T), atol=1e-13 * np.abs(T).max())
+    assert got <= dets.min() + 1e-12 * scale
+    assert got >= dets.min() - 1e-6 * scale

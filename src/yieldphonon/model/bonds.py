@@ -109,7 +109,6 @@ def enumerate_bonds(lattice, Q, G, spacing, cutoff, gamma_max) -> BondSet:
         Sorted by |e|, then by n.
     """
     dim = lattice.dim
-    A = lattice.primitive
     ratio = cutoff / spacing if spacing > 0 else math.inf
     if not (math.isfinite(ratio) and ratio <= MAX_CUTOFF_RATIO):
         raise ParameterError("spacing", f"spacing {spacing:g} d is too small for the cutoff {cutoff:g} d (at most "
@@ -122,29 +121,48 @@ def enumerate_bonds(lattice, Q, G, spacing, cutoff, gamma_max) -> BondSet:
     L = cutoff / (spacing * smin_F) * (1 + 1e-9)
     # e = M n with M = Q A^T, so n_i = (M^-1 e)_i and |n_i| <= |row i of M^-1| |e| < |row i of M^-1| L: the exact
     # box for any basis, however skewed (a reduced basis, as Lattice.custom gives, keeps it small)
-    Minv = np.linalg.inv(Q @ A.T)
-    nmax_i = tuple(int(math.floor(L * float(np.linalg.norm(Minv[i])) * (1 + 1e-9))) + 1 for i in range(dim))
+    rows, cell = _box_rows(lattice, Q.tobytes())
+    nmax_i = tuple(int(math.floor(L * x * (1 + 1e-9))) + 1 for x in rows)
     est = math.prod(2 * n + 1 for n in nmax_i)
-    vol_est = ratio**dim * (math.pi if dim == 2 else 4 * math.pi / 3) / abs(np.linalg.det(A)) / smin_F**dim
+    vol_est = ratio**dim * (math.pi if dim == 2 else 4 * math.pi / 3) / cell / smin_F**dim
     if vol_est / 2 > MAX_BONDS or est > 50 * MAX_BONDS * 8:
         raise ParameterError("potential", f"cutoff {cutoff:g} d at spacing {spacing:g} d gives about {vol_est / 2:.0f} "
                                           f"bond pairs (at most {MAX_BONDS})")
-    c = _candidates(lattice, Q.tobytes(), G.tobytes(), gamma_max, nmax_i)
-    # a float pre-filter on |e|, |R| >= a s_min(F) |e| (margin 1e-9), so the exact norms are taken of few candidates
-    pre = np.nonzero(np.sqrt(c["e2f"]) * spacing * smin_F < cutoff * (1 + 1e-9))[0]
-    norm2, wmin = c["norm2"][pre], c["wmin"][pre]
-    rmin = spacing * np.sqrt(norm2) * np.sqrt(np.maximum(1 + wmin, 0.0))
-    keep = rmin < cutoff * (1 + 1e-12)
-    if np.count_nonzero(keep) > MAX_BONDS:
-        raise ParameterError("potential", f"{np.count_nonzero(keep)} bond pairs inside the cutoff (at most {MAX_BONDS})")
-    if not np.any(keep):
+    key = (lattice, Q.tobytes(), G.tobytes(), gamma_max, nmax_i)
+    t = _candidates(*key)["t"]
+    # |R| >= a t_i over the path, t_i = |e_i| sqrt(1 + min w_i), ascending: the bond set at any spacing is a
+    # prefix of the box's candidates (monotone: a t_i < r_c (1 + 1e-12) holds for every i below some count)
+    count = int(np.count_nonzero(spacing * t < cutoff * (1 + 1e-12)))
+    if count > MAX_BONDS:
+        raise ParameterError("potential", f"{count} bond pairs inside the cutoff (at most {MAX_BONDS})")
+    if count == 0:
         raise ParameterError("spacing", f"no contact: no neighbour comes within the cutoff {cutoff:g} d at spacing "
                                         f"{spacing:g} d for |gamma| <= {gamma_max:g}")
-    idx = pre[keep]
+    return _prefix(*key, count)
+
+
+@lru_cache(maxsize=256)
+def _prefix(lattice, Q_bytes, G_bytes, gamma_max, nmax_i, count) -> BondSet:
+    """The bond set of the first ``count`` candidates by t, sorted by |e|, then by n (cached, read-only: a
+    sweep over h or potentials shares it)."""
+    c = _candidates(lattice, Q_bytes, G_bytes, gamma_max, nmax_i)
+    idx = c["order"][:count]
     ns, norm2 = c["n"][idx], c["norm2"][idx]
-    idx = idx[np.lexsort(tuple(ns[:, i] for i in reversed(range(dim))) + (np.round(norm2, 12),))]
-    return BondSet(n=c["n"][idx], e=c["e"][idx], norm=np.sqrt(c["norm2"][idx]), norm_minus_one=c["nm1"][idx],
-                   Ge=c["Ge"][idx], lin=c["lin"][idx], quad=c["quad"][idx])
+    idx = idx[np.lexsort(tuple(ns[:, i] for i in reversed(range(lattice.dim))) + (np.round(norm2, 12),))]
+    arrays = {"n": c["n"][idx], "e": c["e"][idx], "norm": np.sqrt(c["norm2"][idx]), "norm_minus_one": c["nm1"][idx],
+              "Ge": c["Ge"][idx], "lin": c["lin"][idx], "quad": c["quad"][idx]}
+    for v in arrays.values():
+        v.flags.writeable = False
+    return BondSet(**arrays)
+
+
+@lru_cache(maxsize=256)
+def _box_rows(lattice, Q_bytes):
+    """(|row i of (Q A^T)^-1| for each i, |det A|): the search box's half-widths per unit |e|, the cell volume."""
+    dim = lattice.dim
+    A = lattice.primitive
+    Minv = np.linalg.inv(np.frombuffer(Q_bytes).reshape(dim, dim) @ A.T)
+    return tuple(float(np.linalg.norm(Minv[i])) for i in range(dim)), abs(float(np.linalg.det(A)))
 
 
 @lru_cache(maxsize=16)
@@ -163,8 +181,9 @@ def _smin_path(G_bytes, dim, gamma_max):
 def _candidates(lattice, Q_bytes, G_bytes, gamma_max, nmax_i):
     """Every lattice vector n of the search box (one of each +-pair) with what does not depend on the spacing.
 
-    e = Q (n_i a_i), |e|^2 exactly, |e| - 1, G e, lin, quad and the minimum of w over the path, as arrays
-    (cached: a sweep over h or over potentials rebuilds the same box). Read-only.
+    e = Q (n_i a_i), |e|^2 exactly, |e| - 1, G e, lin, quad, the minimum of w over the path and the lower
+    bound t = |e| sqrt(1 + min w) of |R| / a (``t`` ascending, ``order`` the candidates in that order), as
+    arrays (cached: a sweep over h or over potentials rebuilds the same box). Read-only.
     """
     dim = lattice.dim
     Q = np.frombuffer(Q_bytes).reshape(dim, dim)
@@ -172,15 +191,16 @@ def _candidates(lattice, Q_bytes, G_bytes, gamma_max, nmax_i):
     ns = np.array([n for n in itertools.product(*(range(-m, m + 1) for m in nmax_i)) if any(n)], dtype=np.int64)
     first = ns[np.arange(ns.shape[0]), np.argmax(ns != 0, axis=1)]  # one of each pair: first nonzero positive
     ns = ns[first > 0]
-    e2f = np.einsum("bi,ij,bj->b", ns, lattice.gram_float, ns)
     e = (ns @ lattice.primitive) @ Q.T
-    out = {"n": ns, "e2f": e2f, "e": e}
-    # exact norms only for the vectors that can matter at any spacing of this box (|e| within the box's reach)
+    out = {"n": ns, "e": e}
     norm2 = lattice.norm2(ns)
     Ge = e @ G.T
     out.update(Ge=Ge, norm2=norm2, nm1=lattice.norm_minus_one(ns), lin=2 * np.einsum("bi,bi->b", e, Ge) / norm2,
                quad=np.einsum("bi,bi->b", Ge, Ge) / norm2)
     out["wmin"] = _w_min(out["lin"], out["quad"], gamma_max)
+    t = np.sqrt(norm2) * np.sqrt(np.maximum(1 + out["wmin"], 0.0))  # |R| >= a t on the path
+    out["order"] = np.argsort(t, kind="stable")
+    out["t"] = t[out["order"]]
     for v in out.values():
         v.flags.writeable = False
     return out

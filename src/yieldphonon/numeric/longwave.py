@@ -406,46 +406,48 @@ def screen(Ts, n_grid=None, polish_best=2, local_max=8):
 
 
 # ----------------------------------------------------------------------------------------------- 2D, exactly
+_ABC = np.array([[0.5, 0.0, 0.0, 0.5], [0.5, 0.0, 0.0, -0.5], [0.0, 0.5, 0.5, 0.0]])
+"""Rows (A, B, C) of Lambda_2(phi) from the flattened blocks (T_xx, T_xy, T_yx, T_yy)."""
+_FORM = np.array([[0.0, 0.0, 0.0, 0.5], [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], [0.5, 0.0, 0.0, 0.0]])
+"""p^T W q = (p_00 q_11 + p_11 q_00) / 2 - p_01 q_01: the polar form of det on flattened symmetric 2 x 2 matrices."""
+_TRIG = np.zeros((9, 5))
+_TRIG[[0, 4, 8], 0] = 1.0, 0.5, 0.5  # S_ij = form(x_i, y_j) over the basis (1, cos phi, sin phi), to
+_TRIG[[1, 3], 1] = 1.0  # (1, cos phi, sin phi, cos 2phi, sin 2phi) by cos^2 = (1 + cos 2phi) / 2, ...
+_TRIG[[2, 6], 2] = 1.0
+_TRIG[[4, 8], 3] = 0.5, -0.5
+_TRIG[[5, 7], 4] = 0.5
+
+
 def circle_coefficients(T):
     """Lambda_2(phi) = A + B cos phi + C sin phi (phi = 2 theta) for 2D tensors T (..., 2, 2, 2, 2).
 
-    Returns (A, B, C), each shape (..., 2, 2): A = (T_xx + T_yy)/2, B = (T_xx - T_yy)/2,
-    C = (T_xy + T_yx)/2, with T_jl the 2 x 2 block T[..., j, l, :, :].
+    Returns X (..., 3, 2, 2) = (A, B, C): A = (T_xx + T_yy)/2, B = (T_xx - T_yy)/2, C = (T_xy + T_yx)/2,
+    with T_jl the 2 x 2 block T[..., j, l, :, :].
     """
-    Txx, Tyy = T[..., 0, 0, :, :], T[..., 1, 1, :, :]
-    Txy = 0.5 * (T[..., 0, 1, :, :] + T[..., 1, 0, :, :])
-    return 0.5 * (Txx + Tyy), 0.5 * (Txx - Tyy), Txy
+    lead = T.shape[:-4]
+    return (_ABC @ T.reshape(lead + (4, 4))).reshape(lead + (3, 2, 2))
 
 
-def _det_trig(A, B, C, A2=None, B2=None, C2=None):
+def _det_trig(X, Y=None):
     """Trigonometric coefficients (..., 5) of det Lambda_2(phi) = d0 + d1 cos phi + d2 sin phi + d3 cos 2phi + d4 sin 2phi.
 
-    With a second triple (A2, B2, C2), those of the symmetric bilinear form
-    (X_00 Y_11 + X_11 Y_00 - 2 X_01 Y_01) / 2 of X = A + B cos phi + C sin phi and Y = A2 + ...
-    (det is the form of X with itself; its derivative along Y is twice it).
+    ``X`` (..., 3, 2, 2) are the (A, B, C) of :func:`circle_coefficients`. With a second triple ``Y``, those of
+    the symmetric bilinear form (X_00 Y_11 + X_11 Y_00 - 2 X_01 Y_01) / 2 of X(phi) and Y(phi) (det is the form
+    of X with itself; its derivative along Y is twice it).
     """
-    if A2 is None:
-        A2, B2, C2 = A, B, C
-    X, Y = (A, B, C), (A2, B2, C2)
-
-    def p(i, j):  # coefficient product x_i y_j symmetrised: (X_00 Y_11 + X_11 Y_00 - 2 X_01 Y_01) / 2
-        x, y = X[i], Y[j]
-        return 0.5 * (x[..., 0, 0] * y[..., 1, 1] + x[..., 1, 1] * y[..., 0, 0] - 2 * x[..., 0, 1] * y[..., 0, 1])
-
-    s00, s11, s22 = p(0, 0), p(1, 1), p(2, 2)
-    d0 = s00 + 0.5 * (s11 + s22)
-    d1 = p(0, 1) + p(1, 0)
-    d2 = p(0, 2) + p(2, 0)
-    d3 = 0.5 * (s11 - s22)
-    d4 = 0.5 * (p(1, 2) + p(2, 1))
-    return np.stack([d0, d1, d2, d3, d4], -1)
+    lead = X.shape[:-3]
+    P = X.reshape(lead + (3, 4))
+    Q = P if Y is None else Y.reshape(lead + (3, 4))
+    S = (P @ _FORM) @ np.swapaxes(Q, -1, -2)  # (..., 3, 3)
+    return S.reshape(lead + (9,)) @ _TRIG
 
 
 def circle_minima(T):
     """The global minimum over directions of det Lambda_2 in 2D, for a stack of tensors, without a grid.
 
-    The stationary points of det(phi) = d0 + d1 cos phi + d2 sin phi + d3 cos 2phi + d4 sin 2phi are the
-    unit-modulus roots z = e^{i phi} of (2 d4 + 2i d3) z^4 + (d2 + i d1) z^3 + (d2 - i d1) z + 2 d4 - 2i d3;
+    The stationary points of det(phi) = d0 + Re(q1 z + q2 z^2), z = e^{i phi}, q1 = d1 - i d2, q2 = d3 - i d4
+    (d0 + d1 cos phi + d2 sin phi + d3 cos 2phi + d4 sin 2phi) are the unit-modulus roots of
+    c4 z^4 + c3 z^3 + c1 z + c0 with (c4, c3, c1, c0) = (2i q2, i q1, -i conj(q1), -2i conj(q2));
     det is evaluated at the angle of every root (complex roots give upper bounds, the real ones the
     stationary values) and at phi = 0 (a flat det), and the lowest is kept.
 
@@ -460,35 +462,36 @@ def circle_minima(T):
     L : ndarray, shape (n, 2, 2)
         Lambda_2 there.
     """
-    A, B, C = circle_coefficients(T)
-    dc = _det_trig(A, B, C)
-    d1, d2, d3, d4 = dc[:, 1], dc[:, 2], dc[:, 3], dc[:, 4]
+    X = circle_coefficients(T)
+    dc = _det_trig(X)
     n = len(dc)
-    coef = np.stack([2 * d4 + 2j * d3, d2 + 1j * d1, np.zeros(n), d2 - 1j * d1, 2 * d4 - 2j * d3], -1)
-    lead = np.abs(coef[:, 0])
-    size = np.abs(coef).max(axis=1)
-    phis = [np.zeros(n)]
-    quartic = lead > 1e-14 * size
-    if quartic.any():
-        c = coef[quartic] / coef[quartic, :1]
-        comp = np.zeros((len(c), 4, 4), dtype=complex)
-        comp[:, 0, :] = -c[:, 1:]
+    q1 = dc[:, 1] - 1j * dc[:, 2]  # det = d0 + Re(q1 z + q2 z^2) at z = e^{i phi}
+    q2 = dc[:, 3] - 1j * dc[:, 4]
+    lead = 2 * np.abs(q2)
+    quartic = lead > 1e-14 * np.maximum(lead, np.abs(q1))
+    allq = bool(quartic.all())
+    Z = np.ones((n, 5 if allq else 7), dtype=complex)  # column 0: phi = 0 (a flat det)
+    if allq or quartic.any():  # the monic quartic z^4 + (c3 z^3 + c1 z + c0) / c4, by its companion matrix
+        a1, a2 = (q1, q2) if allq else (q1[quartic], q2[quartic])
+        c4, c3, c1, c0 = 2j * a2, 1j * a1, -1j * np.conj(a1), -2j * np.conj(a2)
+        comp = np.zeros((len(c4), 4, 4), dtype=complex)
+        comp[:, 0, 0], comp[:, 0, 2], comp[:, 0, 3] = -c3 / c4, -c1 / c4, -c0 / c4
         comp[:, 1, 0] = comp[:, 2, 1] = comp[:, 3, 2] = 1.0
-        z = np.linalg.eigvals(comp)
-        ph = np.zeros((n, 4))
-        ph[quartic] = np.angle(z)
-        phis += list(ph.T)
-    if (~quartic).any():  # det has no cos 2phi, sin 2phi: its extrema are at atan2(d2, d1) + pi
-        ph = np.arctan2(d2, d1) + np.pi
-        phis.append(np.where(quartic, 0.0, ph))
-        phis.append(np.where(quartic, 0.0, ph - np.pi))
-    P = np.stack(phis, -1)  # (n, k)
-    cp, sp_ = np.cos(P), np.sin(P)
-    vals = (dc[:, :1] + d1[:, None] * cp + d2[:, None] * sp_ + d3[:, None] * np.cos(2 * P) + d4[:, None] * np.sin(2 * P))
-    best = np.argmin(vals, axis=1)
-    phi = P[np.arange(n), best]
-    L = A + B * np.cos(phi)[:, None, None] + C * np.sin(phi)[:, None, None]
-    return np.mod(phi, 2 * np.pi), L
+        z = np.linalg.eigvals(comp)  # none is 0: their product has modulus |c0 / c4| = 1
+        if allq:
+            Z[:, 1:] = z / np.abs(z)  # the angles of the roots (complex roots give upper bounds, the real ones the values)
+        else:
+            Z[quartic, 1:5] = z / np.abs(z)
+    if not allq:  # det has no cos 2phi, sin 2phi: its extrema are at atan2(d2, d1) + pi
+        w = -np.conj(q1[~quartic])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            w = np.where(w != 0, w / np.abs(w), 1.0)
+        Z[~quartic, 5], Z[~quartic, 6] = w, -w
+    vals = dc[:, :1] + (q1[:, None] * Z + q2[:, None] * Z * Z).real
+    z = Z[np.arange(n), np.argmin(vals, axis=1)]
+    c, s_ = z.real, z.imag
+    L = X[:, 0] + X[:, 1] * c[:, None, None] + X[:, 2] * s_[:, None, None]
+    return np.mod(np.angle(z), 2 * np.pi), L
 
 
 def circle_min_lambda(T):
@@ -503,26 +506,15 @@ def circle_min_lambda(T):
     return w[:, 0], np.stack([np.cos(th), np.sin(th)], -1), w
 
 
-def _trig_scalar(X, Y):
-    """:func:`_det_trig` of two (A, B, C) triples of 2 x 2 nested lists (Python floats: one strain, no array overhead)."""
-    def p(x, y):
-        return 0.5 * (x[0][0] * y[1][1] + x[1][1] * y[0][0] - 2 * x[0][1] * y[0][1])
-
-    s11, s22 = p(X[1], Y[1]), p(X[2], Y[2])
-    return (p(X[0], Y[0]) + 0.5 * (s11 + s22), p(X[0], Y[1]) + p(X[1], Y[0]), p(X[0], Y[2]) + p(X[2], Y[0]),
-            0.5 * (s11 - s22), 0.5 * (p(X[1], Y[2]) + p(X[2], Y[1])))
-
-
 def circle_local(T, Tp, u):
     """The 2D analogue of :func:`local_expansion` for det Lambda_2 (trigonometric coefficients, exact).
 
     det(theta) and its theta-derivatives at u = (cos theta, sin theta), and their strain derivatives
     from dT/dgamma: (f, g (1,), H (1, 1), f_gamma, g_gamma (1,), basis (2, 1)), s = the change of theta.
     """
-    X = [m.tolist() for m in circle_coefficients(T)]
-    Y = [m.tolist() for m in circle_coefficients(Tp)]
-    dc = _trig_scalar(X, X)
-    ec = [2 * x for x in _trig_scalar(X, Y)]
+    X = circle_coefficients(T)
+    dc = _det_trig(X).tolist()
+    ec = (2 * _det_trig(X, circle_coefficients(Tp))).tolist()
     th = math.atan2(u[1], u[0])
     ph = 2 * th
     c, s_, c2, s2 = math.cos(ph), math.sin(ph), math.cos(2 * ph), math.sin(2 * ph)

@@ -307,10 +307,11 @@ def _scan(E, model):
     if d == 2:
         # det Lambda_2(phi) >= d0 - |(d1, d2)| - |(d3, d4)| and tr >= t0 - |(t1, t2)|: both > 0 certify E > 0
         # (rigorously, and tighter than Weyl's bound); the rest, with the rest state, in one exact batch
-        A, B, C = circle_coefficients(Ts)
-        dc = _det_trig(A, B, C)
-        tr0 = A[:, 0, 0] + A[:, 1, 1]
-        tr_min = tr0 - np.hypot(B[:, 0, 0] + B[:, 1, 1], C[:, 0, 0] + C[:, 1, 1])
+        X = circle_coefficients(Ts)
+        dc = _det_trig(X)
+        tr = X[:, :, 0, 0] + X[:, :, 1, 1]  # tr Lambda_2 = tr A + tr B cos phi + tr C sin phi
+        tr0 = tr[:, 0]
+        tr_min = tr0 - np.hypot(tr[:, 1], tr[:, 2])
         lb = dc[:, 0] - np.hypot(dc[:, 1], dc[:, 2]) - np.hypot(dc[:, 3], dc[:, 4])
         certified = (lb > 0) & (tr_min > 0)
         vals[certified] = lb[certified] / tr0[certified]  # lower bounds of E (lambda_min >= det / tr)
