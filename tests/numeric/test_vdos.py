@@ -19,6 +19,7 @@ from yieldphonon.model import Model
 from yieldphonon.numeric.geometry import bond_arrays, bond_blocks
 from yieldphonon.numeric.vdos import KGrid, LogBins, vdos
 from yieldphonon.numeric.vdos import grid as G
+from yieldphonon.numeric.vdos import histogram as H
 from yieldphonon.numeric.vdos.bins import default_range
 from yieldphonon.numeric.vdos.grid import bond_matrix
 from yieldphonon.numeric.vdos.histogram import histogram_counts
@@ -458,6 +459,61 @@ def test_progress_reports_fractions_and_stops_on_interrupt():
     with pytest.raises(KeyboardInterrupt):
         vdos(paper(), 0.0, cells=2000, chunk=4096, backend="numpy", progress=stop)
     assert len(calls) == 1
+
+
+@pytest.mark.parametrize("threads", [2, 3])
+def test_threads_give_the_same_counts(threads):
+    """Blocks counted on several threads (each its own buffers and counts) give exactly the serial counts, in
+    2D and in 3D (where undecided points are recounted), near yield and past it."""
+    cases = ((paper(), (41, 37), 0.1114), (paper(), 30, 0.125), (fcc(), (7, 8, 9), 0.05),
+             (fcc(orientation="x=[1-10],y=[111]"), 8, 0.115))
+    for model, S, gamma in cases:
+        grid = KGrid(model, S)
+        Kf = bond_matrix(model, gamma)
+        bins = LogBins(math.log(0.01), math.log(4.0), 29)
+        ref = histogram_counts(grid, Kf, bins, chunk=50, threads=1)
+        got = histogram_counts(grid, Kf, bins, chunk=50, threads=threads)
+        np.testing.assert_array_equal(got.slots, ref.slots)
+        assert (got.negative, got.zero, got.recomputed) == (ref.negative, ref.zero, ref.recomputed)
+
+
+def test_threads_progress_is_serialised_and_a_callback_interrupt_stops_every_thread():
+    seen = []
+    r1 = vdos(paper(), 0.0, cells=300, chunk=1000, backend="numpy", progress=seen.append, threads=2)
+    assert len(seen) > 20 and all(b >= a for a, b in zip(seen, seen[1:])) and seen[-1] == pytest.approx(1.0)
+    r2 = vdos(paper(), 0.0, cells=300, chunk=1000, backend="numpy", threads=1)
+    np.testing.assert_array_equal(r1.counts, r2.counts)
+    calls = []
+
+    def stop(f):
+        calls.append(f)
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        vdos(paper(), 0.0, cells=2000, chunk=4096, backend="numpy", progress=stop, threads=2)
+    assert len(calls) == 1
+
+
+def test_an_error_in_a_counting_thread_is_raised_and_stops_the_others(monkeypatch):
+    calls = []
+    orig = H._Block2.count
+
+    def failing(self, *a, **kw):
+        calls.append(1)
+        if len(calls) == 3:
+            raise MemoryError("block 3")
+        return orig(self, *a, **kw)
+
+    monkeypatch.setattr(H._Block2, "count", failing)
+    with pytest.raises(MemoryError, match="block 3"):
+        vdos(paper(), 0.0, cells=2000, chunk=4096, backend="numpy", threads=2)
+    assert len(calls) < 20  # of ~490 blocks: the other thread stopped at its next block
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, "2", True, 10**6])
+def test_threads_refuses_bad_values(bad):
+    with pytest.raises(ParameterError, match="threads"):
+        vdos(paper(), 0.0, cells=20, threads=bad)
 
 
 @pytest.mark.slow  # a fresh interpreter; with a cold numba cache it compiles the 3D kernel (~25 s)

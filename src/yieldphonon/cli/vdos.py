@@ -41,6 +41,8 @@ def register(sub):
     p.add_argument("--bins", type=integer("--bins", 2, 10**6), default=200, help="logarithmic bins")
     p.add_argument("--backend", choices=("auto", "numpy", "numba"), default="auto",
                    help="histogram engine (numba: the optional compiled path)")
+    p.add_argument("--threads", type=integer("--threads", 1, 256), default=None,
+                   help="threads of the NumPy histogram (default: the cores available, at most 4)")
     p.add_argument("--law", choices=("auto", "near-yield", "none"), default="auto",
                    help="compare with D ~ C omega^(d-3/2) (auto: with --dgamma)")
     add_output_args(p, "write omega_edges, omega, D, counts")
@@ -69,7 +71,7 @@ def run(args):
             law = (ny.vdos_C, ny.vdos_exponent)
         with bar("vdos", quiet=args.quiet or args.json) as progress:
             r = vdos(model, st.gamma, cells=cells, method=args.method, bins=args.bins, backend=args.backend,
-                     law=law, progress=progress)
+                     law=law, progress=progress, threads=args.threads)
     s = r.summary()
     s["dgamma"] = st.dgamma
     s["warnings"] = list(st.warnings) + list(s.get("warnings", []))

@@ -132,7 +132,7 @@ def _vdos_exponent(model, n, cells, dgamma, method, bins):
     from yieldphonon.numeric.vdos import vdos
 
     st = resolve_strain(model, dgamma=dgamma)
-    v = vdos(model, st.gamma, cells=cells, method=method, bins=bins)
+    v = vdos(model, st.gamma, cells=cells, method=method, bins=bins, threads=1)  # the workers are the parallelism
     p = v.low_omega_exponent
     return {"low_omega_exponent": math.nan if p is None else float(p), "gamma": float(st.gamma),
             "negative_modes": int(v.negative_modes)}

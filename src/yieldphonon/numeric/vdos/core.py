@@ -120,7 +120,7 @@ def _resolve_backend(backend, method, dim, k_points):
 
 
 def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, omega_range=None, fit_range=None,
-         backend="auto", law=None, progress=None, chunk=None, half_zone=True) -> VDOS:
+         backend="auto", law=None, progress=None, chunk=None, half_zone=True, threads=None) -> VDOS:
     """D(omega) of the periodic supercell ``cells`` of ``model`` at strain ``gamma`` (Fig. 3d, eqmain:analytical_vdos).
 
     Parameters
@@ -156,6 +156,9 @@ def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, ome
         k-points (cells) per block; memory is O(chunk) whatever the supercell.
     half_zone : bool
         Use omega(k) = omega(-k) (halves the work; False for testing).
+    threads : int, optional
+        Threads of the NumPy histogram (default: the cores this process may use, at most 4; 1 inside a sweep,
+        whose workers are the parallelism). The counts do not depend on it.
 
     Returns
     -------
@@ -186,6 +189,8 @@ def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, ome
     law = _check_law(law)
     if chunk is not None:
         chunk = check_int("chunk", chunk, minimum=1, maximum=MAX_CHUNK)
+    if threads is not None:
+        threads = check_int("threads", threads, minimum=1, maximum=256)
     grid = KGrid(model, DEFAULT_CELLS[d] if cells is None else cells, name="cells")
     be = _resolve_backend(backend, method, d, grid.total)
     if chunk is None:
@@ -215,7 +220,8 @@ def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, ome
 
         c = numba_backend.histogram_counts(grid, Kf, lb, half_zone=half_zone, chunk=chunk, progress=prog(0.0, split))
     else:
-        c = _hist.histogram_counts(grid, Kf, lb, half_zone=half_zone, chunk=chunk, progress=prog(0.0, split))
+        c = _hist.histogram_counts(grid, Kf, lb, half_zone=half_zone, chunk=chunk, progress=prog(0.0, split),
+                                   threads=threads)
     if method == "histogram":
         slots = c.slots.astype(float)
     else:

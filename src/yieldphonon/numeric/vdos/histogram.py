@@ -28,6 +28,8 @@ are those of the accurate kernel.
 from __future__ import annotations
 
 import math
+import os
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,10 +39,13 @@ from yieldphonon.numeric.vdos.bins import LogBins, _square
 from yieldphonon.numeric.vdos.blockeig import EPS, Eig3Work, eig2_fix, eig2_inplace, eig3_inplace, sum_margin
 from yieldphonon.numeric.vdos.grid import KGrid, LambdaBlocks, Rect, lambda_entries_at
 
-__all__ = ["Counts", "histogram_counts", "count_rects", "recount_points", "CHUNK", "LANES"]
+__all__ = ["Counts", "histogram_counts", "count_rects", "recount_points", "default_threads", "CHUNK", "LANES",
+           "MAX_THREADS"]
 
 CHUNK = 65536
-"""Points per block of the NumPy path (buffers ~ 200 chunk bytes in 3D: ~13 MB)."""
+"""Points per block of the NumPy path (buffers ~ 200 chunk bytes in 3D: ~13 MB, per thread)."""
+MAX_THREADS = 4
+"""Most threads of the NumPy histogram by default (the blocks are memory-bound beyond a few)."""
 _LOG2 = math.log(2.0)
 
 
@@ -225,7 +230,18 @@ class _Block3:
         c.slots += cnt * w if w != 1 else cnt
 
 
-def histogram_counts(grid: KGrid, Kf, bins: LogBins, *, half_zone=True, chunk=CHUNK, progress=None) -> Counts:
+def default_threads(blocks):
+    """Threads of the NumPy histogram for ``blocks`` blocks: the cores this process may use, at most
+    :data:`MAX_THREADS`, one block each at least (NumPy releases the GIL inside the ufuncs of a block)."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # not on Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, MAX_THREADS, blocks // 2))
+
+
+def histogram_counts(grid: KGrid, Kf, bins: LogBins, *, half_zone=True, chunk=CHUNK, progress=None,
+                     threads=None) -> Counts:
     """Mode counts of the supercell on ``bins`` (NumPy path).
 
     Parameters
@@ -240,6 +256,9 @@ def histogram_counts(grid: KGrid, Kf, bins: LogBins, *, half_zone=True, chunk=CH
         Points per block.
     progress : callable, optional
         Called after each block with the fraction of k-points done (0..1].
+    threads : int, optional
+        Threads counting blocks side by side (default :func:`default_threads`); the counts are integers,
+        the same for any number of threads.
 
     Returns
     -------
@@ -247,11 +266,66 @@ def histogram_counts(grid: KGrid, Kf, bins: LogBins, *, half_zone=True, chunk=CH
     """
     plan = grid.plan(half_zone=half_zone)
     total = sum(e - s for s, e, _ in plan)
-    return count_rects(grid, Kf, bins, grid.rectangles(plan, chunk), chunk=chunk, progress=progress, total=total)
+    R, C = grid.max_rect(chunk)
+    rects = [r for big in grid.rectangles(plan, chunk) for r in _cut(big, R, C)]
+    n = default_threads(len(rects)) if threads is None else threads
+    if n <= 1:
+        return count_rects(grid, Kf, bins, rects, chunk=chunk, progress=progress, total=total)
+    return _count_threaded(grid, Kf, bins, rects, n, chunk, progress, total)
 
 
-def count_rects(grid: KGrid, Kf, bins: LogBins, rects, *, chunk=CHUNK, progress=None, total=None) -> Counts:
-    """Mode counts of the k-points of ``rects`` (an iterable of :class:`Rect`, each cut to at most ``chunk`` points)."""
+def _count_threaded(grid, Kf, bins, rects, n, chunk, progress, total):
+    """:func:`count_rects` on ``n`` threads, each with its own buffers and counts over every n-th block; a
+    Ctrl-C (or an error) in any of them stops the others at their next block."""
+    from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
+
+    stop = threading.Event()
+    lock = threading.Lock()
+    done = [0]
+
+    def tick(size):
+        with lock:  # one caller at a time (a progress bar need not be thread-safe)
+            if stop.is_set():
+                raise _Stopped
+            done[0] += size
+            if progress is not None:
+                try:
+                    progress(done[0] / total)
+                except BaseException:  # a callback's KeyboardInterrupt stops every thread, as in the serial loop
+                    stop.set()
+                    raise
+
+    ex = ThreadPoolExecutor(n, thread_name_prefix="yieldphonon-vdos")
+    futs = [ex.submit(count_rects, grid, Kf, bins, rects[i::n], chunk=chunk, tick=tick) for i in range(n)]
+    try:
+        while True:  # a timeout, so that Ctrl-C reaches this thread while the others count
+            finished, running = wait(futs, timeout=0.1, return_when=FIRST_EXCEPTION)
+            errors = sorted((f.exception() for f in finished if f.exception() is not None),
+                            key=lambda e: isinstance(e, _Stopped))  # the cause first, not a stopped thread
+            if errors:
+                stop.set()
+                raise errors[0]
+            if not running:
+                break
+        c = Counts.empty(bins)
+        for f in futs:
+            c.add(f.result())
+        return c
+    finally:
+        stop.set()
+        ex.shutdown(wait=True)
+
+
+class _Stopped(Exception):
+    """A counting thread was told to stop (another failed, or Ctrl-C)."""
+
+
+def count_rects(grid: KGrid, Kf, bins: LogBins, rects, *, chunk=CHUNK, progress=None, total=None,
+                tick=None) -> Counts:
+    """Mode counts of the k-points of ``rects`` (an iterable of :class:`Rect`, each cut to at most ``chunk`` points).
+
+    ``progress(fraction)`` after each block (with ``total`` the k-points of the whole job), or ``tick(size)``.
+    """
     R, C = grid.max_rect(chunk)
     lb = LambdaBlocks(grid, Kf, R, C)
     ent, work = lb.scratch(R * C)
@@ -270,6 +344,8 @@ def count_rects(grid: KGrid, Kf, bins: LogBins, rects, *, chunk=CHUNK, progress=
                 if pending:
                     _flush(grid, Kf, bins, c, pending)
             done += rect.size
+            if tick is not None:
+                tick(rect.size)
             if progress is not None and total:
                 progress(done / total)
     return c
