@@ -191,3 +191,25 @@ def test_h_as_float_and_as_decimal_are_different_models_for_the_caches():
     with mp.workdps(35):
         assert bond_arrays_mp(b, 35).deficit == mp.mpf("0.05") != bond_arrays_mp(a, 35).deficit
         assert bond_arrays_mp(a, 35).deficit == mp.mpf(0.05)
+
+
+@pytest.mark.parametrize("lattice,kw", [("triangular", {"h": 0.05}), ("fcc", {"h": 0.05, "orientation": "x=[1-10],y=[111]"})])
+def test_model_is_immutable_and_with_keeps_the_public_class(lattice, kw):
+    """A model is a value (its hash keys every cache): assignment, deletion and in-place changes of its arrays are
+    refused, and with_() builds another of the same class (yieldphonon.Model compiles a user potential)."""
+    import yieldphonon as yp
+
+    m = yp.Model(lattice, "hertz", **kw)
+    key, h = m.key, hash(m)
+    for name in ("h", "spacing", "bonds", "potential", "gamma_max", "new_attribute"):
+        with pytest.raises(AttributeError, match="immutable"):
+            setattr(m, name, 0.1)
+    with pytest.raises(AttributeError, match="immutable"):
+        del m.h
+    for arr in (m.bonds.e, m.bonds.lin, m.bonds.n, m.orientation.Q, m.loading.G, m.lattice.primitive):
+        with pytest.raises(ValueError, match="read-only"):
+            arr[(0,) * arr.ndim] = 7.0
+    assert (m.key, hash(m)) == (key, h)
+    m2 = m.with_(h=0.06)
+    assert type(m2) is yp.Model and m2.h == 0.06 and m.h == 0.05 and m2 != m
+    assert type(Model(lattice, "hertz", **kw).with_(sense="negative")) is Model

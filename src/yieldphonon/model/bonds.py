@@ -32,6 +32,7 @@ from functools import lru_cache
 import numpy as np
 
 from yieldphonon.errors import ParameterError
+from yieldphonon.model.values import read_only
 
 __all__ = ["BondSet", "enumerate_bonds", "MAX_BONDS", "MAX_CUTOFF_RATIO"]
 
@@ -151,9 +152,7 @@ def _prefix(lattice, Q_bytes, G_bytes, gamma_max, nmax_i, count) -> BondSet:
     idx = idx[np.lexsort(tuple(ns[:, i] for i in reversed(range(lattice.dim))) + (np.round(norm2, 12),))]
     arrays = {"n": c["n"][idx], "e": c["e"][idx], "norm": np.sqrt(c["norm2"][idx]), "norm_minus_one": c["nm1"][idx],
               "Ge": c["Ge"][idx], "lin": c["lin"][idx], "quad": c["quad"][idx]}
-    for v in arrays.values():
-        v.flags.writeable = False
-    return BondSet(**arrays)
+    return BondSet(**{k: read_only(v) for k, v in arrays.items()})
 
 
 @lru_cache(maxsize=256)
@@ -202,5 +201,5 @@ def _candidates(lattice, Q_bytes, G_bytes, gamma_max, nmax_i):
     out["order"] = np.argsort(t, kind="stable")
     out["t"] = t[out["order"]]
     for v in out.values():
-        v.flags.writeable = False
+        read_only(v)
     return out

@@ -26,6 +26,7 @@ import numpy as np
 
 from yieldphonon.errors import ParameterError
 from yieldphonon.expressions import Expr, evaluate, exact_surd, parse, surd_mul, surd_text
+from yieldphonon.model.values import read_only as _read_only
 
 __all__ = ["Lattice", "LATTICES", "get_lattice"]
 
@@ -63,7 +64,7 @@ class Lattice:
     @cached_property
     def primitive(self) -> np.ndarray:
         """Primitive vectors as floats, shape (dim, dim), rows a_i."""
-        return np.array([[evaluate(x) for x in row] for row in self.vectors])
+        return _read_only(np.array([[evaluate(x) for x in row] for row in self.vectors]))
 
     @cached_property
     def gram_float(self) -> np.ndarray:

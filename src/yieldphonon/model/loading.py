@@ -23,6 +23,7 @@ import numpy as np
 
 from yieldphonon.errors import ParameterError
 from yieldphonon.expressions import evaluate, parse
+from yieldphonon.model.values import read_only as _read_only
 
 __all__ = ["Loading", "parse_loading", "SENSES"]
 
@@ -48,7 +49,7 @@ class Loading:
     @cached_property
     def G(self) -> np.ndarray:
         """G as floats, shape (dim, dim)."""
-        return np.array([[evaluate(x) for x in row] for row in self.G_exact])
+        return _read_only(np.array([[evaluate(x) for x in row] for row in self.G_exact]))
 
     @property
     def dim(self):

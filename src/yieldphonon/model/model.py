@@ -99,6 +99,18 @@ class Model:
         if not np.any(self.bonds.norm_minus_one == 0) and pot.is_contact:
             raise ParameterError("lattice", "no nearest-neighbour bond found")
         check_potential(self)
+        object.__setattr__(self, "_frozen", True)
+
+    def __setattr__(self, name, value):
+        if self.__dict__.get("_frozen"):
+            raise AttributeError(f"a Model is immutable (it is a value: equality, hash and the caches depend on "
+                                 f"it); build another with model.with_({name}=...)")
+        object.__setattr__(self, name, value)
+
+    def __delattr__(self, name):
+        if self.__dict__.get("_frozen"):
+            raise AttributeError("a Model is immutable")
+        object.__delattr__(self, name)
 
     # ----------------------------------------------------------------- derived
     @property
@@ -163,7 +175,7 @@ class Model:
         if "h" in changes:
             spec.pop("spacing", None)
         spec.update(changes)
-        return Model(**spec)
+        return type(self)(**spec)  # yieldphonon.Model stays one (it compiles a user potential)
 
     def spec(self) -> dict:
         """The keyword arguments that rebuild this model."""

@@ -36,6 +36,7 @@ import numpy as np
 
 from yieldphonon.errors import ParameterError
 from yieldphonon.expressions import Expr, evaluate, parse, parse_number
+from yieldphonon.model.values import read_only as _read_only
 
 __all__ = ["Orientation", "parse_orientation", "ORTHO_TOL"]
 
@@ -69,7 +70,7 @@ class Orientation:
     @cached_property
     def Q(self) -> np.ndarray:
         """The rotation as floats, shape (dim, dim)."""
-        return np.array([[evaluate(x) for x in row] for row in self.matrix])
+        return _read_only(np.array([[evaluate(x) for x in row] for row in self.matrix]))
 
     @cached_property
     def key(self) -> tuple:
