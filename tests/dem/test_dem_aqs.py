@@ -19,6 +19,7 @@ from yieldphonon.dem.aqs import relax
 from yieldphonon.dem.cell import build_cell
 from yieldphonon.dem.pairs import PairSystem
 from yieldphonon.model import Model
+from yieldphonon.errors import ParameterError
 from yieldphonon.numeric.elastic import stress
 from yieldphonon.numeric.lattice import lattice_yield
 
@@ -134,3 +135,10 @@ def test_progress_bar_and_callback(capsys):
     run_dem(PAPER, gamma_start=0.1, gamma_end=0.102, progress=True)
     out, err = capsys.readouterr()
     assert out == "" and "aqs" in err
+    # what the command line asks for: a bar only on a terminal (pytest's stderr is not one), no frames in a log
+    run_dem(PAPER, gamma_start=0.1, gamma_end=0.102, progress="tty")
+    out, err = capsys.readouterr()
+    assert out == "" and "aqs" not in err and "\r" not in err
+    for bad in ("yes", np.array([1.0]), 3):
+        with pytest.raises(ParameterError, match="progress"):
+            run_dem(PAPER, gamma_start=0.1, gamma_end=0.102, progress=bad)

@@ -83,7 +83,7 @@ def run(args):
 
     kw = dict(engine=args.engine, cells=cells, gamma_start=args.gamma_start, gamma_end=args.gamma_end,
               rate=args.rate, np=args.np, resume=args.resume, restart_dir=args.restart_dir,
-              progress=not (args.quiet or args.json), seed=args.seed)
+              progress=None if (args.quiet or args.json) else "tty", seed=args.seed)
     params = {k: v for k, v in kw.items() if k != "progress"}
     with flags({"cells": "--N" if args.cells is None else "--cells", "gamma_start": "--gamma-start",
                 "gamma_end": "--gamma-end", "restart_dir": "--restart-dir", "np": "--np", "model": "--potential",

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 HELP = """Reports.
 
   precision   work against precision: the error of gamma_c (finite N, continuum float64 and mpmath,
@@ -54,7 +56,8 @@ def run(args):
             from tqdm import tqdm
 
             if logging.getLogger("yieldphonon").getEffectiveLevel() <= logging.INFO:
-                bar = tqdm(total=len(W.SECTIONS), unit="section", desc="report precision", leave=False)
+                bar = tqdm(total=len(W.SECTIONS), unit="section", desc="report precision", leave=False,
+                           file=sys.stderr, disable=None)  # None: only on a terminal
         except ImportError:  # pragma: no cover - tqdm is in the plot extra
             bar = None
 

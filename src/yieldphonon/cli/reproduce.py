@@ -89,7 +89,7 @@ def run(args):
         check_writable(args.out, "--out", directory=True)
         say(f"reproduce: {len(names)} scene(s) at {'quick' if args.quick else 'full'} size into {args.out}")
         res = run_scenes(names, args.out, quick=args.quick, formats=args.formats, size=args.size,
-                         progress=(lambda line: None) if quiet else True, engine=args.engine, dpi=args.dpi)
+                         progress=(lambda line: None) if quiet else "tty", engine=args.engine, dpi=args.dpi)
     for r in res.results:
         say(f"{r.name}: {r.seconds:.2f} s")
     for n, why in res.stale.items():

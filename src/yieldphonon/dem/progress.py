@@ -30,7 +30,8 @@ class Monitor:
     Parameters
     ----------
     progress : None, bool or callable
-        None/False: silent; True: tqdm on stderr; callable: ``progress(info)``.
+        None/False: silent; True: tqdm on stderr; ``"tty"``: tqdm only where stderr is a terminal
+        (the command line: no bar frames in a log file); callable: ``progress(info)``.
     total : int
         Work units of the whole run.
     done : int
@@ -48,7 +49,8 @@ class Monitor:
         self.stop = False
         self._cb = progress if callable(progress) else None
         self._bar = None
-        if progress is True:
+        tty = isinstance(progress, str) and progress == "tty"
+        if progress is True or tty:
             try:
                 from tqdm import tqdm
             except ImportError:
@@ -58,7 +60,7 @@ class Monitor:
                                                  "or None") from None
 
             self._bar = tqdm(total=self.total, initial=self.done, desc=engine, unit=unit, unit_scale=True,
-                             leave=False, file=sys.stderr, dynamic_ncols=True)
+                             leave=False, file=sys.stderr, dynamic_ncols=True, disable=None if tty else False)
         self._t0 = time.perf_counter()
         self._old = None
 

@@ -107,8 +107,8 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
         interruption. If that write fails after the run, the curve goes to a
         fallback directory and :class:`~yieldphonon._io.OutputError` (with
         ``.result``) says where.
-    progress : None, bool or callable
-        tqdm bar on stderr (True) or ``progress(info)`` per chunk
+    progress : None, bool, "tty" or callable
+        tqdm bar on stderr (True; ``"tty"``: only on a terminal) or ``progress(info)`` per chunk
         (:class:`~yieldphonon.dem.progress.Monitor`).
     seed : int
         Seed of the initial random displacements.
@@ -148,8 +148,9 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
     lmp = engine == "lammps"
     np_ = check_int("np", np, minimum=1, maximum=max_ranks())
     seed = check_int("seed", seed, minimum=0, maximum=2**63 - 1)
-    if not (progress is None or isinstance(progress, bool) or callable(progress)):
-        raise ParameterError("progress", f"must be None, a bool or a callable, got {type(progress).__name__}")
+    if not (progress is None or isinstance(progress, bool) or (isinstance(progress, str) and progress == "tty")
+            or callable(progress)):
+        raise ParameterError("progress", f"must be None, a bool, 'tty' or a callable, got {type(progress).__name__}")
     if not isinstance(resume, bool):
         raise ParameterError("resume", f"must be True or False, got {resume!r}")
     noise = float(check_finite("noise", noise))

@@ -48,16 +48,19 @@ def check_names(names):
 
 
 def _progress(progress, total):
-    """(say(line), step(), close()) for progress = None, True (tqdm on stderr) or a callable taking a line."""
+    """(say(line), step(), close()) for progress = None, True (tqdm on stderr), "tty" (tqdm only where stderr is
+    a terminal; the lines still printed) or a callable taking a line."""
     import sys
 
-    if progress is True:
+    tty = isinstance(progress, str) and progress == "tty"
+    if progress is True or tty:
         try:
             from tqdm import tqdm
         except ImportError:  # pragma: no cover - tqdm is in the plot extra
             tqdm = None
         if tqdm is not None:
-            bar = tqdm(total=total, unit="scene", desc="reproduce", leave=False, file=sys.stderr)
+            bar = tqdm(total=total, unit="scene", desc="reproduce", leave=False, file=sys.stderr,
+                       disable=None if tty else False)
             return (lambda line: bar.write(line, file=sys.stderr)), (lambda: bar.update(1)), bar.close
         return (lambda line: print(line, file=sys.stderr)), (lambda: None), (lambda: None)
     if callable(progress):
@@ -82,7 +85,7 @@ def run(names=None, out_dir="reproduce", quick=False, formats=("png",), size=Non
     formats : sequence of {"png", "pdf", "svg"}
     size : (float, float), optional
         Figure size in inches for every scene (default each scene's).
-    progress : None, True or callable
+    progress : None, True, "tty" or callable
         True: a tqdm bar on stderr; a callable gets one line of text per step.
     engine : {"aqs", "lammps"}
         DEM engine of fig2b.
