@@ -92,12 +92,15 @@ def test_crystal_report_fcc():
 def test_vdos_outputs_carry_provenance(tmp_path):
     xr = pytest.importorskip("xarray")
     del xr
-    from yieldphonon.outputs import open_dataset
+    from yieldphonon.outputs import open_dataset, provenance_of
 
     f = tmp_path / "v.npz"
     out, _ = jrun("vdos", "--h", "0.05", "--dgamma", "1e-6", "--N", "400", "--out", str(f))
     ds = open_dataset(f)
-    assert ds.attrs["model"]["h"] == 0.05 and ds.attrs["parameters"]["dgamma"] == pytest.approx(1e-6, rel=1e-6)
+    prov = provenance_of(ds)
+    assert prov["model"]["h"] == 0.05 and prov["parameters"]["dgamma"] == pytest.approx(1e-6, rel=1e-6)
+    ds.to_netcdf(tmp_path / "again.nc", engine="scipy")  # attributes are strings and numbers: it round-trips
+    assert provenance_of(open_dataset(tmp_path / "again.nc"))["model"] == prov["model"]
     assert ds["D"].attrs["units"] == "1/omega" and ds["D"].dims == ("omega",)
     assert abs(float((ds["D"] * np.diff(ds["omega_edges"].values)).sum()) - out["integral"]) < 1e-12
     nc = tmp_path / "v.nc"

@@ -41,7 +41,7 @@ from yieldphonon._io import deliver
 from yieldphonon.errors import ParameterError
 
 __all__ = ["provenance", "json_safe", "dumps", "write_json", "write_arrays", "write_csv", "open_dataset", "open_table",
-           "Variable"]
+           "Variable", "netcdf_attrs", "provenance_of"]
 
 UNITS = "d = m = kappa = 1 (lengths in d, frequencies in sqrt(kappa d^(alpha-1) / m)); k includes 2 pi"
 
@@ -177,20 +177,43 @@ def write_csv(path, columns: dict, prov: dict, units: dict | None = None, name="
     return deliver(path, [("", table), (".json", _text(dumps(side, indent=1) + "\n"))], name)
 
 
+def netcdf_attrs(prov: dict) -> dict:
+    """The provenance as netCDF-safe attributes: strings and numbers only (a nested value as its JSON text,
+    None as ""), so that any Dataset the package writes or opens round-trips through ``to_netcdf``."""
+    return {k: json.dumps(v) if isinstance(v, (dict, list)) else ("" if v is None else v)
+            for k, v in json_safe(prov).items()}
+
+
+def provenance_of(ds) -> dict:
+    """The provenance of a Dataset from :func:`open_dataset` (or a file the package wrote) as nested data."""
+    out = {}
+    for k, v in ds.attrs.items():
+        if isinstance(v, str) and v[:1] in "[{":
+            try:
+                v = json.loads(v)
+            except ValueError:
+                pass
+        out[k] = v
+    return out
+
+
 def _to_xarray(variables, prov):
     try:
         import xarray as xr
     except ImportError:
         raise ParameterError("--out", "netCDF output needs xarray: pip install 'yieldphonon[xarray]'") from None
-    flat = {k: json.dumps(v) if isinstance(v, (dict, list)) else ("" if v is None else v)
-            for k, v in json_safe(prov).items()}
+    flat = netcdf_attrs(prov)
     data = {k: xr.Variable(v.dims, v.data, attrs={"units": v.units, "long_name": v.long_name})
             for k, v in variables.items()}
     return xr.Dataset(data, attrs=flat)
 
 
 def open_dataset(path):
-    """An :class:`xarray.Dataset` of an array output (.npz with its sidecar, or .nc), provenance in ``attrs``."""
+    """An :class:`xarray.Dataset` of an array output (.npz with its sidecar, or .nc), provenance in ``attrs``.
+
+    The attributes are strings and numbers (nested provenance as JSON text: :func:`provenance_of` gives it back
+    as data), so the Dataset can be written again with ``to_netcdf``.
+    """
     import xarray as xr
 
     path = os.fspath(path)
@@ -200,9 +223,7 @@ def open_dataset(path):
         side = json.load(fh)
     arrays = np.load(path)
     variables = {k: Variable(arrays[k], v["dims"], v["units"], v["long_name"]) for k, v in side["variables"].items()}
-    ds = _to_xarray(variables, side["provenance"])
-    ds.attrs = side["provenance"]
-    return ds
+    return _to_xarray(variables, side["provenance"])
 
 
 def open_table(path):

@@ -330,7 +330,7 @@ def test_save_writes_png_pdf_svg_with_metadata_and_the_data(tmp_path):
     from PIL import Image
 
     from yieldphonon import __version__
-    from yieldphonon.outputs import open_dataset
+    from yieldphonon.outputs import open_dataset, provenance_of
     from yieldphonon.scenes import fig3c, save
 
     r = fig3c(quick=True)
@@ -347,7 +347,8 @@ def test_save_writes_png_pdf_svg_with_metadata_and_the_data(tmp_path):
     svg = (tmp_path / "fig3c.svg").read_text()
     assert "<dc:title>yieldphonon fig3c" in svg and "triangular" in svg
     ds = open_dataset(tmp_path / "fig3c.npz")
-    assert ds.attrs["version"] == __version__ and ds.attrs["parameters"]["scene"] == "fig3c"
+    assert ds.attrs["version"] == __version__ and provenance_of(ds)["parameters"]["scene"] == "fig3c"
+    ds.to_netcdf(tmp_path / "fig3c_again.nc", engine="scipy")  # netCDF-safe attributes (issue 19)
     assert ds["omega_minus"].dims == ("strain", "k") and ds["k"].attrs["units"] == "1/d"
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # atomic: no temporaries
 
