@@ -24,8 +24,9 @@ import time
 
 import numpy as np
 
+from yieldphonon.model.model import FCC_ORIENTATIONS as ORIENTATIONS
+
 REFERENCE_MS = 63.0
-ORIENTATIONS = ["x=[1-10],y=[111]", "x=[11-2],y=[111]", "x=[1-10],y=[11-2]", "x=[100],y=[011]"]
 
 
 def timed(fn, args):

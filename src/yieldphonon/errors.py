@@ -120,9 +120,17 @@ def check_open_interval(name, value, lo, hi):
     return value
 
 
+H_MIN = 1e-12
+"""Smallest overlap h of a contact (the one h range of the package: H_MIN <= h < 1)."""
+
+
 def check_h(value, name="h"):
-    """The overlap parameter h of a contact potential: 0 < h < 1."""
-    return check_open_interval(name, value, 0.0, 1.0)
+    """The overlap parameter h of a contact potential: H_MIN <= h < 1 (as :class:`~yieldphonon.model.Model`)."""
+    check_finite(name, value)
+    arr = np.asarray(value, dtype=float)
+    if not np.all((arr >= H_MIN) & (arr < 1)):
+        raise ParameterError(name, f"must be in [{H_MIN:g}, 1), got {value!r}")
+    return value
 
 
 def check_positive(name, value):

@@ -14,11 +14,11 @@ otherwise (WCA and lj: 2^{1/6} d - d/10), or ``spacing=`` given.
 
 from __future__ import annotations
 
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
-from yieldphonon.errors import ParameterError, check_finite
+from yieldphonon.errors import H_MIN, ParameterError, check_finite
 from yieldphonon.model.bonds import BondSet, enumerate_bonds
 from yieldphonon.model.lattices import Lattice, get_lattice
 from yieldphonon.model.loading import Loading, parse_loading
@@ -26,12 +26,15 @@ from yieldphonon.model.orientation import Orientation, parse_orientation
 from yieldphonon.model.potentials import Potential, get_potential
 from yieldphonon.model.validity import check_potential
 
-__all__ = ["Model", "GAMMA_MAX", "H_MIN"]
+__all__ = ["Model", "GAMMA_MAX", "H_MIN", "PAPER_H", "FCC_ORIENTATIONS", "paper_model"]
 
 GAMMA_MAX = 0.6
 """Default |gamma| range of a model (bonds are enumerated over it; strains beyond are refused)."""
-H_MIN = 1e-12
-"""Smallest overlap h accepted for contacts."""
+PAPER_H = 0.05
+"""The paper's overlap."""
+FCC_ORIENTATIONS = ("x=[1-10],y=[111]", "x=[11-2],y=[111]", "x=[1-10],y=[11-2]", "x=[100],y=[011]")
+"""The README's fcc orientations: (111) sheared along [1-10] (A) and [11-2] (B), (11-2) along [1-10], the cube
+axes."""
 
 
 class Model:
@@ -302,3 +305,9 @@ def _spacing(pot, rc, h, spacing):
         raise ParameterError("potential", f"the default spacing {pot.spacing.text} of {pot.name} must be > 0, "
                                           f"got {a:g} d")
     return a, 1.0 - a, rc - a, ("default", pot.spacing)
+
+
+@lru_cache(maxsize=32)
+def paper_model(h=PAPER_H) -> Model:
+    """The paper's crystal: triangular, a bond along lab x, Hertz, simple shear, overlap ``h`` (cached)."""
+    return Model("triangular", "hertz", h=h)

@@ -43,6 +43,8 @@ import timeit
 
 import numpy as np
 
+from yieldphonon.model.model import FCC_ORIENTATIONS, paper_model
+
 __all__ = ["work_precision", "KEYS", "QUANTITIES", "markdown_table", "text_table", "slug", "plot_quantity",
            "write_outputs", "check_out_dir", "SECTIONS"]
 
@@ -66,12 +68,6 @@ def _measure(fn):
 def _row(quantity, method, parameters, error, reference, seconds):
     return {"quantity": quantity, "method": method, "parameters": parameters, "error": float(error),
             "reference": reference, "seconds": float(seconds)}
-
-
-def paper_model(h=0.05):
-    from yieldphonon.model import Model
-
-    return Model("triangular", "hertz", h=h)
 
 
 def _root(model, digits=REF_DIGITS):
@@ -308,7 +304,7 @@ def work_precision(quick=False, h=0.05, progress=None, series_orders=None):
     say("vdos3d")
     from yieldphonon.model import Model
 
-    fcc = Model("fcc", "hertz", h=h, orientation="x=[1-10],y=[111]")
+    fcc = Model("fcc", "hertz", h=h, orientation=FCC_ORIENTATIONS[0])
     ladders3 = ({"histogram": (32, 64), "tetrahedron": (32, 64)} if quick
                 else {"histogram": (32, 64, 128, 256), "tetrahedron": (32, 64, 128, 192)})
     rows += _vdos_rows(fcc, 1e-8, ladders3, prefix="vdos3d")

@@ -27,13 +27,14 @@ import math
 
 import numpy as np
 
+from yieldphonon.model.model import FCC_ORIENTATIONS
 from yieldphonon.scenes._base import SceneResult, Timer, collapse_axes, new_figure, style
 from yieldphonon.scenes._common import angular_scene, line_scene
 from yieldphonon.scenes._draw import exp_label, mark_vertical, note, panel_label, stamp
 
 __all__ = ["fcc_model", "fcc_criteria", "fcc_angular", "fcc_line", "fcc_collapse", "SIZES", "ORIENTATION"]
 
-ORIENTATION = "x=[1-10],y=[111]"
+ORIENTATION = FCC_ORIENTATIONS[0]
 H = 0.05
 DGAMMAS = (1e-2, 1e-4, 1e-6, 1e-8)
 SIZES = {

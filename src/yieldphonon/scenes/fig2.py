@@ -20,13 +20,14 @@ from fractions import Fraction
 
 import numpy as np
 
+from yieldphonon.model.model import PAPER_H, paper_model
 from yieldphonon.reports.paper import eq_ref
 from yieldphonon.scenes._base import SceneResult, Timer, new_figure, style
 from yieldphonon.scenes._draw import GREY, RED, panel_label, slope_guide, stamp
 
 __all__ = ["fig2a", "fig2b", "paper_model", "SIZES", "LAMMPS_WINDOW"]
 
-H = 0.05
+H = PAPER_H
 CELLS = 6
 SIZES = {
     "fig2a": {"quick": {"n_gamma": 121, "n_inset": 13}, "full": {"n_gamma": 401, "n_inset": 25}},
@@ -34,13 +35,6 @@ SIZES = {
 }
 LAMMPS_WINDOW = (-5e-4, 3e-4)
 """The LAMMPS run of fig2b spans gamma_c + these offsets (from the affinely sheared crystal just below yield)."""
-
-
-def paper_model(h=H):
-    """The paper's crystal: triangular, Hertz, overlap ``h``."""
-    from yieldphonon.model import Model
-
-    return Model("triangular", "hertz", h=h)
 
 
 def _canonical(x, n):

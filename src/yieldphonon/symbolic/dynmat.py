@@ -13,10 +13,9 @@ forms below are the paper's eqmain:eigenvalue and eqmain:eigenvector.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import sympy as sp
 
+from yieldphonon.model.model import paper_model
 from yieldphonon.symbolic.contact import bond_block
 from yieldphonon.symbolic.lattice import bond_vectors
 from yieldphonon.symbolic.potential import sym
@@ -26,14 +25,6 @@ from yieldphonon.symbolic.symbols import h as h_sym
 from yieldphonon.symbolic.symbols import kx as kx_sym
 from yieldphonon.symbolic.symbols import ky as ky_sym
 from yieldphonon.symbolic.symbols import m as m_sym
-
-
-@lru_cache(maxsize=None)
-def paper_model():
-    """The paper's crystal (triangular, lab x along a bond, simple shear, Hertz); its bond set."""
-    from yieldphonon.model import Model
-
-    return Model("triangular", "hertz", h=0.05)
 
 
 def bonds(potential=None, gamma=gamma_sym, h=h_sym, contact_switch=True, six=False, model=None):
