@@ -92,6 +92,18 @@ def test_numeric_imports_nothing_upstream(mod):
     assert not [i for i in imported if i.startswith(bad)], f"{mod} imports {sorted(i for i in imported if i.startswith(bad))}"
 
 
+@pytest.mark.parametrize("mod", sorted(m for m in MODS if m.startswith(("yieldphonon.reports", "yieldphonon.plotting",
+                                                                           "yieldphonon.figures"))))
+def test_reports_and_the_plotting_base_do_not_import_the_scenes(mod):
+    """The scenes draw and the report renders; both take the style, the figure factory and the figure registry
+    from the base (yieldphonon.plotting, yieldphonon.figures), so no arrow runs from the report back up to the
+    scenes (issue 19). The runner, which writes both, lives in the scenes."""
+    imported = _imports(MODS[mod], mod)
+    assert not [i for i in imported if i.startswith("yieldphonon.scenes")], f"{mod} imports the scenes"
+    if mod in ("yieldphonon.plotting", "yieldphonon.figures"):
+        assert not [i for i in imported if i.startswith("yieldphonon.") and i != "yieldphonon.errors"], mod
+
+
 def _run(code):
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
 

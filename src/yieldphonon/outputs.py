@@ -41,7 +41,7 @@ from yieldphonon._io import deliver
 from yieldphonon.errors import ParameterError
 
 __all__ = ["provenance", "json_safe", "dumps", "write_json", "write_arrays", "write_csv", "open_dataset", "open_table",
-           "Variable", "netcdf_attrs", "provenance_of"]
+           "Variable", "netcdf_attrs", "provenance_of", "json_metrics"]
 
 UNITS = "d = m = kappa = 1 (lengths in d, frequencies in sqrt(kappa d^(alpha-1) / m)); k includes 2 pi"
 
@@ -175,6 +175,11 @@ def write_csv(path, columns: dict, prov: dict, units: dict | None = None, name="
     if summary is not None:
         side["summary"] = summary
     return deliver(path, [("", table), (".json", _text(dumps(side, indent=1) + "\n"))], name)
+
+
+def json_metrics(metrics) -> dict:
+    """``metrics`` as plain JSON (NaN -> None), for the manifest."""
+    return json.loads(json.dumps(json_safe(metrics)))
 
 
 def netcdf_attrs(prov: dict) -> dict:

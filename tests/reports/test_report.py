@@ -32,8 +32,10 @@ def test_markdown_table_helper():
 def test_report_sections(tmp_path):
     res = _run(tmp_path, CHEAP, True)
     text = res.report.read_text()
+    from yieldphonon.figures import TITLES
+
     for head in ("# Reproduction of", "## Figures", "## Series coefficients against the paper (End Matter)",
-                 "## Fig. 3(c): dispersion along theta_c", "## Fig. 5: WCA generality"):
+                 f"## {TITLES['fig3c']}", f"## {TITLES['fig5']}"):
         assert head in text
     assert "**Size: quick**" in text
     assert "(A23)" in text and "(A17)" in text and "(A27)" in text  # the paper's equation numbers
@@ -115,3 +117,21 @@ def test_corrupt_manifest_is_replaced(tmp_path, caplog):
     (tmp_path / "manifest.json").write_text("{not json")
     res = _run(tmp_path, ["fig3c"], True)
     assert json.loads(res.manifest.read_text())["scenes"].keys() == {"fig3c"}
+
+
+def test_one_figure_registry_names_every_figure_the_same_everywhere():
+    """reproduce (scenes), the report's headings and what a scene returns (the manifest, the files' metadata) take
+    a figure's title from yieldphonon.figures.FIGURES: one registry, one title per figure (issue 19)."""
+    import importlib
+
+    from yieldphonon.figures import FIGURES, TITLES
+    from yieldphonon.reports.report import SECTIONS
+    from yieldphonon.scenes import SCENES
+
+    assert list(FIGURES) == list(SCENES) == list(SECTIONS)
+    for name, fig in FIGURES.items():
+        assert SCENES[name] == (fig.module, fig.title) and SECTIONS[name][0] == fig.title == TITLES[name]
+        assert callable(getattr(importlib.import_module(f"yieldphonon.scenes.{fig.module}"), name))
+        assert all(e.startswith("(") and e.endswith(")") for e in fig.equations)
+    src = importlib.import_module("yieldphonon.scenes.fig3")
+    assert src.fig3c(quick=True).title == TITLES["fig3c"]

@@ -79,7 +79,7 @@ def test_scene_result(results, name):
     assert r.data and all(isinstance(v, Variable) for v in r.data.values())
     assert r.metrics and r.seconds > 0
     json.dumps(r.provenance())
-    from yieldphonon.scenes._base import json_metrics
+    from yieldphonon.outputs import json_metrics
 
     json.dumps(json_metrics(r.metrics))
 

@@ -188,7 +188,7 @@ def test_fcc_surface_scene_draws_the_map(fcc_map, tmp_path):
     pytest.importorskip("matplotlib")
     from yieldphonon.reports.report import SECTIONS
     from yieldphonon.scenes import SCENES, get, save
-    from yieldphonon.scenes._base import json_metrics
+    from yieldphonon.outputs import json_metrics
 
     assert "fcc_surface" in SCENES and "fcc_surface" in SECTIONS
     r = get("fcc_surface")(quick=True, dataset=fcc_map)

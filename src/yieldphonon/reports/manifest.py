@@ -111,7 +111,7 @@ class Manifest:
 
     def record(self, result, files, run, engine=None) -> dict:
         """Enter a finished scene; files of its previous entry that this run did not rewrite are deleted."""
-        from yieldphonon.scenes._base import json_metrics
+        from yieldphonon.outputs import json_metrics
 
         old = self.scenes.get(result.name)
         rel = [os.path.relpath(p, self.out_dir) for p in files]

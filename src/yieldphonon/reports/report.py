@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from yieldphonon.figures import TITLES
 from yieldphonon.reports import markdown as md
 from yieldphonon.reports.paper import eq_ref, series_comparison
 
@@ -259,22 +260,11 @@ def _fcc_surface(e):
                f"senses), {m['failed']} failed points; computed by `yp.sweep` in {_sec(e, 'sweep')}.", ""])
 
 
-SECTIONS = {
-    "fig2a": ("Fig. 2(a): minimum eigenvalue of the 6 x 6 crystal", _fig2a),
-    "fig2b": ("Fig. 2(b): stress and the DEM stress drop", _fig2b),
-    "fig3a": ("Fig. 3(a): omega_-(kx, ky) and the soft cross", _fig3a),
-    "fig3b": ("Fig. 3(b): omega_-/k against theta, theta_c", _fig3b),
-    "fig3c": ("Fig. 3(c): dispersion along theta_c", _fig3c),
-    "fig3d": ("Fig. 3(d): VDOS", _fig3d),
-    "fig4": ("Fig. 4: the collapse", _fig4),
-    "fig5": ("Fig. 5: WCA generality", _fig5),
-    "fcc_criteria": ("fcc: the three stability criteria", _fcc_criteria),
-    "fcc_angular": ("fcc: omega_-/k against the angle from u_c (3b)", _fcc_angular),
-    "fcc_line": ("fcc: dispersion along u_c (3c)", _fcc_line),
-    "fcc_vdos": ("fcc: VDOS (3d)", _fcc_vdos),
-    "fcc_collapse": ("fcc: collapse with exact-at-h coefficients (4)", _fcc_collapse),
-    "fcc_surface": ("fcc: the yield surface over shear systems (pole figure)", _fcc_surface),
-}
+_RENDER = {"fig2a": _fig2a, "fig2b": _fig2b, "fig3a": _fig3a, "fig3b": _fig3b, "fig3c": _fig3c, "fig3d": _fig3d,
+           "fig4": _fig4, "fig5": _fig5, "fcc_criteria": _fcc_criteria, "fcc_angular": _fcc_angular,
+           "fcc_line": _fcc_line, "fcc_vdos": _fcc_vdos, "fcc_collapse": _fcc_collapse, "fcc_surface": _fcc_surface}
+SECTIONS = {name: (TITLES[name], _RENDER[name]) for name in TITLES}
+"""Scene name -> (heading: the figure's one title, renderer of its section), in figure order."""
 
 
 def _series_section():

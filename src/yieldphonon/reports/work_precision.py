@@ -355,7 +355,7 @@ def plot_quantity(rows, quantity):
     One line per method (per h for the series), points ordered by cost; an
     error of exactly 0 is drawn at 1e-300.
     """
-    from yieldphonon.scenes._base import new_figure, style
+    from yieldphonon.plotting import new_figure, style
 
     sel = [r for r in rows if r["quantity"] == quantity]
     groups = {}
@@ -406,7 +406,7 @@ def write_outputs(rows, out, quick=False, h=0.05):
 
     from yieldphonon._io import atomic_output, atomic_write
     from yieldphonon.outputs import provenance, write_json
-    from yieldphonon.scenes._base import style
+    from yieldphonon.plotting import style
 
     out = check_out_dir(out)
     os.makedirs(out, exist_ok=True)

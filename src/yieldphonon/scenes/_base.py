@@ -1,62 +1,20 @@
-"""What a scene returns (:class:`SceneResult`), the shipped style, Figure creation and :func:`save`.
-
-Scenes draw on :class:`matplotlib.figure.Figure` objects with their own Agg
-canvas: no pyplot, no global backend, nothing left in pyplot's figure list,
-so a notebook's backend and rcParams are untouched. The look comes from the
-shipped style file ``yieldphonon.mplstyle`` (:func:`style`), applied while a
-figure is built, drawn and saved.
+"""What a scene returns (:class:`SceneResult`) and :func:`save`; the style and Figure creation come from
+:mod:`yieldphonon.plotting` (re-exported here for the scenes).
 """
 
 from __future__ import annotations
 
-import contextlib
 import io
-import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from yieldphonon.errors import ParameterError
+from yieldphonon.plotting import collapse_axes, new_figure, style  # re-exported: the scenes draw with them
 
-__all__ = ["SceneResult", "save", "style", "new_figure", "Timer", "FORMATS", "STYLE_FILE", "render_png", "metadata", "json_metrics"]
+__all__ = ["SceneResult", "save", "style", "new_figure", "collapse_axes", "Timer", "FORMATS", "render_png", "metadata"]
 
-STYLE_FILE = Path(__file__).with_name("yieldphonon.mplstyle")
 FORMATS = ("png", "pdf", "svg")
-MIN_FONT_PT = 8.0
-"""No text of a scene is smaller than this at its default size (tests/scenes)."""
-
-
-@contextlib.contextmanager
-def style():
-    """The scenes' matplotlib settings (``yieldphonon.mplstyle``) for the duration of a block.
-
-    rcParams are restored afterwards, so a caller's own settings are left alone.
-    """
-    import matplotlib.style
-
-    with matplotlib.style.context(str(STYLE_FILE)):
-        yield
-
-
-def new_figure(width, height):
-    """A Figure of ``width`` x ``height`` inches on its own Agg canvas, constrained layout (call inside :func:`style`)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width, height), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def collapse_axes(height, ratios):
-    """(fig, ax, axr, lax) of a collapse figure, 3.4 in wide: the curves, their deviation (x shared) and a legend row."""
-    fig = new_figure(3.4, height)
-    gs = fig.add_gridspec(3, 1, height_ratios=ratios)
-    ax = fig.add_subplot(gs[0])
-    axr = fig.add_subplot(gs[1], sharex=ax)
-    lax = fig.add_subplot(gs[2])
-    lax.axis("off")
-    return fig, ax, axr, lax
 
 
 class Timer:
@@ -235,10 +193,3 @@ def save(result: SceneResult, out_dir, formats=("png",), dpi=None, size=None) ->
     for suffix, (columns, units) in result.tables.items():
         written += [Path(p) for p in write_csv(out / f"{result.name}.{suffix}.csv", columns, prov, units)]
     return written
-
-
-def json_metrics(metrics) -> dict:
-    """``metrics`` as plain JSON (NaN -> None), for the manifest."""
-    from yieldphonon.outputs import json_safe
-
-    return json.loads(json.dumps(json_safe(metrics)))

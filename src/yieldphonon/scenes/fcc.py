@@ -28,6 +28,7 @@ import math
 import numpy as np
 
 from yieldphonon.model.model import FCC_ORIENTATIONS
+from yieldphonon.figures import TITLES
 from yieldphonon.scenes._base import SceneResult, Timer, collapse_axes, new_figure, style
 from yieldphonon.scenes._common import angular_scene, line_scene
 from yieldphonon.scenes._draw import exp_label, mark_vertical, note, panel_label, stamp
@@ -100,7 +101,7 @@ def fcc_criteria(quick=False, *, model=None, n_gamma=None, M=None) -> SceneResul
                "orientation": ORIENTATION}
     timings = {"gamma_long_wave": rep.seconds, "gamma_finite_k": rep.seconds, "gamma_born": rep.seconds,
                "gamma_c": rep.seconds, "curves": t_cc.seconds}
-    return SceneResult("fcc_criteria", "the three stability criteria against gamma (fcc)", fig, data, metrics, timings,
+    return SceneResult("fcc_criteria", TITLES["fcc_criteria"], fig, data, metrics, timings,
                        t_all.seconds, quick, model, {"n_gamma": n_gamma, "M": M})
 
 
@@ -137,13 +138,13 @@ def fcc_angular(quick=False, *, model=None, k=(0.01, 0.1, 1.0), dgammas=DGAMMAS)
     """omega_-/k against the angle from u_c (3D analogue of Fig. 3b); metrics as :func:`~yieldphonon.scenes.fig3b`
     (without theta_c: the angle is measured from u_c)."""
     s = _size("fcc_angular", quick)
-    return angular_scene("fcc_angular", "omega_-/k against the angle from u_c (fcc)", model or fcc_model(), quick, k=k,
+    return angular_scene("fcc_angular", TITLES["fcc_angular"], model or fcc_model(), quick, k=k,
                          dgammas=dgammas, n_angle=s["n_angle"], n_fine=s["n_fine"], panel="")
 
 
 def fcc_line(quick=False, *, model=None, dgammas=DGAMMAS) -> SceneResult:
     """omega_- along u_c, slopes 1 and 2 (3D analogue of Fig. 3c); metrics as :func:`~yieldphonon.scenes.fig3c`."""
-    return line_scene("fcc_line", "omega_- along u_c (fcc)", model or fcc_model(), quick,
+    return line_scene("fcc_line", TITLES["fcc_line"], model or fcc_model(), quick,
                       n_k=_size("fcc_line", quick)["n_k"], dgammas=dgammas, panel="")
 
 
@@ -188,7 +189,7 @@ def fcc_collapse(quick=False, *, model=None, hs=None, dgammas=(1e-8, 1e-9, 1e-10
                           for i in range(len(c.h))],
                "coefficients": {str(h): {"A": v.A, "B": v.B, "gamma_c": v.gamma_c, "u_c": v.u_c.tolist(),
                                          "curvatures": v.curvatures.tolist()} for h, v in coef.items()}}
-    return SceneResult("fcc_collapse", "collapse along u_c with exact-at-h coefficients (fcc)", fig, data, metrics,
+    return SceneResult("fcc_collapse", TITLES["fcc_collapse"], fig, data, metrics,
                        {"deviation_exact": t_c.seconds}, t_all.seconds, quick, model,
                        {"hs": list(hs), "dgammas": list(map(float, dgammas)), "n_x": int(xs.size)})
 

@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from yieldphonon.figures import TITLES
 from yieldphonon.scenes._base import SceneResult, Timer, new_figure, style
 from yieldphonon.scenes._draw import panel_label, stamp
 
@@ -178,7 +179,7 @@ def fcc_surface(quick=False, *, model=None, n_normals=None, step=None, store=Non
                "model": model.label}
     timings = {k: t_sweep.seconds for k in ("weakest", "first_counts", "marked", "gamma_c_min_range")}
     timings["sweep"] = t_sweep.seconds
-    return SceneResult("fcc_surface", "the fcc yield surface: weakest shear system per plane (pole figure)", fig, data,
+    return SceneResult("fcc_surface", TITLES["fcc_surface"], fig, data,
                        metrics, timings, t_all.seconds, quick, model,
                        {"n_normals": int(g.shape[0]), "step": step, "store": None if store is None else str(store)})
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from yieldphonon.figures import TITLES
 from yieldphonon.scenes._base import SceneResult
 from yieldphonon.scenes._common import vdos_scene
 from yieldphonon.scenes.fcc import fcc_model
@@ -41,7 +42,7 @@ def fcc_vdos(quick=False, *, model=None, cells=None, dgammas=(1e-2, 1e-4, 1e-8),
     """
     model = model or fcc_model()
     cells = cells or SIZES["quick" if quick else "full"]["cells"]
-    r = vdos_scene("fcc_vdos", "VDOS at gamma = 0 and near yield (fcc)", model, quick, cells=cells, dgammas=dgammas,
+    r = vdos_scene("fcc_vdos", TITLES["fcc_vdos"], model, quick, cells=cells, dgammas=dgammas,
                    method=method, bins=bins, paper_law=None, panel="fcc", min_counts=1e-9)
     D, w = r.data["D"].data[-1], r.data["omega"].data[-1]
     lo = r.metrics["strains"][-1]["fit_range"][0]

@@ -22,6 +22,7 @@ import numpy as np
 
 from yieldphonon.model.model import PAPER_H, paper_model
 from yieldphonon.reports.paper import eq_ref
+from yieldphonon.figures import TITLES
 from yieldphonon.scenes._base import SceneResult, Timer, new_figure, style
 from yieldphonon.scenes._draw import GREY, RED, panel_label, slope_guide, stamp
 
@@ -166,7 +167,7 @@ def fig2a(quick=False, *, model=None, cells=CELLS, n_gamma=None, n_inset=None) -
                "kinks": t_kink.seconds, "inset_exponent": t_inset.seconds}
     notes = [f"kink at gamma = {k['gamma']:.6f}: the softest allowed k changes from {k_text(k['from'], True)} to "
              f"{k_text(k['to'], True)} (a change of branch, not of the physics)" for k in kinks]
-    return SceneResult("fig2a", "min omega_-^2 against gamma, 6 x 6 crystal", fig, data, metrics, timings,
+    return SceneResult("fig2a", TITLES["fig2a"], fig, data, metrics, timings,
                        t_all.seconds, quick, model, {"cells": cells, "n_gamma": n_gamma, "n_inset": n_inset,
                                                      "inset_fit": "nine smallest dgamma"}, notes=notes)
 
@@ -281,7 +282,7 @@ def fig2b(quick=False, *, model=None, cells=CELLS, engine="aqs", progress=None, 
     timings = {"dem": float(d.seconds), "gamma_c_lattice": ly.seconds, "mode": t_mode.seconds,
                "sigma_rel_error": t_stress.seconds}
     params = {"cells": cells, "engine": engine, **{k: v for k, v in kw.items() if isinstance(v, (int, float, str))}}
-    return SceneResult("fig2b", "sigma_xy against gamma: Eq. (2) and DEM; soft mode at gamma_c", fig, data, metrics,
+    return SceneResult("fig2b", TITLES["fig2b"], fig, data, metrics,
                        timings, t_all.seconds, quick, model, params, tables={"dem": (cols, units)})
 
 

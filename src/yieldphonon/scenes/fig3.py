@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from yieldphonon.reports.paper import eq_ref
+from yieldphonon.figures import TITLES
 from yieldphonon.scenes._base import SceneResult, Timer, new_figure, style
 from yieldphonon.scenes._common import angular_scene, line_scene, vdos_scene
 from yieldphonon.scenes._draw import panel_label, stamp, strain_label
@@ -89,7 +90,7 @@ def fig3a(quick=False, *, model=None, n=None, dgammas=(1e-4, 1e-8)) -> SceneResu
         data[f"zone_{i}"] = Variable(z, (f"vertex_{i}", "xy"), "1/d", f"first Brillouin zone of strain {i} (exact)")
     metrics = {"n": n, "soft_fraction": frac, "zone_vertices": [len(z) for z in zones],
                "dgammas": list(map(float, dgammas)), "wmax_gamma0": wmax}
-    return SceneResult("fig3a", "omega_-(kx, ky) at gamma = 0 and near yield, exact zone", fig, data, metrics,
+    return SceneResult("fig3a", TITLES["fig3a"], fig, data, metrics,
                        {"maps": t_map.seconds, "soft_fraction": t_map.seconds}, t_all.seconds, quick, model,
                        {"n": n, "dgammas": list(map(float, dgammas)), "soft_threshold": SOFT})
 
@@ -127,7 +128,7 @@ def fig3b(quick=False, *, model=None, k=(0.01, 0.1, 1.0), dgammas=DGAMMAS) -> Sc
     Eq. (A19)), ``coinciding`` (per k: pairs of strains whose curves agree to 2 %).
     """
     s = _size("fig3b", quick)
-    return angular_scene("fig3b", "omega_-/k against theta", model or paper_model(), quick, k=k, dgammas=dgammas,
+    return angular_scene("fig3b", TITLES["fig3b"], model or paper_model(), quick, k=k, dgammas=dgammas,
                          n_angle=s["n_angle"], n_fine=s["n_fine"], panel="(b)")
 
 
@@ -140,7 +141,7 @@ def fig3c(quick=False, *, model=None, dgammas=DGAMMAS) -> SceneResult:
     ``slope_small_k_near`` (k in [0.03, 0.2] at the smallest Delta_gamma: 2),
     ``k_crossover`` (1/l_c per Delta_gamma), ``A``, ``B`` (near_yield).
     """
-    return line_scene("fig3c", "omega_- along theta_c", model or paper_model(), quick,
+    return line_scene("fig3c", TITLES["fig3c"], model or paper_model(), quick,
                       n_k=_size("fig3c", quick)["n_k"], dgammas=dgammas, panel="(c)")
 
 
@@ -163,5 +164,5 @@ def fig3d(quick=False, *, model=None, cells=None, dgammas=(1e-2, 1e-4, 1e-8), me
     if model.is_paper_family and model.potential.name == "hertz":
         c = float(printed_value("vdos_prefactor", "-7/8"))
         paper = (c * model.h ** (-7 / 8), 0.5, eq_ref("eqmain:analytical_vdos"))
-    return vdos_scene("fig3d", "VDOS at gamma = 0 and near yield", model, quick, cells=cells, dgammas=dgammas,
+    return vdos_scene("fig3d", TITLES["fig3d"], model, quick, cells=cells, dgammas=dgammas,
                       method=method, bins=bins, paper_law=paper, panel="(d)")

@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from yieldphonon.reports.paper import eq_ref, printed_value
+from yieldphonon.figures import TITLES
 from yieldphonon.scenes._base import SceneResult, Timer, collapse_axes, style
 from yieldphonon.scenes._draw import exp_label, panel_label, slope_guide, stamp
 from yieldphonon.scenes.fig2 import paper_model
@@ -83,7 +84,7 @@ def fig4(quick=False, *, model=None, dgammas=None, x=None) -> SceneResult:
     timings = {f"deviation_{k}": t_c.seconds for k in keys}
     params = {"dgammas": {str(h): list(v) for h, v in table.items()}, "n_x": int(xs.size), "x_range": [float(xs[0]),
                                                                                                         float(xs[-1])]}
-    return SceneResult("fig4", "the collapse of omega_- along theta_c and its deviation from Eq. (A23)", fig, data,
+    return SceneResult("fig4", TITLES["fig4"], fig, data,
                        metrics, timings, t_all.seconds, quick, model, params)
 
 

@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from yieldphonon.reports.paper import CAPTIONS, eq_ref
+from yieldphonon.figures import TITLES
 from yieldphonon.scenes._base import SceneResult, Timer, new_figure, style
 from yieldphonon.scenes._draw import GREY, exp_label, note, panel_label, slope_guide, stamp, strain_style
 
@@ -80,7 +81,7 @@ def fig5(quick=False, *, model=None, dgammas=DGAMMAS, x=None) -> SceneResult:
     timings = {"gamma_c": cy.seconds, "theta_c": cy.seconds, "A": t_ny.seconds, "B": t_ny.seconds,
                "deviation_exact": t_c.seconds}
     notes = [f"crossover x_c = sqrt(A/B) = {xc:.3g} in units m = d = epsilon = 1, not ~1 as the caption reads"]
-    return SceneResult("fig5", "WCA: omega_-/Delta_gamma against k/Delta_gamma^(1/2)", fig, data, metrics, timings,
+    return SceneResult("fig5", TITLES["fig5"], fig, data, metrics, timings,
                        t_all.seconds, quick, model, {"dgammas": list(map(float, dgammas)), "n_x": int(xs.size)},
                        notes=notes)
 
