@@ -101,7 +101,9 @@ def test_vdos_outputs_carry_provenance(tmp_path):
     assert prov["model"]["h"] == 0.05 and prov["parameters"]["dgamma"] == pytest.approx(1e-6, rel=1e-6)
     ds.to_netcdf(tmp_path / "again.nc", engine="scipy")  # attributes are strings and numbers: it round-trips
     assert provenance_of(open_dataset(tmp_path / "again.nc"))["model"] == prov["model"]
-    assert ds["D"].attrs["units"] == "1/omega" and ds["D"].dims == ("omega",)
+    assert ds["D"].attrs["units"] == "1" and ds["D"].dims == ("omega",)  # CF: a number of the reduced system
+    assert ds["D"].attrs["reduced_units"] == "sqrt(m/kappa) d^(-1/4)" and ds["omega"].attrs["reduced_units"] == \
+        "sqrt(kappa/m) d^(1/4)"  # Hertz: omega in sqrt(kappa d^(1/2) / m)
     assert abs(float((ds["D"] * np.diff(ds["omega_edges"].values)).sum()) - out["integral"]) < 1e-12
     nc = tmp_path / "v.nc"
     run("vdos", "--h", "0.05", "--gamma", "0", "--N", "200", "--out", str(nc))

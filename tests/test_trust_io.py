@@ -156,7 +156,7 @@ def test_outputs_of_a_vanished_directory_go_to_the_fallback(tmp_path, monkeypatc
     check_writable(d / "a.npz")  # passes: the run starts
     d.rmdir()
     d.write_text("now a file")  # ... and when it ends, makedirs and mkstemp fail for real
-    var = {"x": Variable(np.arange(3.0), ("i",), "", "x")}
+    var = {"x": Variable(np.arange(3.0), ("i",), "1", "x")}
 
     def npz(tmp):
         with open(tmp, "wb") as fh:
@@ -373,3 +373,41 @@ def test_ctrl_c_in_the_first_numba_compile_is_not_swallowed(tmp_path):
     assert "Traceback" not in r.stderr and "Exception ignored" not in r.stderr, r.stderr[-2000:]
     assert not out.exists() and not list(tmp_path.glob("v.npz*"))
     assert 1 <= int(count.read_text()) <= 5  # the interrupt reached the caller within a few modules
+
+
+def test_units_are_defined_once_per_quantity_and_follow_from_the_model(tmp_path):
+    """Every array written names a kind of quantity, never unit text: the units come from one place
+    (yieldphonon.variables) with the model's force exponent, so writers cannot disagree (issue 19). The reduced
+    units are checked against the dimensional analysis by hand: Hertz omega ~ sqrt(kappa d^(1/2) / m)."""
+    import json
+    import pathlib
+    from fractions import Fraction
+
+    import numpy as np
+
+    from yieldphonon.outputs import Variable
+    from yieldphonon.variables import KINDS, reduced_units
+
+    with pytest.raises(ValueError, match="unknown kind"):
+        Variable(np.arange(3.0), ("i",), "sqrt(kappa/m)", "free text is refused")
+    assert reduced_units("frequency", "3/2") == "sqrt(kappa/m) d^(1/4)"
+    assert reduced_units("frequency", None) == "sqrt(kappa/m) d^(-1)"  # WCA, LJ: kappa an energy, d the length
+    assert reduced_units("stress", "3/2", 2) == "kappa d^(1/2)" and reduced_units("stress", "3/2", 3) == "kappa d^(-1/2)"
+    assert reduced_units("Omega2", "3/2") == "kappa/m d^(5/2)" and reduced_units("energy", Fraction(1)) == "kappa d^2"
+    # every writer's sidecar: one unit text per variable name across the CLI and the scenes
+    seen = {}
+    from yieldphonon.scenes import fig3b, fig3c
+
+    for r in (fig3b(quick=True), fig3c(quick=True)):
+        for k, v in r.data.items():
+            seen.setdefault(k, set()).add(v.kind)
+    for cmd in (["vdos", "--h", "0.05", "--dgamma", "1e-6", "--N", "60"], ["dispersion", "line", "--h", "0.05",
+                                                                           "--dgamma", "1e-6"],
+                ["dispersion", "angle", "--h", "0.05", "--dgamma", "1e-6"]):
+        f = tmp_path / f"{cmd[0]}{len(seen)}.npz"
+        subprocess.run([sys.executable, "-m", "yieldphonon", *cmd, "--out", str(f)], check=True, capture_output=True)
+        side = json.loads(pathlib.Path(str(f) + ".json").read_text())
+        for k, v in side["variables"].items():
+            assert v["kind"] in KINDS and v["units"] in ("1", "rad", "degree")
+            seen.setdefault(k, set()).add(v["kind"])
+    assert {k: s for k, s in seen.items() if len(s) > 1} == {}

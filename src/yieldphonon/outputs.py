@@ -39,6 +39,7 @@ import numpy as np
 
 from yieldphonon._io import deliver
 from yieldphonon.errors import ParameterError
+from yieldphonon.variables import cf_units, check_kind, reduced_units
 
 __all__ = ["provenance", "json_safe", "dumps", "write_json", "write_arrays", "write_csv", "open_dataset", "open_table",
            "Variable", "netcdf_attrs", "provenance_of", "json_metrics"]
@@ -111,20 +112,42 @@ def write_json(path, obj, provenance_=None, name="--out"):
 
 
 class Variable:
-    """An array with its dimension names, units and meaning (for the sidecar and xarray)."""
+    """An array with its dimension names, the kind of quantity it is and its meaning (for the sidecar and xarray).
 
-    def __init__(self, data, dims, units="", long_name=""):
+    ``kind`` is one of :data:`yieldphonon.variables.KINDS` (``"frequency"``, ``"wavenumber"``, ``"1"``, ...):
+    the units are computed from it when the array is written (:func:`unit_attrs`), never typed by a writer.
+    """
+
+    def __init__(self, data, dims, kind="1", long_name=""):
         self.data = np.asarray(data)
         self.dims = tuple(dims)
         if len(self.dims) != self.data.ndim:
             raise ValueError(f"{long_name or 'variable'}: dims {self.dims} for an array of shape {self.data.shape}")
-        self.units = units
+        self.kind = check_kind(kind)
         self.long_name = long_name
+
+    @property
+    def units(self) -> str:
+        """CF/udunits text (``"1"``: a number of the reduced system; ``"rad"``, ``"degree"``)."""
+        return cf_units(self.kind)
+
+
+def unit_attrs(kind, prov) -> dict:
+    """``units`` (CF), ``reduced_units`` (the unit of d = m = kappa = 1 for this model) and ``kind`` of a quantity,
+    with the model's force exponent and dimension from the provenance ``prov``."""
+    model = (prov or {}).get("model") or {}
+    alpha = (model.get("potential") or {}).get("exponent")
+    dim = model.get("dimension")
+    try:
+        red = reduced_units(kind, alpha, dim)
+    except ValueError:  # a stress without a model: the generic form
+        red = "kappa d^(alpha + 1 - dim)"
+    return {"units": cf_units(kind), "reduced_units": red, "kind": kind}
 
 
 def _sidecar(variables, prov):
     return {"format": "yieldphonon-arrays-1", "provenance": prov,
-            "variables": {k: {"dims": list(v.dims), "shape": list(v.data.shape), "units": v.units,
+            "variables": {k: {"dims": list(v.dims), "shape": list(v.data.shape), **unit_attrs(v.kind, prov),
                               "long_name": v.long_name, "dtype": str(v.data.dtype)} for k, v in variables.items()}}
 
 
@@ -150,6 +173,8 @@ def write_arrays(path, variables: dict, prov: dict, name="--out"):
 def write_csv(path, columns: dict, prov: dict, units: dict | None = None, name="--out", summary=None):
     """A CSV of 1-D ``columns`` (ints stay ints, floats to 17 digits) and its sidecar, atomically.
 
+    ``units``: column -> kind (:data:`yieldphonon.variables.KINDS`; default ``"1"``).
+
     ``summary`` (a dict) is stored in the sidecar. Raises :class:`~yieldphonon._io.OutputError` (the files
     saved elsewhere) if the write fails.
     """
@@ -171,7 +196,8 @@ def write_csv(path, columns: dict, prov: dict, units: dict | None = None, name="
                 fh.write(",".join(fmt(c[i], c.dtype.kind) for c in cols) + "\n")
 
     side = {"format": "yieldphonon-table-1", "provenance": prov,
-            "columns": {k: {"units": (units or {}).get(k, ""), "dtype": str(np.asarray(columns[k]).dtype)} for k in names}}
+            "columns": {k: {**unit_attrs((units or {}).get(k, "1"), prov), "dtype": str(np.asarray(columns[k]).dtype)}
+                        for k in names}}
     if summary is not None:
         side["summary"] = summary
     return deliver(path, [("", table), (".json", _text(dumps(side, indent=1) + "\n"))], name)
@@ -208,7 +234,7 @@ def _to_xarray(variables, prov):
     except ImportError:
         raise ParameterError("--out", "netCDF output needs xarray: pip install 'yieldphonon[xarray]'") from None
     flat = netcdf_attrs(prov)
-    data = {k: xr.Variable(v.dims, v.data, attrs={"units": v.units, "long_name": v.long_name})
+    data = {k: xr.Variable(v.dims, v.data, attrs={**unit_attrs(v.kind, prov), "long_name": v.long_name})
             for k, v in variables.items()}
     return xr.Dataset(data, attrs=flat)
 
@@ -227,8 +253,11 @@ def open_dataset(path):
     with open(path + ".json") as fh:
         side = json.load(fh)
     arrays = np.load(path)
-    variables = {k: Variable(arrays[k], v["dims"], v["units"], v["long_name"]) for k, v in side["variables"].items()}
-    return _to_xarray(variables, side["provenance"])
+
+    attrs = ("units", "reduced_units", "kind", "long_name")
+    data = {k: xr.Variable(v["dims"], arrays[k], attrs={a: v[a] for a in attrs if a in v})
+            for k, v in side["variables"].items()}
+    return xr.Dataset(data, attrs=netcdf_attrs(side["provenance"]))
 
 
 def open_table(path):

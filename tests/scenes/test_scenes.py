@@ -349,7 +349,7 @@ def test_save_writes_png_pdf_svg_with_metadata_and_the_data(tmp_path):
     ds = open_dataset(tmp_path / "fig3c.npz")
     assert ds.attrs["version"] == __version__ and provenance_of(ds)["parameters"]["scene"] == "fig3c"
     ds.to_netcdf(tmp_path / "fig3c_again.nc", engine="scipy")  # netCDF-safe attributes (issue 19)
-    assert ds["omega_minus"].dims == ("strain", "k") and ds["k"].attrs["units"] == "1/d"
+    assert ds["omega_minus"].dims == ("strain", "k") and ds["k"].attrs["reduced_units"] == "d^(-1)"
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # atomic: no temporaries
 
 

@@ -138,8 +138,8 @@ def _write(path, res, model, params, summary):
     from yieldphonon.dem.result import CSV_COLUMNS
     from yieldphonon.outputs import provenance, write_csv
 
-    units = {"gamma": "", "sigma_xy": "kappa d^(alpha-2)", "energy": "kappa d^(alpha+1)", "contacts": "pairs",
-             "step": "MD steps (lammps) or minimisations (aqs)"}
+    units = {"gamma": "1", "sigma_xy": "stress", "energy": "energy", "contacts": "count",
+             "step": "count"}  # kinds (yieldphonon.variables): the units follow from the model
     write_csv(path, {c: getattr(res, c) for c in CSV_COLUMNS}, provenance(model, params), units, name="--out",
               summary=summary)
     return path

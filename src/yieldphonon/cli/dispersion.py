@@ -74,11 +74,11 @@ def run(args):
         if what == "map":
             m = D.dispersion_map(model, n=args.n, reference=args.reference, **kw)
             strain = np.array([s.gamma for s in m.strains])
-            var = {"s1": Variable(m.s1, ("s1",), "1/d", "k along the plane's e_1"),
-                   "s2": Variable(m.s2, ("s2",), "1/d", "k along the plane's e_2"),
-                   "plane": Variable(m.plane, ("dim", "two"), "", "orthonormal e_1, e_2 (columns)"),
-                   "omega_minus": Variable(m.omega_minus, ("strain", "s2", "s1"), "sqrt(kappa/m)", "signed omega_-"),
-                   "gamma": Variable(strain, ("strain",), "", "strain")}
+            var = {"s1": Variable(m.s1, ("s1",), "wavenumber", "k along the plane's e_1"),
+                   "s2": Variable(m.s2, ("s2",), "wavenumber", "k along the plane's e_2"),
+                   "plane": Variable(m.plane, ("dim", "two"), "1", "orthonormal e_1, e_2 (columns)"),
+                   "omega_minus": Variable(m.omega_minus, ("strain", "s2", "s1"), "frequency", "signed omega_-"),
+                   "gamma": Variable(strain, ("strain",), "1", "strain")}
             summary = {"what": what, "gamma": strain.tolist(), "s1": m.s1.tolist(), "s2": m.s2.tolist(),
                        "omega_minus": m.omega_minus.tolist(), "zone": [z.tolist() for z in m.zone]}
             text = (f"map of omega_- ({model.label}), {args.n} x {args.n} points per strain, strains "
@@ -89,9 +89,9 @@ def run(args):
             a = D.angular(model, k=args.k or (0.01, 0.1, 1.0), reference=args.reference, **kw)
             strain = np.array([s.gamma for s in a["strains"]])
             var = {"angle": Variable(a["angle"], ("angle",), "rad", "polar angle (2D) or angle from u_c (3D)"),
-                   "k": Variable(a["k"], ("k",), "1/d", "wave number"),
-                   "omega_over_k": Variable(a["omega_over_k"], ("strain", "k", "angle"), "sqrt(kappa/m) d", "omega_-/k"),
-                   "gamma": Variable(strain, ("strain",), "", "strain")}
+                   "k": Variable(a["k"], ("k",), "wavenumber", "wave number"),
+                   "omega_over_k": Variable(a["omega_over_k"], ("strain", "k", "angle"), "velocity", "omega_-/k"),
+                   "gamma": Variable(strain, ("strain",), "1", "strain")}
             summary = {"what": what, "angle": a["angle"].tolist(), "k": a["k"].tolist(), "gamma": strain.tolist(),
                        "omega_over_k": a["omega_over_k"].tolist(), "theta_c": a["theta_c"]}
             i = np.argmin(a["omega_over_k"], axis=-1)
@@ -103,10 +103,10 @@ def run(args):
             kk = None if not args.k else np.asarray(args.k)
             r = D.along_soft_direction(model, k=kk, reference=args.reference, **kw)
             strain = np.array([s.gamma for s in r["strains"]])
-            var = {"k": Variable(r["k"], ("k",), "1/d", "wave number along u_c"),
-                   "omega_minus": Variable(r["omega_minus"], ("strain", "k"), "sqrt(kappa/m)", "signed omega_-"),
-                   "direction": Variable(r["direction"], ("dim",), "", "u_c"),
-                   "gamma": Variable(strain, ("strain",), "", "strain")}
+            var = {"k": Variable(r["k"], ("k",), "wavenumber", "wave number along u_c"),
+                   "omega_minus": Variable(r["omega_minus"], ("strain", "k"), "frequency", "signed omega_-"),
+                   "direction": Variable(r["direction"], ("dim",), "1", "u_c"),
+                   "gamma": Variable(strain, ("strain",), "1", "strain")}
             summary = {"what": what, "k": r["k"].tolist(), "gamma": strain.tolist(),
                        "omega_minus": r["omega_minus"].tolist(), "direction": r["direction"].tolist()}
             text = (f"omega_- along u_c = {np.round(r['direction'], 9).tolist()} ({model.label})\n"

@@ -88,12 +88,12 @@ def run(args):
     params = {"gamma": st.gamma, "dgamma": st.dgamma, "reference": args.reference, "cells": r.supercell,
               "method": r.method, "backend": r.backend, "bins": args.bins, "law": law}
     if args.out:
-        var = {"omega_edges": Variable(r.omega_edges, ("edge",), "sqrt(kappa/m)", "log bin edges"),
-               "omega": Variable(r.omega, ("omega",), "sqrt(kappa/m)", "bin centres"),
-               "D": Variable(r.D, ("omega",), "1/omega", "D(omega), integral 1 over stable in-range modes"),
-               "counts": Variable(r.counts, ("omega",), "modes", "modes per bin")}
+        var = {"omega_edges": Variable(r.omega_edges, ("edge",), "frequency", "log bin edges"),
+               "omega": Variable(r.omega, ("omega",), "frequency", "bin centres"),
+               "D": Variable(r.D, ("omega",), "inverse_frequency", "D(omega), integral 1 over stable in-range modes"),
+               "counts": Variable(r.counts, ("omega",), "count", "modes per bin")}
         if r.ratio is not None:
-            var["ratio"] = Variable(r.ratio, ("omega",), "", "D / (C omega^p)")
+            var["ratio"] = Variable(r.ratio, ("omega",), "1", "D / (C omega^p)")
         for path in write_arrays(args.out, var, provenance(model, params)):
             text += f"\n  wrote {path}"
     emit(args, s, text, model=model, parameters=params)

@@ -238,13 +238,13 @@ class Collapse:
 
         power = power_text
         px, py = self.powers
-        out = {"h": Variable(self.h, ("curve",), "", "overlap h"),
-               "dgamma": Variable(self.dgamma, ("curve",), "", "Delta_gamma"),
-               "x": Variable(self.x, ("curve", "x"), "", f"k Delta_gamma^(-1/2) h^{power(px)}"),
-               "y": Variable(self.y, ("curve", "x"), "", f"omega_- Delta_gamma^(-1) h^{power(py)}"),
-               "l_c": Variable(self.l_c, ("curve",), "d", "sqrt(B / (A Delta_gamma)), A and B exact at h")}
+        out = {"h": Variable(self.h, ("curve",), "1", "overlap h"),
+               "dgamma": Variable(self.dgamma, ("curve",), "1", "Delta_gamma"),
+               "x": Variable(self.x, ("curve", "x"), "1", f"k Delta_gamma^(-1/2) h^{power(px)}"),
+               "y": Variable(self.y, ("curve", "x"), "1", f"omega_- Delta_gamma^(-1) h^{power(py)}"),
+               "l_c": Variable(self.l_c, ("curve",), "length", "sqrt(B / (A Delta_gamma)), A and B exact at h")}
         for how, v in self.curves.items():
-            out[f"y_{how}"] = Variable(v, ("curve", "x"), "", f"predicted y ({how} coefficients)")
+            out[f"y_{how}"] = Variable(v, ("curve", "x"), "1", f"predicted y ({how} coefficients)")
         return out
 
 

@@ -66,12 +66,12 @@ def angular_scene(name, title, model, quick, *, k, dgammas, n_angle, n_fine, pan
             fig = _draw_angular(ang, np.asarray(k), R, dg, labels, centre, d, same, quick, panel, width, height, model)
     from yieldphonon.outputs import Variable
 
-    unit_ang = "rad (polar angle theta)" if d == 2 else "rad (from u_c in the map plane)"
-    data = {"angle": Variable(ang, ("angle",), unit_ang, "angle of k"),
-            "k": Variable(np.asarray(k, float), ("k",), "1/d", "wave number"),
-            "omega_over_k": Variable(R, ("strain", "k", "angle"), "sqrt(kappa/m) d^(5/4)", "omega_-/k (signed)"),
-            "gamma": Variable(gam, ("strain",), "", "strain"),
-            "dgamma": Variable(dg, ("strain",), "", "Delta_gamma from the continuum gamma_c (nan: gamma = 0)")}
+    what_ang = "polar angle theta of k" if d == 2 else "angle of k from u_c in the map plane"
+    data = {"angle": Variable(ang, ("angle",), "rad", what_ang),
+            "k": Variable(np.asarray(k, float), ("k",), "wavenumber", "wave number"),
+            "omega_over_k": Variable(R, ("strain", "k", "angle"), "velocity", "omega_-/k (signed)"),
+            "gamma": Variable(gam, ("strain",), "1", "strain"),
+            "dgamma": Variable(dg, ("strain",), "1", "Delta_gamma from the continuum gamma_c (nan: gamma = 0)")}
     metrics = {"gamma_c": cy.gamma_c, "soft_direction": cy.u_c.tolist(),
                "angle_min": ang_min.tolist(), "angle_min_near": float(ang_min[-1, 0]),
                "dip_ratio": dip_ratio, "coinciding": [[list(p) for p in s] for s in same_plain]}
@@ -145,12 +145,12 @@ def line_scene(name, title, model, quick, *, n_k, dgammas, panel="(c)", width=3.
             fig = _draw_line(kk, W, dg, labels, kx, ny, model, quick, panel, width, height)
     from yieldphonon.outputs import Variable
 
-    data = {"k": Variable(kk, ("k",), "1/d", "wave number along u_c"),
-            "omega_minus": Variable(W, ("strain", "k"), "sqrt(kappa/m) d^(1/4)", "omega_- along u_c (signed)"),
-            "gamma": Variable(gam, ("strain",), "", "strain"),
-            "dgamma": Variable(dg, ("strain",), "", "Delta_gamma (nan: gamma = 0)"),
-            "k_crossover": Variable(kx, ("near",), "1/d", "1/l_c = sqrt(A Delta_gamma / B)"),
-            "direction": Variable(r0["direction"], ("dim",), "", "u_c")}
+    data = {"k": Variable(kk, ("k",), "wavenumber", "wave number along u_c"),
+            "omega_minus": Variable(W, ("strain", "k"), "frequency", "omega_- along u_c (signed)"),
+            "gamma": Variable(gam, ("strain",), "1", "strain"),
+            "dgamma": Variable(dg, ("strain",), "1", "Delta_gamma (nan: gamma = 0)"),
+            "k_crossover": Variable(kx, ("near",), "wavenumber", "1/l_c = sqrt(A Delta_gamma / B)"),
+            "direction": Variable(r0["direction"], ("dim",), "1", "u_c")}
     metrics = {"slope_small_k_gamma0": s0, "slope_small_k_near": s1, "k_crossover": kx.tolist(), "A": ny.A,
                "B": ny.B, "direction": r0["direction"].tolist(), "dgammas": list(map(float, dgammas))}
     if ny.theta_c is not None:
@@ -245,13 +245,13 @@ def vdos_scene(name, title, model, quick, *, cells, dgammas, method, bins, paper
                              width, height, same)
     from yieldphonon.outputs import Variable
 
-    data = {"omega": Variable(np.array([r.omega for r in runs]), ("strain", "bin"), "sqrt(kappa/m)", "bin centres"),
-            "omega_edges": Variable(np.array([r.omega_edges for r in runs]), ("strain", "edge"), "sqrt(kappa/m)",
+    data = {"omega": Variable(np.array([r.omega for r in runs]), ("strain", "bin"), "frequency", "bin centres"),
+            "omega_edges": Variable(np.array([r.omega_edges for r in runs]), ("strain", "edge"), "frequency",
                                     "logarithmic bin edges"),
-            "D": Variable(np.array([r.D for r in runs]), ("strain", "bin"), "sqrt(m/kappa)", "VDOS D(omega)"),
-            "counts": Variable(np.array([r.counts for r in runs]), ("strain", "bin"), "", "modes per bin"),
-            "gamma": Variable(np.array([r.gamma for r in runs]), ("strain",), "", "strain"),
-            "dgamma": Variable(np.array([math.nan if v is None else v for v in dgs]), ("strain",), "",
+            "D": Variable(np.array([r.D for r in runs]), ("strain", "bin"), "inverse_frequency", "VDOS D(omega)"),
+            "counts": Variable(np.array([r.counts for r in runs]), ("strain", "bin"), "1", "modes per bin"),
+            "gamma": Variable(np.array([r.gamma for r in runs]), ("strain",), "1", "strain"),
+            "dgamma": Variable(np.array([math.nan if v is None else v for v in dgs]), ("strain",), "1",
                                "Delta_gamma (nan: gamma = 0)")}
     near = rows[-1]
     metrics = {"cells": n, "omega_resolution": w_res, "modes": int(runs[0].modes), "method": method, "strains": rows,

@@ -47,6 +47,8 @@ SIZES = {
 CRITERIA = (("long_wave", "long-wave", "long-wave: $\\min_u\\lambda_{\\min}(\\Lambda_2)$", "#D55E00", "-"),
             ("finite_k", "finite-k", "finite-k: isolated $\\min\\lambda_{\\min}(\\Lambda(k))$", "#0072B2", (0, (4, 1.6))),
             ("born", "born", "Born: $\\lambda_{\\min}(B)$", "#009E73", (0, (1.2, 1.2))))
+CRITERION_KIND = {"long_wave": "Omega2", "finite_k": "frequency^2", "born": "stress"}
+"""What each criterion's value is: lambda_min of Lambda_2 (omega^2/k^2), of Lambda(k) (omega^2), of Born's B (a stress)."""
 
 
 def fcc_model(h=H):
@@ -89,9 +91,9 @@ def fcc_criteria(quick=False, *, model=None, n_gamma=None, M=None) -> SceneResul
             fig = _draw_criteria(np.abs(gam), norm, rep, model, quick)
     from yieldphonon.outputs import Variable
 
-    data = {"gamma": Variable(gam, ("gamma",), "", "strain (signed)")}
+    data = {"gamma": Variable(gam, ("gamma",), "1", "strain (signed)")}
     for key, _, text, *_ in CRITERIA:
-        data[key] = Variable(cc[key], ("gamma",), "kappa d^(1/2)", f"{key.replace('_', '-')} criterion (> 0: holds)")
+        data[key] = Variable(cc[key], ("gamma",), CRITERION_KIND[key], f"{key.replace('_', '-')} criterion (> 0: holds)")
     lw = rep.long_wave.detail
     metrics = {"gamma_long_wave": rep.long_wave.gamma, "gamma_finite_k": rep.finite_k.gamma,
                "gamma_born": rep.born.gamma, "instability": rep.instability, "gamma_c": rep.gamma_c,
@@ -176,13 +178,13 @@ def fcc_collapse(quick=False, *, model=None, hs=None, dgammas=(1e-8, 1e-9, 1e-10
             fig = _draw_collapse(X, Y, c, hs, model, quick)
     from yieldphonon.outputs import Variable
 
-    data = {"h": Variable(c.h, ("curve",), "", "overlap h"), "dgamma": Variable(c.dgamma, ("curve",), "", "Delta_gamma"),
-            "x": Variable(c.x, ("curve", "x"), "", "k Delta_gamma^(-1/2)"),
-            "y": Variable(c.y, ("curve", "x"), "", "omega_- Delta_gamma^(-1)"),
-            "X": Variable(X, ("curve", "x"), "", "x sqrt(B/A) = k l_c"),
-            "Y": Variable(Y, ("curve", "x"), "", "y sqrt(B)/A"),
-            "A": Variable(A, ("curve",), "kappa d^(5/2)/m", "-d_gamma Omega_2 at yield, exact at h"),
-            "B": Variable(B, ("curve",), "kappa d^(9/2)/m", "Omega_4 at yield, exact at h")}
+    data = {"h": Variable(c.h, ("curve",), "1", "overlap h"), "dgamma": Variable(c.dgamma, ("curve",), "1", "Delta_gamma"),
+            "x": Variable(c.x, ("curve", "x"), "1", "k Delta_gamma^(-1/2)"),
+            "y": Variable(c.y, ("curve", "x"), "1", "omega_- Delta_gamma^(-1)"),
+            "X": Variable(X, ("curve", "x"), "1", "x sqrt(B/A) = k l_c"),
+            "Y": Variable(Y, ("curve", "x"), "1", "y sqrt(B)/A"),
+            "A": Variable(A, ("curve",), "Omega2", "-d_gamma Omega_2 at yield, exact at h"),
+            "B": Variable(B, ("curve",), "Omega4", "Omega_4 at yield, exact at h")}
     metrics = {"deviation_exact": float(np.max(c.deviation["exact"])), "k_max": float(c.k_max),
                "curves": [{"h": float(c.h[i]), "dgamma": float(c.dgamma[i]), "l_c": float(c.l_c[i]),
                            "deviation": float(c.deviation["exact"][i]), "A": float(A[i]), "B": float(B[i])}

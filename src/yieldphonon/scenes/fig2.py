@@ -153,12 +153,12 @@ def fig2a(quick=False, *, model=None, cells=CELLS, n_gamma=None, n_inset=None) -
     from yieldphonon.outputs import Variable
 
     data = {
-        "gamma": Variable(gam, ("gamma",), "", "shear strain"),
-        "min_omega2": Variable(w, ("gamma",), "kappa d^(1/2)/m", "min over k != 0 of omega_-^2 (Eq. (8))"),
-        "softest_k_reduced": Variable(soft_x, ("gamma", "dim"), "", "reduced coordinates of the softest k"),
-        "inset_dgamma": Variable(dg, ("dgamma",), "", "gamma_c(lattice) - gamma"),
-        "inset_min_omega2": Variable(wi, ("dgamma",), "kappa d^(1/2)/m", "min omega_-^2 at gamma_c - dgamma"),
-        "k_soft": Variable(ly.k_soft, ("soft", "dim"), "1/d", "soft wave vectors at gamma_c (2 pi included)"),
+        "gamma": Variable(gam, ("gamma",), "1", "shear strain"),
+        "min_omega2": Variable(w, ("gamma",), "frequency^2", "min over k != 0 of omega_-^2 (Eq. (8))"),
+        "softest_k_reduced": Variable(soft_x, ("gamma", "dim"), "1", "reduced coordinates of the softest k"),
+        "inset_dgamma": Variable(dg, ("dgamma",), "1", "gamma_c(lattice) - gamma"),
+        "inset_min_omega2": Variable(wi, ("dgamma",), "frequency^2", "min omega_-^2 at gamma_c - dgamma"),
+        "k_soft": Variable(ly.k_soft, ("soft", "dim"), "wavenumber", "soft wave vectors at gamma_c (2 pi included)"),
     }
     metrics = {"gamma_c_lattice": gc, "gamma_c_continuum": cy.gamma_c, "theta_c_continuum": cy.theta_c,
                "lattice_minus_continuum": gc - cy.gamma_c, "inset_exponent": slope, "kinks": kink_rows,
@@ -262,18 +262,18 @@ def fig2b(quick=False, *, model=None, cells=CELLS, engine="aqs", progress=None, 
     from yieldphonon.outputs import Variable
 
     data = {
-        "gamma": Variable(gx, ("curve",), "", "strain of the Eq. (2) curve"),
-        "sigma_xy": Variable(sx, ("curve",), "kappa d^(-1/2)", "sigma_xy of the perfect crystal (Eq. (2), sigma = -P)"),
-        "dem_gamma": Variable(d.gamma, ("sample",), "", "DEM strain"),
-        "dem_sigma_xy": Variable(d.sigma_xy, ("sample",), "kappa d^(-1/2)", f"DEM sigma_xy ({engine})"),
-        "mode_positions": Variable(mode.positions, ("particle", "dim"), "d", "reference positions at gamma_c"),
-        "mode_displacement": Variable(mode.displacement, ("particle", "dim"), "", "soft mode U cos(k.R)"),
-        "mode_k": Variable(mode.k, ("dim",), "1/d", "wave vector of the soft mode"),
+        "gamma": Variable(gx, ("curve",), "1", "strain of the Eq. (2) curve"),
+        "sigma_xy": Variable(sx, ("curve",), "stress", "sigma_xy of the perfect crystal (Eq. (2), sigma = -P)"),
+        "dem_gamma": Variable(d.gamma, ("sample",), "1", "DEM strain"),
+        "dem_sigma_xy": Variable(d.sigma_xy, ("sample",), "stress", f"DEM sigma_xy ({engine})"),
+        "mode_positions": Variable(mode.positions, ("particle", "dim"), "length", "reference positions at gamma_c"),
+        "mode_displacement": Variable(mode.displacement, ("particle", "dim"), "1", "soft mode U cos(k.R)"),
+        "mode_k": Variable(mode.k, ("dim",), "wavenumber", "wave vector of the soft mode"),
     }
     cols = {"gamma": d.gamma, "sigma_xy": d.sigma_xy, "sigma_xy_eq2": s_dem, "energy": d.energy,
             "contacts": d.contacts, "step": d.step}
-    units = {"gamma": "", "sigma_xy": "kappa d^(-1/2)", "sigma_xy_eq2": "kappa d^(-1/2)", "energy": "kappa d^(5/2)",
-             "contacts": "", "step": ""}
+    units = {"gamma": "1", "sigma_xy": "stress", "sigma_xy_eq2": "stress", "energy": "energy", "contacts": "count",
+             "step": "count"}
     metrics = {"engine": engine, "gamma_drop": float(d.gamma_drop), "gamma_c_lattice": float(d.gamma_c),
                "drop_minus_gamma_c": float(d.gamma_drop - d.gamma_c), "sigma_before_drop": float(d.sigma_before_drop),
                "sigma_rel_error": rel, "dem_seconds": float(d.seconds), "dem_steps": int(d.steps), "gamma_start": g0,

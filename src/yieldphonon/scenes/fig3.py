@@ -81,13 +81,13 @@ def fig3a(quick=False, *, model=None, n=None, dgammas=(1e-4, 1e-8)) -> SceneResu
             fig = _draw_3a(m0.s1, m0.s2, W, zones, dg, wmax, model, n, quick)
     from yieldphonon.outputs import Variable
 
-    data = {"kx": Variable(m0.s1, ("kx",), "1/d", "k_x"), "ky": Variable(m0.s2, ("ky",), "1/d", "k_y"),
-            "omega_minus": Variable(W, ("strain", "ky", "kx"), "sqrt(kappa/m) d^(1/4)", "signed omega_- (Eq. (8))"),
-            "gamma": Variable(np.array([s.gamma for s in strains]), ("strain",), "", "strain"),
+    data = {"kx": Variable(m0.s1, ("kx",), "wavenumber", "k_x"), "ky": Variable(m0.s2, ("ky",), "wavenumber", "k_y"),
+            "omega_minus": Variable(W, ("strain", "ky", "kx"), "frequency", "signed omega_- (Eq. (8))"),
+            "gamma": Variable(np.array([s.gamma for s in strains]), ("strain",), "1", "strain"),
             "b": Variable(np.array([model.reciprocal_vectors(s.gamma) for s in strains]), ("strain", "i", "dim"),
-                          "1/d", "reciprocal vectors b_i (rows)")}
+                          "wavenumber", "reciprocal vectors b_i (rows)")}
     for i, z in enumerate(zones):
-        data[f"zone_{i}"] = Variable(z, (f"vertex_{i}", "xy"), "1/d", f"first Brillouin zone of strain {i} (exact)")
+        data[f"zone_{i}"] = Variable(z, (f"vertex_{i}", "xy"), "wavenumber", f"first Brillouin zone of strain {i} (exact)")
     metrics = {"n": n, "soft_fraction": frac, "zone_vertices": [len(z) for z in zones],
                "dgammas": list(map(float, dgammas)), "wmax_gamma0": wmax}
     return SceneResult("fig3a", TITLES["fig3a"], fig, data, metrics,

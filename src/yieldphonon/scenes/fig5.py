@@ -69,10 +69,10 @@ def fig5(quick=False, *, model=None, dgammas=DGAMMAS, x=None) -> SceneResult:
     from yieldphonon.outputs import Variable
 
     cy = continuum_yield(model)
-    data = {"dgamma": Variable(c.dgamma, ("curve",), "", "Delta_gamma"),
-            "x": Variable(c.x, ("curve", "x"), "", "k Delta_gamma^(-1/2)"),
-            "y": Variable(c.y, ("curve", "x"), "", "omega_- Delta_gamma^(-1)"),
-            "y_exact": Variable(c.curves["exact"], ("curve", "x"), "", "x sqrt(A + B x^2), A and B exact")}
+    data = {"dgamma": Variable(c.dgamma, ("curve",), "1", "Delta_gamma"),
+            "x": Variable(c.x, ("curve", "x"), "1", "k Delta_gamma^(-1/2)"),
+            "y": Variable(c.y, ("curve", "x"), "1", "omega_- Delta_gamma^(-1)"),
+            "y_exact": Variable(c.curves["exact"], ("curve", "x"), "1", "x sqrt(A + B x^2), A and B exact")}
     metrics = {"gamma_c": cy.gamma_c, "theta_c": cy.theta_c, "theta_c_over_pi": cy.theta_c / math.pi,
                "spacing": model.spacing, "A": ny.A, "B": ny.B, "x_crossover": xc,
                "x_crossover_caption": CAPTIONS["fig5"]["crossover"],
