@@ -4,7 +4,7 @@ Start from a model, then ask it questions::
 
     >>> import yieldphonon as yp
     >>> m = yp.Model("triangular", "hertz", h=0.05)     # the paper's crystal
-    >>> c = yp.continuum_yield(m)                      # gamma_c, theta_c (eqmain:lambda_0)
+    >>> c = yp.continuum_yield(m)                      # gamma_c, theta_c (Eq. (A7))
     >>> round(c.gamma_c, 8), round(c.theta_c / 3.141592653589793, 5)
     (0.11140673, 0.531)
     >>> yp.stability(yp.Model("square", "hertz", h=0.05)).stable_at_rest
@@ -28,7 +28,7 @@ Spectra and dispersion
 VDOS
     :func:`vdos` (histogram, triangle (2D), tetrahedron (3D)).
 Stress
-    :func:`stress` (virial, eqmain:stress with sigma = -P), :func:`born_matrix`.
+    :func:`stress` (virial, Eq. (2) with sigma = -P), :func:`born_matrix`.
 DEM
     :func:`run_dem` (quasistatic engine or LAMMPS, 2D and 3D, MPI ranks).
 Maps

@@ -131,3 +131,20 @@ def test_equation_numbers_match_the_tex():
         else:
             assert not key.startswith("eqmain:"), (num, key)
     assert refs <= set(paper.NUMBER)  # every label the text refers to is numbered
+
+
+def test_user_facing_text_prints_the_papers_equation_numbers():
+    """Labels are the source's names; a reader sees (A17), Eq. (2): the series table, every --help and help(yp)."""
+    import subprocess
+    import sys
+
+    import yieldphonon as yp
+    from yieldphonon.reports.paper import printed_refs
+
+    assert printed_refs("gamma_c (eqmain:gammac_expansion); eqmain:stress; eqmain:nothing") == \
+        "gamma_c (A17); Eq. (2); eqmain:nothing"
+    assert "eqmain:" not in yp.__doc__
+    for cmd in ([], ["yield"], ["vdos"], ["dispersion"], ["crystal"], ["series"], ["dem"], ["sweep"], ["reproduce"]):
+        out = subprocess.run([sys.executable, "-m", "yieldphonon", *cmd, "--help"], capture_output=True, text=True,
+                             check=True).stdout
+        assert "eqmain:" not in out, cmd

@@ -49,6 +49,12 @@ class Parser(argparse.ArgumentParser):
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
+    def format_help(self):
+        """The help, with the paper's equation numbers where the source cites LaTeX labels."""
+        from yieldphonon.reports.paper import printed_refs
+
+        return printed_refs(super().format_help())
+
 
 def finite_float(flag, lo=None, hi=None, open_lo=False):
     """An argparse type: a finite float, optionally in [lo, hi] (or (lo, hi])."""

@@ -50,5 +50,7 @@ def run(args):
         from yieldphonon.symbolic.report import series_json, series_table
 
         ys = cached_yield_series(pot, args.order, model=model)
-    emit(args, series_json(ys), series_table(ys), model=model, parameters={"order": args.order})
+    from yieldphonon.reports.paper import printed_refs
+
+    emit(args, series_json(ys), printed_refs(series_table(ys)), model=model, parameters={"order": args.order})
     return 0

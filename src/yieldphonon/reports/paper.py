@@ -28,6 +28,7 @@ exactly (SymPy).
 
 from __future__ import annotations
 
+import re
 from fractions import Fraction
 from functools import lru_cache
 
@@ -89,6 +90,23 @@ def eq(key) -> str:
         return NUMBER[k]
     except KeyError:
         raise KeyError(f"no equation {key!r} in the paper (known: {', '.join(NUMBER)})") from None
+
+
+_LABEL_IN_PARENS = re.compile(r"\(eqmain:(\w+)\)")
+_LABEL = re.compile(r"\beqmain:(\w+)")
+
+
+def printed_refs(text: str) -> str:
+    """``text`` with every LaTeX label of the paper as the reader sees it: ``(eqmain:gammac_expansion)`` becomes
+    ``(A17)``, a bare ``eqmain:stress`` becomes ``Eq. (2)`` (a label the paper does not have is left as it is)."""
+    def number(m, fmt):
+        try:
+            return fmt.format(eq("eqmain:" + m.group(1)))
+        except KeyError:
+            return m.group(0)
+
+    text = _LABEL_IN_PARENS.sub(lambda m: number(m, "({})"), text)
+    return _LABEL.sub(lambda m: number(m, "Eq. ({})"), text)
 
 
 def eq_ref(*keys) -> str:
