@@ -93,18 +93,11 @@ def run(args):
         r = stability(model)
     lw = r.long_wave.detail
     long = r.instability in ("long-wave", "stiffness-jump")
-    out = {"gamma_c": r.gamma_c, "stable_at_rest": r.stable_at_rest, "instability": r.instability,
-           "theta_c": lw.get("theta_c") if long else None,
-           "soft_direction": lw.get("soft_direction") if long else None,
-           "polarisation": lw.get("polarisation") if long else None,
-           "relative_error": lw.get("relative_error") if long else None,
-           "bond": lw.get("bond") if r.instability == "stiffness-jump" else None,
-           "k_soft": [r.finite_k.detail["k"]] if r.instability == "finite-k" else [], "warnings": []}
+    out = {**r.yield_summary(), "warnings": []}  # the report renders itself (the whole of it: `crystal --json`)
     if not r.stable_at_rest:
         mode = r.at_rest
         note = (f"{model.label} is unstable at rest: lambda_min(Lambda_2) = {mode['lambda_min']:.4g} along "
                 f"u = {np.round(mode['k_direction'], 6).tolist()}; no yield strain")
-        out["unstable_mode"] = mode
         out["warnings"].append(note)
         text = note
     elif r.gamma_c is None:

@@ -111,8 +111,25 @@ class StabilityReport:
     seconds: float
     simultaneous: tuple = ()
 
+    def yield_summary(self) -> dict:
+        """JSON-ready, the yield point only (``yieldphonon yield --json``): gamma_c, the instability and its mode
+        (theta_c, u_c, polarisation and error bound of a long wave, the bond of a stiffness jump, k of a finite-k
+        mode); the whole report is :meth:`summary`."""
+        lw = self.long_wave.detail
+        long = self.instability in ("long-wave", "stiffness-jump")
+        out = {"gamma_c": self.gamma_c, "stable_at_rest": self.stable_at_rest, "instability": self.instability,
+               "theta_c": lw.get("theta_c") if long else None,
+               "soft_direction": lw.get("soft_direction") if long else None,
+               "polarisation": lw.get("polarisation") if long else None,
+               "relative_error": lw.get("relative_error") if long else None,
+               "bond": lw.get("bond") if self.instability == "stiffness-jump" else None,
+               "k_soft": [self.finite_k.detail["k"]] if self.instability == "finite-k" else []}
+        if not self.stable_at_rest:
+            out["unstable_mode"] = self.at_rest
+        return out
+
     def summary(self) -> dict:
-        """JSON-ready."""
+        """JSON-ready: the whole report (``yieldphonon crystal --json``)."""
         def crit(c):
             return {"gamma": c.gamma, **c.detail}
 
