@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from yieldphonon.numeric.eigen import eigh, eigvalsh
+from yieldphonon.numeric.eigen import eigh
 from yieldphonon.numeric.geometry import blocks_from, geometry
 
 __all__ = ["State", "state", "lam", "lam_from_factors", "lam2_tensor", "lam2_tensor_dgamma", "lam2", "lam2_dgamma", "lam4",
@@ -181,6 +181,3 @@ def dgamma_omega2(st: State, u, v=None):
     return np.einsum("...i,...ij,...j->...", v, lam2_dgamma(st, u), v)
 
 
-def soft_eigvals(L):
-    """Eigenvalues of Lambda matrices (..., d, d), ascending (:func:`yieldphonon.numeric.eigen.eigvalsh`)."""
-    return eigvalsh(L)

@@ -11,10 +11,8 @@ Modules, one paper concept each:
   WCA, Hooke, user-defined).
 - :mod:`~yieldphonon.symbolic.lattice`: eqmain:positions, s_i, b_i.
 - :mod:`~yieldphonon.symbolic.contact`: the bond block K_pq (eqmain:Kpq).
-- :mod:`~yieldphonon.symbolic.dynmat`: Lambda(k), omega_pm^2, eigenvectors.
-- :mod:`~yieldphonon.symbolic.stress`: the virial stress (eqmain:stress).
-- :mod:`~yieldphonon.symbolic.small_k`: Lambda_2, Lambda_4, Omega_2, Omega_4,
-  A, B, C, alpha_i, alpha'_i, alpha''_i.
+- :mod:`~yieldphonon.symbolic.dynmat`: the bond set, omega_pm^2, eigenvectors.
+- :mod:`~yieldphonon.symbolic.small_k`: Omega_2, Omega_4 from Lambda_2, Lambda_4.
 - :mod:`~yieldphonon.symbolic.series`: truncated power series arithmetic.
 - :mod:`~yieldphonon.symbolic.yielding`: the h-series of gamma_c, theta_c and
   the prefactors (eqmain:gammac_expansion ... eqmain:O4).

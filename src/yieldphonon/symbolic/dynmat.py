@@ -22,9 +22,6 @@ from yieldphonon.symbolic.potential import sym
 from yieldphonon.symbolic.symbols import a as a_sym
 from yieldphonon.symbolic.symbols import gamma as gamma_sym
 from yieldphonon.symbolic.symbols import h as h_sym
-from yieldphonon.symbolic.symbols import kx as kx_sym
-from yieldphonon.symbolic.symbols import ky as ky_sym
-from yieldphonon.symbolic.symbols import m as m_sym
 
 
 def bonds(potential=None, gamma=gamma_sym, h=h_sym, contact_switch=True, six=False, model=None):
@@ -53,32 +50,6 @@ def bonds(potential=None, gamma=gamma_sym, h=h_sym, contact_switch=True, six=Fal
         for sign in ((1, -1) if six else (1,)):
             out.append(((sign * Rq).subs(a_sym, spacing), Kq.subs(a_sym, spacing)))
     return out
-
-
-def dynamical_matrix(potential=None, kx=kx_sym, ky=ky_sym, gamma=gamma_sym, h=h_sym, m=m_sym, contact_switch=True,
-                     six=False, model=None, k=None):
-    """Lambda_ab(k) (eqmain:eigenvalue_equation).
-
-    Parameters
-    ----------
-    six : bool
-        Sum both members of every pair with complex phases instead of the pair
-        cosine form (the result is the same; see the module docstring).
-    k : sequence of sympy.Expr, optional
-        The wave vector (default (kx, ky) in 2D).
-
-    Returns
-    -------
-    sympy.Matrix, shape (d, d), symmetric; units kappa d^{alpha-1} / m.
-    """
-    bl = bonds(potential, gamma, h, contact_switch, six=six, model=model)
-    dim = bl[0][0].shape[0]
-    kv = sp.Matrix(list(k) if k is not None else [kx, ky])
-    Lam = sp.zeros(dim, dim)
-    for Rq, Kq in bl:
-        phase = (kv.T * Rq)[0]
-        Lam += ((1 - sp.exp(sp.I * phase)) if six else 2 * (1 - sp.cos(phase))) * Kq / m
-    return Lam
 
 
 def trace_det(Lam):

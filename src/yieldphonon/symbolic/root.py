@@ -32,17 +32,15 @@ class YieldPoint:
     det_min_ok: bool
 
 
-def yield_point(h, potential="hertz", digits: int = 30, guess=None, model=None) -> YieldPoint:
+def yield_point(h, potential="hertz", digits: int = 30, model=None) -> YieldPoint:
     """gamma_c and theta_c of the continuum at overlap ``h`` to ``digits`` digits.
 
     Parameters
     ----------
     h : float or str
-        Overlap parameter, 0 < h < 1 (a decimal string keeps all its digits).
+        Overlap parameter, 1e-12 <= h < 1 (a decimal string keeps all its digits).
     potential : str or Potential
     digits : int
-    guess : ignored
-        Kept for compatibility: the root is bracketed from the physics.
     model : Model, optional
         Default: the paper's crystal with ``potential``.
 

@@ -28,12 +28,9 @@ from functools import lru_cache
 
 import sympy as sp
 
-from yieldphonon.symbolic.dynmat import bonds, trace_det
+from yieldphonon.symbolic.dynmat import trace_det
 from yieldphonon.symbolic.symbols import chi as chi_sym
-from yieldphonon.symbolic.symbols import gamma as gamma_sym
-from yieldphonon.symbolic.symbols import h as h_sym
 from yieldphonon.symbolic.symbols import k as k_sym
-from yieldphonon.symbolic.symbols import m as m_sym
 from yieldphonon.symbolic.symbols import theta as theta_sym
 
 _mu = sp.Symbol("mu", real=True)
@@ -49,25 +46,6 @@ def cosine_series_coefficients():
 def mu(R, theta=theta_sym):
     """mu = R_x cos theta + R_y sin theta."""
     return R[0] * sp.cos(theta) + R[1] * sp.sin(theta)
-
-
-def lam2_lam4(potential=None, theta=theta_sym, gamma=gamma_sym, h=h_sym, m=m_sym, contact_switch=False, model=None,
-              u=None):
-    """Lambda_2 and Lambda_4 (eqmain:lambda_expansion), d x d SymPy matrices, over the model's bonds.
-
-    Units kappa d^{alpha+1}/m and kappa d^{alpha+3}/m for a power-law contact.
-    ``contact_switch=False`` assumes every bond interacts. The direction is
-    (cos theta, sin theta) in 2D, or the unit vector ``u`` (3D).
-    """
-    c2, c4 = cosine_series_coefficients()
-    bl = bonds(potential, gamma, h, contact_switch, model=model)
-    dim = bl[0][0].shape[0]
-    L2, L4 = sp.zeros(dim, dim), sp.zeros(dim, dim)
-    for Rq, Kq in bl:
-        muq = mu(Rq, theta) if u is None else sum(x * y for x, y in zip(Rq, u))
-        L2 += c2.subs(_mu, muq) * Kq / m
-        L4 += c4.subs(_mu, muq) * Kq / m
-    return L2, L4
 
 
 _P = sp.symbols("_p0:3", real=True)
@@ -110,24 +88,6 @@ def _quadratic_form_to_fourier(expr, c, s):
     if rest != 0:
         raise ValueError("not a homogeneous quadratic form in (cos, sin)")
     return (X + Y) / 2, (X - Y) / 2, Z / 2
-
-
-def abc_matrices(potential=None, gamma=gamma_sym, h=h_sym, m=m_sym, model=None):
-    """A, B, C with Lambda_2 = A + B cos 2 theta + C sin 2 theta exactly (2D models).
-
-    Returns
-    -------
-    tuple of sympy.Matrix, shape (2, 2)
-    """
-    c, s = sp.symbols("c s", real=True)
-    c2, _ = cosine_series_coefficients()
-    A, B, C = sp.zeros(2, 2), sp.zeros(2, 2), sp.zeros(2, 2)
-    for Rq, Kq in bonds(potential, gamma, h, contact_switch=False, model=model):
-        a0, ac, as_ = _quadratic_form_to_fourier(c2.subs(_mu, Rq[0] * c + Rq[1] * s), c, s)
-        A += a0 * Kq / m
-        B += ac * Kq / m
-        C += as_ * Kq / m
-    return A, B, C
 
 
 @dataclass(frozen=True)

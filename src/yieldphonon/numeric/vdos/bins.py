@@ -42,11 +42,6 @@ class LogBins:
     log_hi: float
     bins: int
 
-    @classmethod
-    def from_range(cls, omega_range, bins):
-        lo, hi = check_range(omega_range)
-        return cls(math.log(lo), math.log(hi), int(bins))
-
     @property
     def edges(self):
         """Edges in omega, shape (bins + 1,)."""
