@@ -288,3 +288,48 @@ def test_main_in_process_leaves_the_callers_logging_alone(capsys):
     assert main(["series", "--order", "1", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["potential"]
     assert (log.handlers[:], log.level, log.propagate) == before
+
+
+def test_slow_calls_log_what_ran_and_how_long_at_info(caplog, monkeypatch):
+    """Issue 19: the API says what it did and how long it took for a call over a second (INFO, logger
+    yieldphonon.timing), a failing call too; the command line shows it with -v only."""
+    import logging
+
+    from yieldphonon import _timing
+    from yieldphonon.errors import ParameterError
+    from yieldphonon.model import Model
+    from yieldphonon.numeric.stability import stability
+
+    m = Model("triangular", "hertz", h=0.0517)
+    with caplog.at_level(logging.INFO, logger="yieldphonon.timing"):
+        stability(m)  # well under a second: nothing
+        assert not [r for r in caplog.records if r.name == "yieldphonon.timing"]
+        monkeypatch.setattr(_timing, "SLOW_SECONDS", -1.0)
+        stability(m)
+        with pytest.raises(ParameterError):
+            stability("not a model")
+    lines = [r.getMessage() for r in caplog.records if r.name == "yieldphonon.timing"]
+    ok = [x for x in lines if x.startswith("stability(triangular hertz (h = 0.0517)): ")]  # inner calls log too
+    assert len(ok) == 1 and ok[0].endswith(" s") and lines[-1].startswith("stability: ")
+    assert lines[-1].endswith("then ParameterError")
+    monkeypatch.undo()
+    code = ("import sys; from yieldphonon import _timing; _timing.SLOW_SECONDS = -1.0\n"
+            "from yieldphonon.cli import main; sys.exit(main(sys.argv[1:]))")
+    quiet = subprocess.run([sys.executable, "-c", code, "yield", "--h", "0.05"], capture_output=True, text=True)
+    loud = subprocess.run([sys.executable, "-c", code, "-v", "yield", "--h", "0.05"], capture_output=True, text=True)
+    assert quiet.returncode == loud.returncode == 0
+    assert "stability(" not in quiet.stderr and "yieldphonon: stability(triangular hertz (h = 0.05)): " in loud.stderr
+
+
+@pytest.mark.parametrize("bad", ["triangular", None, {"lattice": "fcc"}, 3.0])
+def test_entry_points_refuse_what_is_not_a_model(bad):
+    import yieldphonon as yp
+    from yieldphonon.errors import ParameterError
+
+    from yieldphonon.numeric.finite_k import finite_k_yield
+
+    for fn in (yp.continuum_yield, yp.stability, yp.lattice_yield, yp.near_yield, finite_k_yield):
+        with pytest.raises(ParameterError, match="model: must be a yieldphonon.Model"):
+            fn(bad)
+    with pytest.raises(ParameterError, match="model"):
+        yp.vdos(bad, 0.0)

@@ -90,7 +90,9 @@ def _setup_logging(args):
     """
     level = logging.DEBUG if args.verbose else logging.WARNING if args.quiet else logging.INFO
     log = logging.getLogger("yieldphonon")
-    saved = (log.handlers[:], log.level, log.propagate)
+    timing = logging.getLogger("yieldphonon.timing")  # how long each call took: with -v only
+    saved = (log.handlers[:], log.level, log.propagate, timing.level)
+    timing.setLevel(logging.INFO if args.verbose else logging.WARNING)
     h = logging.StreamHandler(sys.stderr)
     h.setFormatter(logging.Formatter("yieldphonon: %(message)s"))
     log.handlers[:] = [h]
@@ -105,6 +107,7 @@ def _restore_logging(saved):
         log.handlers[:] = saved[0]
         log.setLevel(saved[1])
         log.propagate = saved[2]
+        logging.getLogger("yieldphonon.timing").setLevel(saved[3])
 
 
 def main(argv=None) -> int:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+from yieldphonon._timing import logged
 from yieldphonon.dem.cell import build_cell
 from yieldphonon.dem.mpi import max_ranks
 from yieldphonon.dem.progress import Monitor
@@ -65,6 +66,7 @@ def _hessian(model, cell):
     return s, None
 
 
+@logged
 def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, rate=None, np=1, resume=False,
             restart_dir=None, out=None, progress=None, seed=0, *, dt=DEFAULT_DT, noise=1e-8, sample_dgamma=1e-6,
             stop_after_drop=None, dgamma=1e-3, gamma_tol=1e-10, restart_every=300.0, restitution=0.5,

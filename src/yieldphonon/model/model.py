@@ -26,7 +26,7 @@ from yieldphonon.model.orientation import Orientation, parse_orientation
 from yieldphonon.model.potentials import Potential, get_potential
 from yieldphonon.model.validity import check_potential
 
-__all__ = ["Model", "GAMMA_MAX", "H_MIN", "PAPER_H", "FCC_ORIENTATIONS", "paper_model"]
+__all__ = ["Model", "GAMMA_MAX", "H_MIN", "PAPER_H", "FCC_ORIENTATIONS", "paper_model", "check_model"]
 
 GAMMA_MAX = 0.6
 """Default |gamma| range of a model (bonds are enumerated over it; strains beyond are refused)."""
@@ -311,3 +311,10 @@ def _spacing(pot, rc, h, spacing):
 def paper_model(h=PAPER_H) -> Model:
     """The paper's crystal: triangular, a bond along lab x, Hertz, simple shear, overlap ``h`` (cached)."""
     return Model("triangular", "hertz", h=h)
+
+
+def check_model(model, name="model") -> Model:
+    """``model`` if it is a :class:`Model`, else ParameterError (a string, a dict ... is refused by name)."""
+    if not isinstance(model, Model):
+        raise ParameterError(name, f"must be a yieldphonon.Model, got {type(model).__name__} {model!r:.60}")
+    return model

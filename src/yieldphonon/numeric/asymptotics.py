@@ -29,6 +29,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from yieldphonon._timing import logged
+from yieldphonon.model.model import check_model
 from yieldphonon.numeric.dynmat import dgamma_omega2, omega2_omega4, state
 from yieldphonon.numeric.geometry import bond_arrays
 from yieldphonon.numeric.longwave import _grad_hess
@@ -94,7 +96,7 @@ class NearYield:
                 "vdos_prefactor": self.vdos_C, "vdos_exponent": self.vdos_exponent}
 
 
-@lru_cache(maxsize=64)
+@logged
 def near_yield(model) -> NearYield:
     """A, B, the curvatures and the VDOS law at the continuum yield point of ``model`` (cached per model).
 
@@ -109,6 +111,11 @@ def near_yield(model) -> NearYield:
     >>> round(ny.A, 6), round(ny.B, 9), round(float(ny.curvatures[0]) / 2, 6)
     (4.715691, 0.000393160, 0.255639)
     """
+    return _near_yield(check_model(model))
+
+
+@lru_cache(maxsize=64)
+def _near_yield(model) -> NearYield:
     import importlib
 
     from yieldphonon.numeric.yielding import continuum_yield

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from yieldphonon._timing import logged
 from yieldphonon.errors import ParameterError, check_finite, check_int
 from yieldphonon.numeric import series
 from yieldphonon.numeric.asymptotics import near_yield
@@ -89,6 +90,7 @@ class DispersionMap:
     strains: list = field(default_factory=list)
 
 
+@logged
 def dispersion_map(model, *, gamma=None, dgamma=None, kmax=None, n=201, reference="continuum", cells=None):
     """omega_-(k) over [-kmax, kmax]^2 in the map plane (Fig. 3a).
 
@@ -119,6 +121,7 @@ def dispersion_map(model, *, gamma=None, dgamma=None, kmax=None, n=201, referenc
     return DispersionMap(s1=ax, s2=ax, plane=E, omega_minus=np.array(out), zone=zones, strains=sts)
 
 
+@logged
 def angular(model, *, k=(0.01, 0.1, 1.0), gamma=None, dgamma=None, angles=None, reference="continuum", cells=None):
     """omega_- / k against the angle (Fig. 3b): 2D the polar angle theta in (0, pi); 3D the angle from u_c.
 
@@ -158,6 +161,7 @@ def _has_yield(model):
         return False
 
 
+@logged
 def along_soft_direction(model, *, k=None, gamma=None, dgamma=None, direction=None, reference="continuum", cells=None,
                          precise=False, dps=30):
     """omega_- against k along u_c (Fig. 3c).

@@ -45,6 +45,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from yieldphonon._timing import logged
+from yieldphonon.model.model import check_model
 from yieldphonon.numeric.eigen import screen_min
 from yieldphonon.numeric.roots import bordered_newton_step, bracketed_root
 from yieldphonon.numeric.geometry import EPS, _base_strains, blocks_from, bond_arrays, geometry, scan_strains
@@ -335,6 +337,7 @@ def _joint_root(model, z, lo, hi, x0, max_iter=30):
     return None
 
 
+@logged
 def finite_k_yield(model, M=None, at_rest_only=False, long_wave=None, until=None) -> FiniteK:
     """The finite-k criterion: the first strain where an isolated k away from 0 goes soft, and that k.
 
@@ -367,6 +370,7 @@ def finite_k_yield(model, M=None, at_rest_only=False, long_wave=None, until=None
     >>> round(r.gamma, 6), round(r.k_over_bmin, 3)
     (0.152429, 0.319)
     """
+    model = check_model(model)
     z = zone(model, M)
     grid = model.sense * scan_strains(model)
     rejected = np.zeros((0, model.dim))  # soft places of the long-wave valley (or saddles): not tried again

@@ -26,6 +26,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from yieldphonon._timing import logged
+from yieldphonon.model.model import check_model
 from yieldphonon.errors import NoYieldError, ParameterError, check_int
 from yieldphonon.numeric.dynmat import lam_from_factors, state
 from yieldphonon.numeric.eigen import eigvalsh
@@ -304,8 +306,10 @@ def _scan(model, pt):
     return s * grid[i - 1], s * grid[i]
 
 
+@logged
 def lattice_yield(model, N=6) -> LatticeYield:
     """Yield strain of the periodic crystal (cached per model and supercell; see :func:`_lattice_yield`)."""
+    model = check_model(model)
     S = parse_cells(N, model.dim)
     return _lattice_yield_cached(model, tuple(map(tuple, S.tolist())))
 

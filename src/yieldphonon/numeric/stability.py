@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from yieldphonon._timing import logged
+from yieldphonon.model.model import check_model
 from yieldphonon.errors import NoYieldError
 from yieldphonon.numeric.elastic import born_min_eigenvalue
 from yieldphonon.numeric.finite_k import KEEP_OUT, finite_k_curve, finite_k_yield
@@ -159,6 +161,7 @@ PATHS = ("full", "first")
 """How far the finite-k criterion is followed: the whole path, or up to the first instability (a map)."""
 
 
+@logged
 def stability(model, M=None, path="full") -> StabilityReport:
     """Check the crystal at rest and follow all three criteria along the path.
 
@@ -184,6 +187,7 @@ def stability(model, M=None, path="full") -> StabilityReport:
     >>> r.instability, round(r.gamma_c, 9), r.long_wave.detail["bond"]
     ('stiffness-jump', 0.113574947, [0, 1])
     """
+    model = check_model(model)
     t0 = time.perf_counter()
     from yieldphonon.numeric.yielding import rest_direction
 

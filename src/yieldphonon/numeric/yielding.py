@@ -45,6 +45,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from yieldphonon._timing import logged
+from yieldphonon.model.model import check_model
 from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, check_int, check_positive
 from yieldphonon.numeric.dynmat import dgamma_omega2, lam2_tensor, lam2_tensor_dgamma, state
 from yieldphonon.numeric.eigen import KERNEL_ULPS, screen_min
@@ -276,8 +278,10 @@ def error_bound(ba, st, sd, dE):
 
 
 # ------------------------------------------------------------------------------------------ the solver
+@logged
 def continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> ContinuumYield:
     """The continuum yield strain (cached per model and options; see :func:`_continuum_yield`)."""
+    model = check_model(model)
     return _continuum_yield_cached(model, float(rtol) if isinstance(rtol, (int, float)) else rtol, precise, digits)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 
+from yieldphonon._timing import logged
 from yieldphonon.errors import ParameterError
 
 __all__ = ["sweep"]
@@ -30,6 +31,7 @@ def _bar(progress, total, initial):
     return update, bar.close
 
 
+@logged
 def sweep(model, quantity="stability", *, client=None, store=None, resume=True, progress=None, netcdf=None,
           scheduler=None, workers=None, **axes):
     """Compute ``quantity`` over a grid of models on dask.distributed; an :class:`xarray.Dataset`.

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
+from yieldphonon._timing import logged
 from yieldphonon.errors import ParameterError, check_int
 from yieldphonon.symbolic.potential import sym
 from yieldphonon.symbolic.series import HSeries, RingDomain, Term, TSeries
@@ -258,6 +259,7 @@ MAX_ORDER = 4
 """Highest ``order`` accepted (order 4 takes minutes for Hertz; beyond, the derivation would run for hours)."""
 
 
+@logged
 def yield_series(potential="hertz", order: int = 2, model=None) -> YieldSeries:
     """Derive the h-series at the continuum yield point.
 

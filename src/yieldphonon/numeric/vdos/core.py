@@ -30,6 +30,8 @@ import time
 
 import numpy as np
 
+from yieldphonon._timing import logged
+from yieldphonon.model.model import check_model
 from yieldphonon.errors import ParameterError, check_int, check_real
 from yieldphonon.numeric.vdos import histogram as _hist
 from yieldphonon.numeric.vdos.bins import (MAX_BINS, LogBins, check_range, default_fit_range, default_range,
@@ -60,12 +62,6 @@ def numpy_seconds_estimate(method, dim, k_points) -> float:
     if method != "histogram":
         t += _COST[("histogram", dim)] * k_points
     return t
-
-
-def _check_model(model):
-    if not (hasattr(model, "dim") and hasattr(model, "bonds") and hasattr(model, "check_gamma")):
-        raise ParameterError("model", f"must be a yieldphonon.model.Model, got {type(model).__name__}")
-    return model
 
 
 def _check_law(law):
@@ -119,6 +115,7 @@ def _resolve_backend(backend, method, dim, k_points):
     return "numba" if est > (AUTO_SECONDS if cache_present() else AUTO_SECONDS_COLD) else "numpy"
 
 
+@logged
 def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, omega_range=None, fit_range=None,
          backend="auto", law=None, progress=None, chunk=None, half_zone=True, threads=None) -> VDOS:
     """D(omega) of the periodic supercell ``cells`` of ``model`` at strain ``gamma`` (Fig. 3d, eqmain:analytical_vdos).
@@ -172,7 +169,7 @@ def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, ome
     (8190, 0, 1.0)
     """
     t0 = time.perf_counter()
-    model = _check_model(model)
+    model = check_model(model)
     d = model.dim
     gamma = check_real("gamma", gamma)
     model.check_gamma(gamma)
