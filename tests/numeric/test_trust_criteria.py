@@ -96,6 +96,26 @@ def test_property_hooke_fcc_shear_systems_yield_and_say_how(normal, psi, h):
         assert any(abs(float(r) / abs(c.gamma_c) - 1) < 1e-13 for r in _crossing(m, c.bond, 1))
 
 
+def test_a_mirror_pair_that_opens_together_is_a_jump_3d():
+    """fcc Hooke sheared on (001) along [1-10]: two bonds related by the mirror of the shear system open at one
+    strain (to the ulp). Forcing one of them alone past its cutoff left the other to rounding, and the jump of
+    the pair read as a long-wave softening at a point where E is 0.19 (found by the property test above)."""
+    m = Model("fcc", "hooke", h=0.02, orientation="n=[0,0,1],d=[1,-1,0]")
+    c = continuum_yield(m)
+    assert c.kind == "stiffness-jump" and c.jump > 0.1
+    def crosses_there(n):
+        try:
+            return any(abs(float(r) / c.gamma_c - 1) < 1e-13 for r in _crossing(m, n, 1))
+        except ZeroDivisionError:  # R_y = 0: the shear does not change the bond's length
+            return False
+
+    together = [n for n in m.bonds.n if crosses_there(n)]
+    assert len(together) >= 2 and list(c.bond) in [list(n) for n in together]
+    pot = ref.POTS["hooke"]
+    assert _ref_E(m, c.gamma_c * (1 - 1e-10), pot, 3000) > 0.5 * c.jump  # a finite E up to the crossing
+    assert _ref_E(m, c.gamma_c * (1 + 1e-7), pot, 3000) <= 0
+
+
 def _check_finite_k(m, pot):
     r = finite_k_yield(m)
     if r.gamma is None or r.gamma == 0.0:

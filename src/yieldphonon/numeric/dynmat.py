@@ -52,7 +52,8 @@ class State:
         self.K = blocks_from(R, r, self.pair[1], self.pair[2])
 
     def with_gap(self, bond, xi_b) -> "State":
-        """The same state with the gap of one bond set to ``xi_b`` (a cutoff crossing approached from one side)."""
+        """The same state with the gap of a bond (an index, or an index array: bonds that cross together) set to ``xi_b``
+        (a cutoff crossing approached from one side)."""
         xi = self.xi.copy()
         xi[bond] = xi_b
         return State(self.ba, self.gamma, xi)

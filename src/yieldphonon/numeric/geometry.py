@@ -226,6 +226,23 @@ def cutoff_crossings(ba: BondArrays, sense=1, gamma_max=None):
     return sorted(out, key=lambda c: (float(c[0]), c[1]))
 
 
+def simultaneous_crossings(crossings):
+    """Crossings (|gamma_b|, bond, opens) grouped where bonds cross together: (|gamma|, bonds (array), opens).
+
+    Bonds related by a symmetry of the sheared crystal (a mirror pair) cross at the same strain in exact
+    arithmetic and within a few ulps in float64; forcing one of them alone to its side of the cutoff would
+    leave the other on either side by rounding, and a jump of the pair would read as a softening.
+    """
+    groups = []
+    for gb, bond, opens in sorted(crossings, key=lambda c: (float(c[0]), bool(c[2]))):
+        last = groups[-1] if groups else None
+        if last is not None and last[2] == bool(opens) and abs(float(gb) - last[0]) <= 64 * EPS * abs(last[0]):
+            last[1].append(int(bond))
+        else:
+            groups.append((float(gb), [int(bond)], bool(opens)))
+    return [(g, np.array(b), o) for g, b, o in groups]
+
+
 def sorted_set(*parts):
     """The sorted distinct values of 1-D arrays ``parts``, shape (n,): np.unique of their concatenation, without
     the import of numpy.ma that np.unique makes at its first call (~20 ms of every command's start)."""

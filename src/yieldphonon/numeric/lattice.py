@@ -31,7 +31,8 @@ from yieldphonon.model.model import check_model
 from yieldphonon.errors import NoYieldError, ParameterError, check_int
 from yieldphonon.numeric.dynmat import lam_from_factors, state
 from yieldphonon.numeric.eigen import eigvalsh
-from yieldphonon.numeric.geometry import bond_arrays, bond_blocks, cutoff_crossings, scan_strains, sorted_set
+from yieldphonon.numeric.geometry import (bond_arrays, bond_blocks, cutoff_crossings, scan_strains,
+                                          simultaneous_crossings, sorted_set)
 from yieldphonon.numeric.roots import bracketed_root
 
 __all__ = ["PhaseTable", "parse_cells", "k_vectors", "lattice_spectrum", "min_eigenvalue", "LatticeYield",
@@ -391,12 +392,12 @@ def _jump_at(model, pt, g):
 
     ba = bond_arrays(model)
     tiny = np.finfo(float).tiny
-    for gb, b, opens in cutoff_crossings(ba, model.sense, model.gamma_max):
-        if abs(gb - abs(g)) <= 1e-9 * abs(g):
+    for gb, bonds, opens in simultaneous_crossings(cutoff_crossings(ba, model.sense, model.gamma_max)):
+        if abs(gb - abs(g)) <= 1e-9 * abs(g):  # (bonds that cross together, e.g. a mirror pair, on one side each)
             st = state(ba, model.sense * float(gb))
-            before, after = st.with_gap(b, tiny if opens else 0.0), st.with_gap(b, 0.0 if opens else tiny)
+            before, after = st.with_gap(bonds, tiny if opens else 0.0), st.with_gap(bonds, 0.0 if opens else tiny)
             wb, top = _kset_min(before, pt)
             wa, _ = _kset_min(after, pt)
             if wb > 0 >= wa and wb - wa > JUMP_RTOL * top:
-                return model.sense * float(gb), b, after
+                return model.sense * float(gb), int(bonds[0]), after
     return None

@@ -51,7 +51,7 @@ from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, c
 from yieldphonon.numeric.dynmat import dgamma_omega2, lam2_tensor, lam2_tensor_dgamma, state
 from yieldphonon.numeric.eigen import KERNEL_ULPS, screen_min
 from yieldphonon.numeric.geometry import (EPS, blocks_from, bond_arrays, cutoff_crossings, gap_error, geometry,
-                                          scan_strains, sorted_set)
+                                          scan_strains, simultaneous_crossings, sorted_set)
 from yieldphonon.numeric.roots import bordered_newton_step, bracketed_root
 from yieldphonon.numeric.longwave import (SoftDirection, _det_trig, _grid_outer, circle_coefficients, circle_local,
                                           circle_min_lambda, circle_minima, local_expansion, min_over_sphere, screen)
@@ -383,19 +383,20 @@ def _crossing(E, model, lo, hi):
     a, b = sorted((abs(lo.gamma), abs(hi.gamma)))
     inside = [c for c in cutoff_crossings(E.ba, model.sense, model.gamma_max) if a < c[0] <= b]
     s = model.sense
-    for gb, bond, opens in inside:
+    tiny = np.finfo(float).tiny
+    for gb, bonds, opens in simultaneous_crossings(inside):
         g = s * gb
-        tiny = np.finfo(float).tiny
-        before = E.at(g, force=(bond, tiny if opens else 0.0))
-        after = E.at(g, force=(bond, 0.0 if opens else tiny))
+        before = E.at(g, force=(bonds, tiny if opens else 0.0))
+        after = E.at(g, force=(bonds, 0.0 if opens else tiny))
         if not before.value > 0:
             return "smooth", lo, before
         if not after.value > 0:
             if before.value - after.value > JUMP_RTOL * E.scale0:
-                return "jump", (g, bond, opens), before, after
+                return "jump", (g, bonds[0], opens), before, after
             return "smooth", before, after  # E vanishes at the crossing itself (to rounding)
         lo = after
     return "smooth", lo, hi
+
 
 
 def _root(E, lo, hi):
@@ -414,17 +415,26 @@ def _root(E, lo, hi):
     return p if p is not None and p.sd is not None else E.at(g)
 
 
-def _joint_newton(E, lo, hi, u0, max_iter=30):
+def _joint_newton(E, lo, hi, u0, step_tol=1e-9, max_iter=30):
     """Newton's method on (gamma, u) jointly for E's valley through ``u0``: f = 0 and grad_u f = 0.
 
     f is lambda_min(Lambda_2(u)) (3D) or det Lambda_2(u) (2D); the Jacobian [[f_gamma, g^T], [g_gamma, H]]
     comes from :func:`~yieldphonon.numeric.longwave.local_expansion` / ``circle_local``. Returns
     (gamma, u), or None if a step leaves the bracket or it does not converge (the caller falls back
-    to :func:`_root`); the caller checks the result with the global search.
+    to :func:`_root`); the caller checks the result with the global search. It stops after a step
+    below ``step_tol`` (relative in gamma, radians in u): with quadratic convergence the error left is of the
+    order of its square, and the caller adds the residual of E at the result to the error bound.
     """
     a, b = sorted((lo.gamma, hi.gamma))
-    g = lo.gamma - lo.value * (hi.gamma - lo.gamma) / (hi.value - lo.value)
+    w = lo.value / (lo.value - hi.value)  # the secant's weight of hi: the start of gamma and of u
+    g = lo.gamma + w * (hi.gamma - lo.gamma)
     u = np.asarray(u0, dtype=float)
+    if lo.u is not None and hi.u is not None:  # u between the ends' minimisers (+-u is one direction)
+        ul = np.asarray(lo.u, dtype=float)
+        ul = ul if float(ul @ u) >= 0 else -ul
+        if float(ul @ u) > 0.9:  # the same valley at both ends
+            u = (1 - w) * ul + w * u
+            u = u / np.linalg.norm(u)
     for _ in range(max_iter):
         f, grad, H, f_g, g_g, B = E.local(g, u)
         step = bordered_newton_step(f, grad, H, f_g, g_g)
@@ -440,19 +450,27 @@ def _joint_newton(E, lo, hi, u0, max_iter=30):
         u = u + B @ ds
         u = u / np.linalg.norm(u)
         # quadratic convergence: a step below 1e-9 leaves an error of its square, below rounding
-        done = abs(step[0]) <= 1e-9 * abs(g_new) and nrm <= 1e-9
+        done = abs(step[0]) <= step_tol * abs(g_new) and nrm <= step_tol
         g = g_new
         if done:
             return g, u
     return None
 
 
-def _solve(E, model, lo, hi):
+def _step_tol(rtol):
+    """The joint Newton's last step for a caller's ``rtol``: 1e-9 (to rounding) unless rtol > 1e-10, then
+    1e-2 sqrt(rtol) (at most 1e-5), whose square, times the iteration's constant (~10 measured), is far below rtol."""
+    return 1e-9 if rtol <= 1e-10 else min(1e-5, 1e-2 * math.sqrt(rtol))
+
+
+def _solve(E, model, lo, hi, rtol=1e-12):
     """The root point in the bracket: joint Newton from the softer end's valley, checked globally; else :func:`_root`."""
-    out = _joint_newton(E, lo, hi, hi.u)
+    out = _joint_newton(E, lo, hi, hi.u, step_tol=_step_tol(rtol))
     if out is not None:
         p = E.at(out[0])
         tol = 64 * EPS * E.scale0
+        if rtol > 1e-10:  # a residual that moves the root by at most rtol / 16 (the bracket's slope)
+            tol = max(tol, abs(hi.value - lo.value) / abs(hi.gamma - lo.gamma) * abs(p.gamma) * rtol / 16)
         if abs(p.value) <= tol and abs(float(p.sd.u @ out[1])) > 1 - 1e-6:
             return p
         if p.value < -tol:  # another valley is lower there: the first crossing lies before it
@@ -507,9 +525,10 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
     if split[0] == "jump":
         return _jump_result(model, split, t0, precise, digits)
     _, lo, hi = split
-    p = hi if hi.sd is not None and hi.value == 0 else _solve(E, model, lo, hi)
+    p = hi if hi.sd is not None and hi.value == 0 else _solve(E, model, lo, hi, rtol)
     dE = E.slope(p)
-    err = error_bound(E.ba, p.st, p.sd, dE)
+    # the bound of the float64 evaluation, plus the residual of E at the root to first order
+    err = error_bound(E.ba, p.st, p.sd, dE) + abs(p.value) / max(abs(dE), 1e-300) / max(abs(p.gamma), 1e-300)
     u = p.sd.u
     theta = None if model.dim != 2 else float(np.mod(np.arctan2(u[1], u[0]), np.pi))
     res = ContinuumYield(model=model, gamma_c=float(p.gamma), u_c=u, theta_c=theta, polarisation=p.sd.polarisation,
