@@ -134,3 +134,57 @@ def test_path_first_leaves_out_a_finite_k_failure_past_the_first_instability():
     full, first = stability(m), stability(m, path="first")
     assert full.finite_k.gamma is not None and first.finite_k.gamma is None
     assert first.finite_k.detail["not_after"] >= abs(full.long_wave.gamma) and first.gamma_c == full.gamma_c
+
+
+@pytest.mark.parametrize("lattice, pot, h, kw", [("triangular", "hertz", 0.05, {}), ("triangular", "hooke", 0.05, {}),
+                                                 ("square", "hertz", 0.05, {}), ("triangular", "hertz", 0.5, {}),
+                                                 ("fcc", "hertz", 0.05, {"sense": "negative"}),
+                                                 ("triangular", "hertz", 0.05, {"gamma_max": 0.05})])
+def test_criteria_are_typed_and_their_json_is_their_fields(lattice, pot, h, kw):
+    """Issue 19, item 4: every criterion is a frozen, keyword-only dataclass whose fields are the values the
+    solvers gave; its JSON (the report's, `crystal --json`) is derived from them and loads back equal."""
+    import dataclasses
+    import json
+
+    from yieldphonon.numeric.criteria import BornCriterion, FiniteKCriterion, LongWaveCriterion
+    from yieldphonon.numeric.stability import StabilityReport
+    from yieldphonon.numeric.yielding import continuum_yield
+
+    m = Model(lattice, pot, h=h, **kw)
+    r = stability(m)
+    assert isinstance(r.long_wave, LongWaveCriterion) and isinstance(r.finite_k, FiniteKCriterion)
+    assert isinstance(r.born, BornCriterion)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        r.long_wave.gamma = 1.0  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        StabilityReport(m, True, {}, r.long_wave, r.finite_k, r.born, None, None, None, 0.0)  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        LongWaveCriterion(0.1)  # type: ignore[misc]
+    for c in (r.long_wave, r.finite_k, r.born):
+        js = c.to_json()
+        assert js["gamma"] == c.gamma and c.detail == {k: v for k, v in js.items() if k != "gamma"}
+        assert json.loads(json.dumps(js)) == js
+    assert json.loads(json.dumps(r.summary()))["criteria"]["long-wave"] == r.long_wave.to_json()
+    lw = r.long_wave
+    if r.stable_at_rest and lw.gamma is not None:
+        cy = continuum_yield(m)
+        assert lw.gamma == cy.gamma_c and lw.kind == cy.kind and lw.relative_error == cy.error
+        assert lw.soft_direction == tuple(cy.u_c.tolist()) and lw.polarisation == tuple(cy.polarisation.tolist())
+        assert (lw.bond is not None) == (cy.kind == "stiffness-jump") and lw.bond == cy.bond
+    if r.finite_k.gamma is not None:
+        assert r.finite_k.k is not None and len(r.finite_k.k) == m.dim
+        assert np.allclose(np.abs(r.finite_k.k_reduced) <= 0.5 + 1e-12, True)
+    if r.born.gamma is not None:
+        e = np.array(r.born.strain_mode)
+        assert e.shape == (m.dim, m.dim) and np.allclose(e, e.T) and abs(np.linalg.norm(e) - 1) < 1e-12
+        g = r.born.gamma
+        if g == 0.0:
+            assert r.born.unstable_at_rest and r.born.min_eigenvalue == born_min_eigenvalue(m, 0.0)[0] < 0
+        else:  # a root or, where a bond's stiffness jumps (Hooke), the jump: the sign changes there
+            assert born_min_eigenvalue(m, g * (1 - 1e-9))[0] > 0 >= born_min_eigenvalue(m, g * (1 + 1e-9))[0]
+    ys = r.yield_summary()
+    assert ys["gamma_c"] == r.gamma_c
+    if r.instability in ("long-wave", "stiffness-jump"):
+        assert ys["soft_direction"] == list(lw.soft_direction) and ys["theta_c"] == lw.theta_c
+    else:
+        assert ys["soft_direction"] is None

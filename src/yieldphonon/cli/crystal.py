@@ -53,14 +53,14 @@ def run(args):
     def g(c):
         return "never (on the path)" if c.gamma is None else ("at rest" if c.gamma == 0 else f"{c.gamma:.12g}")
 
-    lw = r.long_wave.detail
-    detail = f"u_c = {np.round(lw['soft_direction'], 6).tolist()}" if "soft_direction" in lw else lw.get("note", "")
-    if lw.get("kind") == "stiffness-jump":
-        detail = (f"stiffness jump: the bond n = {lw['bond']} crosses its cutoff, lambda_min(Lambda_2) falls by "
-                  f"{lw['jump']:.4g}; " + detail)
+    lw = r.long_wave
+    detail = f"u_c = {np.round(lw.soft_direction, 6).tolist()}" if lw.soft_direction is not None else (lw.note or "")
+    if lw.kind == "stiffness-jump":
+        detail = (f"stiffness jump: the bond n = {list(lw.bond or ())} crosses its cutoff, lambda_min(Lambda_2) falls "
+                  f"by {lw.jump:.4g}; " + detail)
     rows.append(("long-wave (Lambda_2)", g(r.long_wave), detail))
-    fk = r.finite_k.detail
-    rows.append(("finite-k (zone)", g(r.finite_k), f"k = {np.round(fk['k'], 6).tolist()}" if "k" in fk else ""))
+    k = r.finite_k.k
+    rows.append(("finite-k (zone)", g(r.finite_k), f"k = {np.round(k, 6).tolist()}" if k is not None else ""))
     rows.append(("Born (stressed stiffness)", g(r.born), ""))
     w = [max(len(x[i]) for x in rows) for i in range(3)]
     lines = [f"{model.label}: {'stable' if r.stable_at_rest else 'UNSTABLE'} at rest"]

@@ -91,7 +91,7 @@ def run(args):
         from yieldphonon.numeric.stability import stability
 
         r = stability(model)
-    lw = r.long_wave.detail
+    lw = r.long_wave
     long = r.instability in ("long-wave", "stiffness-jump")
     out = {**r.yield_summary(), "warnings": []}  # the report renders itself (the whole of it: `crystal --json`)
     if not r.stable_at_rest:
@@ -107,7 +107,7 @@ def run(args):
     elif long:
         th = out["theta_c"]
         how = ("long-wave" if r.instability == "long-wave" else
-               f"stiffness jump: the bond n = {lw['bond']} crosses its cutoff and lambda_min(Lambda_2) jumps below 0")
+               f"stiffness jump: the bond n = {list(lw.bond or ())} crosses its cutoff and lambda_min(Lambda_2) jumps below 0")
         text = (f"continuum ({model.label}): gamma_c = {r.gamma_c:.15g} ({how}; relative error <= "
                 f"{out['relative_error']:.1g})" + (f", theta_c = {th:.15g} rad = {th / np.pi:.12g} pi" if th is not None
                                                     else f", soft direction u_c = {np.round(out['soft_direction'], 9).tolist()}"))

@@ -190,15 +190,6 @@ class FiniteK:
     lambda_min_over_k2: float | None = None
     grid: int = 0
 
-    def detail(self) -> dict:
-        """JSON-ready description (the stability report's entry)."""
-        if self.gamma is None:
-            return {"grid": self.grid, "keep_out": KEEP_OUT}
-        out = {"k": self.k.tolist(), "k_reduced": self.k_reduced.tolist(), "k_over_bmin": self.k_over_bmin,
-               "grid": self.grid}
-        if self.gamma == 0.0:
-            out.update(unstable_at_rest=True, lambda_min_over_k2=self.lambda_min_over_k2)
-        return out
 
 
 def _scan(model, z, grid):

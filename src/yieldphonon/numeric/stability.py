@@ -25,13 +25,14 @@ rest is reported with its mode and no strains along the path are searched.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from yieldphonon._timing import logged
 from yieldphonon.model.model import check_model
 from yieldphonon.errors import NoYieldError
+from yieldphonon.numeric.criteria import BornCriterion, Criterion, FiniteKCriterion, LongWaveCriterion, tensor
 from yieldphonon.numeric.elastic import born_min_eigenvalue
 from yieldphonon.numeric.finite_k import KEEP_OUT, finite_k_curve, finite_k_yield
 from yieldphonon.numeric.geometry import scan_strains
@@ -47,16 +48,7 @@ INSTABILITIES = ("long-wave", "stiffness-jump", "finite-k")
 """The kinds of the first dynamical instability (``StabilityReport.instability``)."""
 
 
-@dataclass(frozen=True)
-class Criterion:
-    """One criterion: where it fails on the path (``gamma`` None: not for |gamma| <= gamma_max) and how."""
-
-    name: str
-    gamma: float | None
-    detail: dict = field(default_factory=dict)
-
-
-def born_yield(model) -> Criterion:
+def born_yield(model) -> BornCriterion:
     """Born's criterion: the first strain where the stressed stiffness B loses positive definiteness.
 
     The scan's strains in one batch, then the root between the last positive and the first non-positive one.
@@ -66,19 +58,20 @@ def born_yield(model) -> Criterion:
     vals, _ = born_min_eigenvalue(model, grid)
     w0, e0 = born_min_eigenvalue(model, 0.0)
     if not w0 > 0:
-        return Criterion("born", 0.0, {"unstable_at_rest": True, "min_eigenvalue": w0, "strain_mode": e0.tolist()})
+        return BornCriterion(gamma=0.0, unstable_at_rest=True, min_eigenvalue=float(w0),
+                             strain_mode=tensor(e0))
     neg = np.nonzero(vals <= 0)[0]
     if neg.size == 0:
-        return Criterion("born", None, {})
+        return BornCriterion(gamma=None)
     i = int(neg[0])
     g, _, e = bracketed_root(lambda x: born_min_eigenvalue(model, x), grid[i - 1], grid[i],
                              (vals[i - 1], None), (vals[i], None), method="Born criterion")
     if e is None:
         _, e = born_min_eigenvalue(model, g)
-    return Criterion("born", float(g), {"strain_mode": e.tolist()})
+    return BornCriterion(gamma=float(g), strain_mode=tensor(e))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class StabilityReport:
     """The stability of a model along its loading path.
 
@@ -89,7 +82,9 @@ class StabilityReport:
     at_rest : dict
         The most unstable long-wave mode at rest (``k_direction``,
         ``polarisation``, ``lambda_min``) and Born's smallest eigenvalue there.
-    long_wave, finite_k, born : Criterion
+    long_wave : LongWaveCriterion
+    finite_k : FiniteKCriterion
+    born : BornCriterion
     instability : str or None
         ``"long-wave"``, ``"stiffness-jump"`` or ``"finite-k"``: which dynamical
         instability comes first (None: unstable at rest, or none on the path).
@@ -104,40 +99,40 @@ class StabilityReport:
     model: object
     stable_at_rest: bool
     at_rest: dict
-    long_wave: Criterion
-    finite_k: Criterion
-    born: Criterion
+    long_wave: LongWaveCriterion
+    finite_k: FiniteKCriterion
+    born: BornCriterion
     instability: str | None
     gamma_c: float | None
     first: str | None
     seconds: float
-    simultaneous: tuple = ()
+    simultaneous: tuple[str, ...] = ()
 
     def yield_summary(self) -> dict:
         """JSON-ready, the yield point only (``yieldphonon yield --json``): gamma_c, the instability and its mode
         (theta_c, u_c, polarisation and error bound of a long wave, the bond of a stiffness jump, k of a finite-k
         mode); the whole report is :meth:`summary`."""
-        lw = self.long_wave.detail
+        lw = self.long_wave
         long = self.instability in ("long-wave", "stiffness-jump")
+        fk = self.finite_k.k
+
+        def vec(v):
+            return None if v is None or not long else list(v)
+
         out = {"gamma_c": self.gamma_c, "stable_at_rest": self.stable_at_rest, "instability": self.instability,
-               "theta_c": lw.get("theta_c") if long else None,
-               "soft_direction": lw.get("soft_direction") if long else None,
-               "polarisation": lw.get("polarisation") if long else None,
-               "relative_error": lw.get("relative_error") if long else None,
-               "bond": lw.get("bond") if self.instability == "stiffness-jump" else None,
-               "k_soft": [self.finite_k.detail["k"]] if self.instability == "finite-k" else []}
+               "theta_c": lw.theta_c if long else None, "soft_direction": vec(lw.soft_direction),
+               "polarisation": vec(lw.polarisation), "relative_error": lw.relative_error if long else None,
+               "bond": list(lw.bond) if self.instability == "stiffness-jump" and lw.bond is not None else None,
+               "k_soft": [list(fk)] if self.instability == "finite-k" and fk is not None else []}
         if not self.stable_at_rest:
             out["unstable_mode"] = self.at_rest
         return out
 
     def summary(self) -> dict:
         """JSON-ready: the whole report (``yieldphonon crystal --json``)."""
-        def crit(c):
-            return {"gamma": c.gamma, **c.detail}
-
         return {"stable_at_rest": self.stable_at_rest, "at_rest": self.at_rest, "instability": self.instability,
                 "gamma_c": self.gamma_c, "first": self.first, "simultaneous": list(self.simultaneous),
-                "criteria": {"long-wave": crit(self.long_wave), "finite-k": crit(self.finite_k), "born": crit(self.born)}}
+                "criteria": {c.name: c.to_json() for c in (self.long_wave, self.finite_k, self.born)}}
 
 
 def _long_wave(model):
@@ -147,14 +142,10 @@ def _long_wave(model):
     try:
         cy = continuum_yield(model)
     except UnstableAtRest:
-        return Criterion("long-wave", 0.0, {"unstable_at_rest": True}), True
+        return LongWaveCriterion(gamma=0.0, unstable_at_rest=True), True
     except NoYieldError as exc:
-        return Criterion("long-wave", None, {"note": str(exc)}), False
-    detail = {"kind": cy.kind, "soft_direction": cy.u_c.tolist(), "theta_c": cy.theta_c,
-              "polarisation": cy.polarisation.tolist(), "relative_error": cy.error}
-    if cy.kind == "stiffness-jump":
-        detail.update(bond=list(cy.bond), jump=cy.jump)
-    return Criterion("long-wave", cy.gamma_c, detail), False
+        return LongWaveCriterion(gamma=None, note=str(exc)), False
+    return LongWaveCriterion.from_yield(cy), False
 
 
 PATHS = ("full", "first")
@@ -174,7 +165,7 @@ def stability(model, M=None, path="full") -> StabilityReport:
         ``full``: every criterion over the whole path |gamma| <= gamma_max. ``first``: the finite-k
         criterion only up to the long-wave yield point (to 1e-9): enough for ``gamma_c``, ``instability``
         and ``first`` (what a map of the yield surface needs); a finite-k failure later is then not
-        looked for (``finite_k.detail["not_after"]`` says up to where it was). Born's criterion, cheap,
+        looked for (``finite_k.not_after`` says up to where it was). Born's criterion, cheap,
         is always followed over the whole path.
 
     Examples
@@ -184,8 +175,8 @@ def stability(model, M=None, path="full") -> StabilityReport:
     >>> r.stable_at_rest, r.gamma_c
     (False, None)
     >>> r = stability(Model("triangular", "hooke", h=0.05))
-    >>> r.instability, round(r.gamma_c, 9), r.long_wave.detail["bond"]
-    ('stiffness-jump', 0.113574947, [0, 1])
+    >>> r.instability, round(r.gamma_c, 9), r.long_wave.bond
+    ('stiffness-jump', 0.113574947, (0, 1))
     """
     model = check_model(model)
     t0 = time.perf_counter()
@@ -200,19 +191,20 @@ def stability(model, M=None, path="full") -> StabilityReport:
         lw, unstable = _long_wave(model)
         lw_stable = not unstable
     else:
-        lw = Criterion("long-wave", 0.0, {"unstable_at_rest": True})
+        lw = LongWaveCriterion(gamma=0.0, unstable_at_rest=True)
     from yieldphonon.errors import check_choice
 
     check_choice("path", path, PATHS)
     until = abs(lw.gamma) * (1 + 1e-9) if path == "first" and lw.gamma else None
     fk_res = finite_k_yield(model, M, at_rest_only=not lw_stable, long_wave=lw.gamma, until=until)
-    fk = Criterion("finite-k", fk_res.gamma, {**fk_res.detail(), **({"not_after": until} if until else {})})
+    fk = FiniteKCriterion.from_result(fk_res, KEEP_OUT, until or None)
     born = born_yield(model)
     stable = lw_stable and fk.gamma != 0.0
     if not stable:
         if fk.gamma == 0.0 and lw_stable:
             at_rest["finite_k_mode"] = fk.detail
-        return StabilityReport(model, False, at_rest, lw, fk, born, None, None, None, time.perf_counter() - t0)
+        return StabilityReport(model=model, stable_at_rest=False, at_rest=at_rest, long_wave=lw, finite_k=fk, born=born,
+                               instability=None, gamma_c=None, first=None, seconds=time.perf_counter() - t0)
     # strains that agree to TIE_RTOL fail together (e.g. fcc at small h, where the opening of one bond softens
     # the long waves and a zone-boundary phonon at once): then the precisely computed one is reported
     order = {"long-wave": 0, "finite-k": 1, "born": 2}
@@ -224,11 +216,12 @@ def stability(model, M=None, path="full") -> StabilityReport:
         dyn_ties = [x for x in dyn if x[0] <= dyn[0][0] * (1 + TIE_RTOL)]
         inst = min(dyn_ties, key=lambda x: x[1])[2]
         gc = (lw if inst == "long-wave" else fk).gamma
-        if inst == "long-wave" and lw.detail.get("kind") == "stiffness-jump":
+        if inst == "long-wave" and lw.kind == "stiffness-jump":
             inst = "stiffness-jump"
     first = min((x for x in allc if x[2] in ties), key=lambda x: x[1])[2] if allc else None
-    return StabilityReport(model, True, at_rest, lw, fk, born, inst, gc, first, time.perf_counter() - t0,
-                           ties if len(ties) > 1 else ())
+    return StabilityReport(model=model, stable_at_rest=True, at_rest=at_rest, long_wave=lw, finite_k=fk, born=born,
+                           instability=inst, gamma_c=gc, first=first, seconds=time.perf_counter() - t0,
+                           simultaneous=ties if len(ties) > 1 else ())
 
 
 def first_instability(model) -> float:

@@ -94,11 +94,12 @@ def fcc_criteria(quick=False, *, model=None, n_gamma=None, M=None) -> SceneResul
     data = {"gamma": Variable(gam, ("gamma",), "1", "strain (signed)")}
     for key, _, text, *_ in CRITERIA:
         data[key] = Variable(cc[key], ("gamma",), CRITERION_KIND[key], f"{key.replace('_', '-')} criterion (> 0: holds)")
-    lw = rep.long_wave.detail
+    lw = rep.long_wave
     metrics = {"gamma_long_wave": rep.long_wave.gamma, "gamma_finite_k": rep.finite_k.gamma,
                "gamma_born": rep.born.gamma, "instability": rep.instability, "gamma_c": rep.gamma_c,
                "first": rep.first, "stable_at_rest": rep.stable_at_rest,
-               "soft_direction": lw.get("soft_direction"), "polarisation": lw.get("polarisation"),
+               "soft_direction": None if lw.soft_direction is None else list(lw.soft_direction),
+               "polarisation": None if lw.polarisation is None else list(lw.polarisation),
                "at_rest": {k: float(cc[k][0]) for k, *_ in CRITERIA}, "finite_k_detail": rep.finite_k.detail,
                "orientation": ORIENTATION}
     timings = {"gamma_long_wave": rep.seconds, "gamma_finite_k": rep.seconds, "gamma_born": rep.seconds,

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -18,7 +20,7 @@ from yieldphonon.errors import ParameterError
 
 __all__ = ["evaluate_batch", "evaluate", "point_model", "OPTIONS", "check_options", "QUANTITY_HELP"]
 
-OPTIONS = {"stability": {"path": "full"}, "continuum": {"rtol": 1e-12}, "lattice": {"cells": 6},
+OPTIONS: dict[str, dict[str, Any]] = {"stability": {"path": "full"}, "continuum": {"rtol": 1e-12}, "lattice": {"cells": 6},
            "vdos_exponent": {"cells": None, "dgamma": 1e-8, "method": "histogram", "bins": 200}}
 """Quantity -> its options and their defaults."""
 QUANTITY_HELP = {
@@ -103,12 +105,13 @@ def _stability(model, n, path="full"):
     from yieldphonon.numeric.stability import stability
 
     r = stability(model, path=path)
-    lw, fk = r.long_wave.detail, r.finite_k.detail
+    lw = r.long_wave
     return {"gamma_c": math.nan if r.gamma_c is None else float(r.gamma_c), "gamma_long_wave": _g(r.long_wave),
             "gamma_finite_k": _g(r.finite_k), "gamma_born": _g(r.born), "first": r.first or "",
             "instability": r.instability or "", "simultaneous": ",".join(r.simultaneous),
-            "stable_at_rest": bool(r.stable_at_rest), "u_c": _vec(lw.get("soft_direction"), n),
-            "k_soft": _vec(fk.get("k"), n), "relative_error": float(lw.get("relative_error", math.nan))}
+            "stable_at_rest": bool(r.stable_at_rest), "u_c": _vec(lw.soft_direction, n),
+            "k_soft": _vec(r.finite_k.k, n),
+            "relative_error": math.nan if lw.relative_error is None else float(lw.relative_error)}
 
 
 def _continuum(model, n, rtol):
@@ -138,7 +141,7 @@ def _vdos_exponent(model, n, cells, dgamma, method, bins):
             "negative_modes": int(v.negative_modes)}
 
 
-_FUNCTIONS = {"stability": _stability, "continuum": _continuum, "lattice": _lattice, "vdos_exponent": _vdos_exponent}
+_FUNCTIONS: dict[str, Callable[..., dict]] = {"stability": _stability, "continuum": _continuum, "lattice": _lattice, "vdos_exponent": _vdos_exponent}
 
 
 def evaluate(spec, changes, quantity, options, n_xyz) -> dict:
