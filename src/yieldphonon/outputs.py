@@ -132,6 +132,23 @@ class Variable:
         return cf_units(self.kind)
 
 
+def strain_variables(gammas, dgammas=None, realised=None) -> dict:
+    """The ``strain`` axis of a result at several strains: ``gamma`` (signed) and, where strains were asked for as
+    Delta_gamma from the yield point, ``dgamma`` as asked (NaN at a strain given directly) and ``dgamma_realised``
+    = s (gamma_c - gamma) in float64 (it differs from the asked value by the rounding of gamma, ~1e-16 absolute).
+    ``gamma`` and ``dgamma`` label the axis (:data:`AXIS_LABELS`: ``ds.sel(dgamma=1e-8)``)."""
+    def column(vals):
+        return np.array([math.nan if v is None else float(v) for v in vals])
+
+    out = {"gamma": Variable(np.asarray(gammas, dtype=float), ("strain",), "1", "strain (signed)")}
+    if dgammas is not None and any(v is not None and not math.isnan(v) for v in dgammas):
+        out["dgamma"] = Variable(column(dgammas), ("strain",), "1", "Delta_gamma asked for (nan: the strain given)")
+        if realised is not None:
+            out["dgamma_realised"] = Variable(column(realised), ("strain",), "1",
+                                              "Delta_gamma = s (gamma_c - gamma) realised in float64")
+    return out
+
+
 def unit_attrs(kind, prov) -> dict:
     """``units`` (CF), ``reduced_units`` (the unit of d = m = kappa = 1 for this model) and ``kind`` of a quantity,
     with the model's force exponent and dimension from the provenance ``prov``."""
@@ -228,6 +245,33 @@ def provenance_of(ds) -> dict:
     return out
 
 
+AXIS_LABELS = {"strain": ("gamma", "dgamma"), "curve": ("dgamma", "h", "gamma"), "sample": ("dem_gamma",),
+               "edge": ("omega_edges",)}
+"""The 1-D variables that label a dimension of the written arrays: each becomes an indexed coordinate along it
+(``ds.sel(dgamma=1e-8)`` on a scene's ``strain`` axis). A variable named like its dimension is its index anyway."""
+COMPONENT_AXES = {"dim": "xyz", "xy": "xy", "xyz": "xyz", "hkl": "hkl"}
+"""Dimensions of vector components: labelled by their letters (``ds.sel(dim="y")``)."""
+
+
+def label_axes(ds):
+    """``ds`` with a coordinate on every dimension (a Dataset the package writes or opens).
+
+    A dimension without its own coordinate gets the variables of :data:`AXIS_LABELS` that lie along it as indexed
+    coordinates, and as its own coordinate the component letters (:data:`COMPONENT_AXES`) or the positions 0..n-1.
+    """
+    for dim, n in dict(ds.sizes).items():
+        labels = [v for v in AXIS_LABELS.get(str(dim), ()) if v in ds.variables and ds[v].dims == (dim,)]
+        if labels:
+            ds = ds.set_coords(labels)
+            for v in labels:
+                if v not in ds.xindexes:
+                    ds = ds.set_xindex(v)
+        if dim not in ds.xindexes:
+            letters = COMPONENT_AXES.get(str(dim), "")
+            ds = ds.assign_coords({dim: list(letters[:n]) if 0 < n <= len(letters) else np.arange(n)})
+    return ds
+
+
 def _to_xarray(variables, prov):
     try:
         import xarray as xr
@@ -236,20 +280,21 @@ def _to_xarray(variables, prov):
     flat = netcdf_attrs(prov)
     data = {k: xr.Variable(v.dims, v.data, attrs={**unit_attrs(v.kind, prov), "long_name": v.long_name})
             for k, v in variables.items()}
-    return xr.Dataset(data, attrs=flat)
+    return label_axes(xr.Dataset(data, attrs=flat))
 
 
 def open_dataset(path):
     """An :class:`xarray.Dataset` of an array output (.npz with its sidecar, or .nc), provenance in ``attrs``.
 
     The attributes are strings and numbers (nested provenance as JSON text: :func:`provenance_of` gives it back
-    as data), so the Dataset can be written again with ``to_netcdf``.
+    as data), so the Dataset can be written again with ``to_netcdf``; every dimension has a coordinate
+    (:func:`label_axes`).
     """
     import xarray as xr
 
     path = os.fspath(path)
     if path.endswith(".nc"):
-        return xr.open_dataset(path, engine="scipy")
+        return label_axes(xr.open_dataset(path, engine="scipy"))
     with open(path + ".json") as fh:
         side = json.load(fh)
     arrays = np.load(path)
@@ -257,7 +302,7 @@ def open_dataset(path):
     attrs = ("units", "reduced_units", "kind", "long_name")
     data = {k: xr.Variable(v["dims"], arrays[k], attrs={a: v[a] for a in attrs if a in v})
             for k, v in side["variables"].items()}
-    return xr.Dataset(data, attrs=netcdf_attrs(side["provenance"]))
+    return label_axes(xr.Dataset(data, attrs=netcdf_attrs(side["provenance"])))
 
 
 def open_table(path):

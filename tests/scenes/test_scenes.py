@@ -474,3 +474,75 @@ def test_fig2b_lammps_engine():
     r = fig2b(quick=True, engine="lammps")
     assert r.metrics["engine"] == "lammps"
     assert abs(r.metrics["drop_minus_gamma_c"]) < 5e-4
+
+
+def _select_everywhere_and_rewrite(ds, path):
+    """Select along every coordinate of ``ds`` (its last value) and write it back with to_netcdf (issue 19)."""
+    import xarray as xr
+
+    for dim in ds.dims:
+        assert dim in ds.xindexes, f"{path}: dimension {dim!r} has no coordinate"
+    for name in ds.xindexes:
+        vals = ds[name].values
+        ok = vals[~np.isnan(vals)] if vals.dtype.kind == "f" else vals
+        if ok.size:
+            ds.sel({name: ok[-1]})
+    out = str(path) + ".rewritten.nc"
+    ds.to_netcdf(out, engine="scipy")
+    back = xr.open_dataset(out, engine="scipy")
+    for k in ds.data_vars:
+        np.testing.assert_array_equal(back[k].values, ds[k].values)
+    return back
+
+
+@pytest.mark.slow
+def test_every_scene_file_has_coordinates_and_round_trips_netcdf(results, tmp_path):
+    """Issue 19: every array file a scene writes (npz + sidecar, and .nc) opens with xarray with a coordinate on
+    every axis (a scene's strains by gamma and dgamma: ds.sel(dgamma=1e-8)), selects along each, and writes back."""
+    from yieldphonon.outputs import open_dataset, write_arrays
+
+    for name, r in results.items():
+        if not r.data:
+            continue
+        for ext in ("npz", "nc"):
+            path = tmp_path / f"{name}.{ext}"
+            write_arrays(path, r.data, r.provenance())
+            ds = open_dataset(path)
+            _select_everywhere_and_rewrite(ds, path)
+            if "dgamma" in ds.variables and ds["dgamma"].dims == ("strain",):
+                dg = ds["dgamma"].values
+                last = dg[~np.isnan(dg)][-1]
+                assert float(ds.sel(dgamma=last)["gamma"]) == float(ds["gamma"].values[list(dg).index(last)])
+
+
+@pytest.mark.slow
+def test_every_cli_array_file_has_coordinates_and_round_trips_netcdf(tmp_path):
+    """Issue 19: the array files of `vdos`, `dispersion map|angle|line|collapse` and `sweep --netcdf`, as npz and
+    nc: a coordinate on every axis, selection along each (the strains by the Delta_gamma asked for), to_netcdf."""
+    import xarray as xr
+
+    from yieldphonon.outputs import open_dataset
+
+    near = ["--h", "0.05", "--dgamma", "1e-6,1e-4"]
+    cmds = {"vdos": ["vdos", "--h", "0.05", "--dgamma", "1e-6", "--N", "40"],
+            "map": ["dispersion", "map", *near, "--n", "21"], "angle": ["dispersion", "angle", *near],
+            "line": ["dispersion", "line", *near], "collapse": ["dispersion", "collapse", "--hs", "0.05"],
+            "map3d": ["dispersion", "map", "--lattice", "fcc", "--h", "0.05", "--gamma", "0.05", "--n", "11"]}
+    for name, argv in cmds.items():
+        for ext in ("npz", "nc"):
+            path = tmp_path / f"{name}.{ext}"
+            p = subprocess.run([sys.executable, "-m", "yieldphonon", *argv, "--out", str(path)], capture_output=True,
+                               text=True)
+            assert p.returncode == 0, (argv, p.stderr[-800:])
+            ds = open_dataset(path)
+            _select_everywhere_and_rewrite(ds, path)
+            if name in ("map", "angle", "line"):
+                assert 0 < float(ds.sel(dgamma=1e-4)["gamma"]) < float(ds.sel(dgamma=1e-6)["gamma"])
+    nc = tmp_path / "sweep.nc"
+    p = subprocess.run([sys.executable, "-m", "yieldphonon", "sweep", "--h", "0.04,0.05", "--senses",
+                        "positive,negative", "--workers", "0", "--out", str(tmp_path / "sweep.zarr"), "--netcdf",
+                        str(nc)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr[-800:]
+    ds = xr.open_dataset(nc, engine="scipy")
+    _select_everywhere_and_rewrite(ds, nc)
+    assert float(ds.gamma_c.sel(h=0.05, sense="negative")) < 0

@@ -57,7 +57,7 @@ def run(args):
     from yieldphonon.cli.args import check_out, emit, flags, model_from_args
     from yieldphonon.errors import ParameterError
     from yieldphonon.numeric import dispersion as D
-    from yieldphonon.outputs import Variable, provenance, write_arrays
+    from yieldphonon.outputs import Variable, provenance, strain_variables, write_arrays
 
     check_out(args, (".npz", ".nc"))
     what = args.what
@@ -78,7 +78,7 @@ def run(args):
                    "s2": Variable(m.s2, ("s2",), "wavenumber", "k along the plane's e_2"),
                    "plane": Variable(m.plane, ("dim", "two"), "1", "orthonormal e_1, e_2 (columns)"),
                    "omega_minus": Variable(m.omega_minus, ("strain", "s2", "s1"), "frequency", "signed omega_-"),
-                   "gamma": Variable(strain, ("strain",), "1", "strain")}
+                   **strain_variables(strain, args.dgamma, [s.dgamma for s in m.strains])}
             summary = {"what": what, "gamma": strain.tolist(), "s1": m.s1.tolist(), "s2": m.s2.tolist(),
                        "omega_minus": m.omega_minus.tolist(), "zone": [z.tolist() for z in m.zone]}
             text = (f"map of omega_- ({model.label}), {args.n} x {args.n} points per strain, strains "
@@ -91,7 +91,7 @@ def run(args):
             var = {"angle": Variable(a["angle"], ("angle",), "rad", "polar angle (2D) or angle from u_c (3D)"),
                    "k": Variable(a["k"], ("k",), "wavenumber", "wave number"),
                    "omega_over_k": Variable(a["omega_over_k"], ("strain", "k", "angle"), "velocity", "omega_-/k"),
-                   "gamma": Variable(strain, ("strain",), "1", "strain")}
+                   **strain_variables(strain, args.dgamma, [s.dgamma for s in a["strains"]])}
             summary = {"what": what, "angle": a["angle"].tolist(), "k": a["k"].tolist(), "gamma": strain.tolist(),
                        "omega_over_k": a["omega_over_k"].tolist(), "theta_c": a["theta_c"]}
             i = np.argmin(a["omega_over_k"], axis=-1)
@@ -106,7 +106,7 @@ def run(args):
             var = {"k": Variable(r["k"], ("k",), "wavenumber", "wave number along u_c"),
                    "omega_minus": Variable(r["omega_minus"], ("strain", "k"), "frequency", "signed omega_-"),
                    "direction": Variable(r["direction"], ("dim",), "1", "u_c"),
-                   "gamma": Variable(strain, ("strain",), "1", "strain")}
+                   **strain_variables(strain, args.dgamma, [s.dgamma for s in r["strains"]])}
             summary = {"what": what, "k": r["k"].tolist(), "gamma": strain.tolist(),
                        "omega_minus": r["omega_minus"].tolist(), "direction": r["direction"].tolist()}
             text = (f"omega_- along u_c = {np.round(r['direction'], 9).tolist()} ({model.label})\n"

@@ -64,14 +64,13 @@ def angular_scene(name, title, model, quick, *, k, dgammas, n_angle, n_fine, pan
                       for j in range(len(k))]
         with style():
             fig = _draw_angular(ang, np.asarray(k), R, dg, labels, centre, d, same, quick, panel, width, height, model)
-    from yieldphonon.outputs import Variable
+    from yieldphonon.outputs import Variable, strain_variables
 
     what_ang = "polar angle theta of k" if d == 2 else "angle of k from u_c in the map plane"
     data = {"angle": Variable(ang, ("angle",), "rad", what_ang),
             "k": Variable(np.asarray(k, float), ("k",), "wavenumber", "wave number"),
             "omega_over_k": Variable(R, ("strain", "k", "angle"), "velocity", "omega_-/k (signed)"),
-            "gamma": Variable(gam, ("strain",), "1", "strain"),
-            "dgamma": Variable(dg, ("strain",), "1", "Delta_gamma from the continuum gamma_c (nan: gamma = 0)")}
+            **strain_variables(gam, [None, *dgammas], dg)}
     metrics = {"gamma_c": cy.gamma_c, "soft_direction": cy.u_c.tolist(),
                "angle_min": ang_min.tolist(), "angle_min_near": float(ang_min[-1, 0]),
                "dip_ratio": dip_ratio, "coinciding": [[list(p) for p in s] for s in same_plain]}
@@ -143,12 +142,11 @@ def line_scene(name, title, model, quick, *, n_k, dgammas, panel="(c)", width=3.
         kx = 1.0 / ny.l_c(dg[1:])  # crossover wave numbers sqrt(A dg / B)
         with style():
             fig = _draw_line(kk, W, dg, labels, kx, ny, model, quick, panel, width, height)
-    from yieldphonon.outputs import Variable
+    from yieldphonon.outputs import Variable, strain_variables
 
     data = {"k": Variable(kk, ("k",), "wavenumber", "wave number along u_c"),
             "omega_minus": Variable(W, ("strain", "k"), "frequency", "omega_- along u_c (signed)"),
-            "gamma": Variable(gam, ("strain",), "1", "strain"),
-            "dgamma": Variable(dg, ("strain",), "1", "Delta_gamma (nan: gamma = 0)"),
+            **strain_variables(gam, [None, *dgammas], dg),
             "k_crossover": Variable(kx, ("near",), "wavenumber", "1/l_c = sqrt(A Delta_gamma / B)"),
             "direction": Variable(r0["direction"], ("dim",), "1", "u_c")}
     metrics = {"slope_small_k_gamma0": s0, "slope_small_k_near": s1, "k_crossover": kx.tolist(), "A": ny.A,
@@ -219,9 +217,11 @@ def vdos_scene(name, title, model, quick, *, cells, dgammas, method, bins, paper
     with Timer() as t_all:
         ny = near_yield(model)
         law = (ny.vdos_C, ny.vdos_exponent)
-        runs, dgs = [], [None] + list(dgammas)
+        runs, dgs, realised = [], [None] + list(dgammas), []
         for dgv in dgs:
-            g = 0.0 if dgv is None else resolve_strain(model, dgamma=dgv).gamma
+            st = None if dgv is None else resolve_strain(model, dgamma=dgv)
+            g = 0.0 if st is None else st.gamma
+            realised.append(None if st is None else st.dgamma)
             runs.append(vdos(model, g, cells=cells, method=method, bins=bins,
                              law=None if dgv is None else (paper_law[:2] if paper_law else law)))
         rows = []
@@ -243,16 +243,14 @@ def vdos_scene(name, title, model, quick, *, cells, dgammas, method, bins, paper
         with style():
             fig = _draw_vdos(runs, dgs, rows, ny, paper_law, model, w_res, method, quick, panel, min_counts,
                              width, height, same)
-    from yieldphonon.outputs import Variable
+    from yieldphonon.outputs import Variable, strain_variables
 
     data = {"omega": Variable(np.array([r.omega for r in runs]), ("strain", "bin"), "frequency", "bin centres"),
             "omega_edges": Variable(np.array([r.omega_edges for r in runs]), ("strain", "edge"), "frequency",
                                     "logarithmic bin edges"),
             "D": Variable(np.array([r.D for r in runs]), ("strain", "bin"), "inverse_frequency", "VDOS D(omega)"),
             "counts": Variable(np.array([r.counts for r in runs]), ("strain", "bin"), "1", "modes per bin"),
-            "gamma": Variable(np.array([r.gamma for r in runs]), ("strain",), "1", "strain"),
-            "dgamma": Variable(np.array([math.nan if v is None else v for v in dgs]), ("strain",), "1",
-                               "Delta_gamma (nan: gamma = 0)")}
+            **strain_variables([r.gamma for r in runs], dgs, realised)}
     near = rows[-1]
     metrics = {"cells": n, "omega_resolution": w_res, "modes": int(runs[0].modes), "method": method, "strains": rows,
                "exponent_gamma0": rows[0]["exponent"], "exponent_near": near["exponent"],

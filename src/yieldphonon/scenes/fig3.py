@@ -79,11 +79,11 @@ def fig3a(quick=False, *, model=None, n=None, dgammas=(1e-4, 1e-8)) -> SceneResu
             frac.append(float(np.mean(w[inside & np.isfinite(w)] < SOFT * wmax)))
         with style():
             fig = _draw_3a(m0.s1, m0.s2, W, zones, dg, wmax, model, n, quick)
-    from yieldphonon.outputs import Variable
+    from yieldphonon.outputs import Variable, strain_variables
 
     data = {"kx": Variable(m0.s1, ("kx",), "wavenumber", "k_x"), "ky": Variable(m0.s2, ("ky",), "wavenumber", "k_y"),
             "omega_minus": Variable(W, ("strain", "ky", "kx"), "frequency", "signed omega_- (Eq. (8))"),
-            "gamma": Variable(np.array([s.gamma for s in strains]), ("strain",), "1", "strain"),
+            **strain_variables([s.gamma for s in strains], [None, *dgammas], dg),
             "b": Variable(np.array([model.reciprocal_vectors(s.gamma) for s in strains]), ("strain", "i", "dim"),
                           "wavenumber", "reciprocal vectors b_i (rows)")}
     for i, z in enumerate(zones):
