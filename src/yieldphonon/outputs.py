@@ -132,6 +132,34 @@ class Variable:
         return cf_units(self.kind)
 
 
+class Described:
+    """A result that describes itself (issue 19): its type defines ``variables()`` (each array once, with its
+    dimensions, kind of quantity and long name), ``summary()`` (JSON-ready) and ``text()`` (what the command line
+    prints); :meth:`to_dataset` and :meth:`to_json` follow from them. The command line, the scenes and the files
+    only choose and lay out."""
+
+    def variables(self) -> dict:
+        """``{name: Variable}``: the result's arrays (0-d for its numbers)."""
+        raise NotImplementedError
+
+    def summary(self) -> dict:
+        raise NotImplementedError
+
+    def text(self) -> str:
+        raise NotImplementedError
+
+    def to_json(self) -> dict:
+        """:meth:`summary` as plain JSON data (NaN and inf as None, arrays as lists)."""
+        return json.loads(dumps(self.summary()))
+
+    def to_dataset(self, parameters=None):
+        """An :class:`xarray.Dataset` of :meth:`variables`, units and long names on each, the provenance (model,
+        ``parameters``) in its attributes and a coordinate on every axis (:func:`label_axes`)."""
+        model = getattr(self, "model", None)
+        model = model if hasattr(model, "describe") else None
+        return _to_xarray(self.variables(), provenance(model, parameters))
+
+
 def strain_variables(gammas, dgammas=None, realised=None) -> dict:
     """The ``strain`` axis of a result at several strains: ``gamma`` (signed) and, where strains were asked for as
     Delta_gamma from the yield point, ``dgamma`` as asked (NaN at a strain given directly) and ``dgamma_realised``
@@ -260,6 +288,8 @@ def label_axes(ds):
     coordinates, and as its own coordinate the component letters (:data:`COMPONENT_AXES`) or the positions 0..n-1.
     """
     for dim, n in dict(ds.sizes).items():
+        if dim in ds.variables and ds[dim].dims != (dim,):
+            continue  # a variable of more dimensions shares the name (older files): left as it is
         labels = [v for v in AXIS_LABELS.get(str(dim), ()) if v in ds.variables and ds[v].dims == (dim,)]
         if labels:
             ds = ds.set_coords(labels)

@@ -73,17 +73,9 @@ def run(args):
     with flags({"x": "--k"}):
         if what == "map":
             m = D.dispersion_map(model, n=args.n, reference=args.reference, **kw)
-            strain = np.array([s.gamma for s in m.strains])
-            var = {"s1": Variable(m.s1, ("s1",), "wavenumber", "k along the plane's e_1"),
-                   "s2": Variable(m.s2, ("s2",), "wavenumber", "k along the plane's e_2"),
-                   "plane": Variable(m.plane, ("dim", "two"), "1", "orthonormal e_1, e_2 (columns)"),
-                   "omega_minus": Variable(m.omega_minus, ("strain", "s2", "s1"), "frequency", "signed omega_-"),
-                   **strain_variables(strain, args.dgamma, [s.dgamma for s in m.strains])}
-            summary = {"what": what, "gamma": strain.tolist(), "s1": m.s1.tolist(), "s2": m.s2.tolist(),
-                       "omega_minus": m.omega_minus.tolist(), "zone": [z.tolist() for z in m.zone]}
-            text = (f"map of omega_- ({model.label}), {args.n} x {args.n} points per strain, strains "
-                    f"{np.round(strain, 12).tolist()}; min omega_- per strain: "
-                    f"{[float(np.nanmin(w)) for w in m.omega_minus]} (use --out or --json for the grid)")
+            var = m.variables(args.dgamma)
+            summary = {"what": what, **m.summary()}
+            text = m.text(model.label)
             warnings = sum((s.warnings for s in m.strains), [])
         elif what == "angle":
             a = D.angular(model, k=args.k or (0.01, 0.1, 1.0), reference=args.reference, **kw)
@@ -127,12 +119,8 @@ def run(args):
                                      f"the default Delta_gamma {list(dgs)} do not fit this h ({exc.message}): give "
                                      "--dgammas") from None
             var = c.variables()
-            summary = {"what": what, "h": c.h.tolist(), "dgamma": c.dgamma.tolist(), "l_c": c.l_c.tolist(),
-                       "powers": list(c.powers), "deviation": {k_: v.tolist() for k_, v in c.deviation.items()},
-                       "k_max": c.k_max}
-            keys = list(c.deviation)
-            text = _table([c.h.tolist(), c.dgamma.tolist(), c.l_c.tolist()] + [c.deviation[k_].tolist() for k_ in keys],
-                          ["h", "dgamma", "l_c"] + [f"dev_{k_}" for k_ in keys], "{: .6e}")
+            summary = {"what": what, **c.summary()}
+            text = c.text()
             warnings = []
     summary["warnings"] = warnings
     params = {k: getattr(args, k) for k in ("gamma", "dgamma", "reference", "k", "n", "hs", "dgammas")}

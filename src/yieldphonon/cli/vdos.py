@@ -55,7 +55,7 @@ def run(args):
     from yieldphonon.cli.progress import bar
     from yieldphonon.numeric.strain import resolve_strain
     from yieldphonon.numeric.vdos import vdos
-    from yieldphonon.outputs import Variable, provenance, write_arrays
+    from yieldphonon.outputs import provenance, write_arrays
 
     check_out(args, (".npz", ".nc"))
     model = model_from_args(args)
@@ -75,26 +75,11 @@ def run(args):
     s = r.summary()
     s["dgamma"] = st.dgamma
     s["warnings"] = list(st.warnings) + list(s.get("warnings", []))
-    ex = s["low_omega_exponent"]
-    text = (f"VDOS of {model.label}, supercell {r.supercell} at gamma = {r.gamma:.12g}"
-            + (f" (dgamma = {st.dgamma:.3g})" if args.dgamma is not None else "")
-            + f", {r.method} ({r.backend}): {r.modes} modes in {r.seconds:.3f} s\n"
-            f"  low-omega exponent: {'undetermined' if ex is None else f'{ex:.4f}'} over omega in "
-            f"[{r.fit_range[0]:.3g}, {r.fit_range[1]:.3g}] (Debye: {model.dim - 1})")
-    if r.prefactor_ratio is not None:
-        text += f"\n  D / (C omega^{r.law[1]:g}) = {r.prefactor_ratio:.4f} there (C = {r.law[0]:.6g}, the near-yield law)"
-    text += (f"\n  negative modes: {r.negative_modes}; zero: {r.zero_modes}; below the bins: {r.below:g}; "
-             f"above: {r.above:g}")
+    text = r.text(st.dgamma if args.dgamma is not None else None)
     params = {"gamma": st.gamma, "dgamma": st.dgamma, "reference": args.reference, "cells": r.supercell,
               "method": r.method, "backend": r.backend, "bins": args.bins, "law": law}
     if args.out:
-        var = {"omega_edges": Variable(r.omega_edges, ("edge",), "frequency", "log bin edges"),
-               "omega": Variable(r.omega, ("omega",), "frequency", "bin centres"),
-               "D": Variable(r.D, ("omega",), "inverse_frequency", "D(omega), integral 1 over stable in-range modes"),
-               "counts": Variable(r.counts, ("omega",), "count", "modes per bin")}
-        if r.ratio is not None:
-            var["ratio"] = Variable(r.ratio, ("omega",), "1", "D / (C omega^p)")
-        for path in write_arrays(args.out, var, provenance(model, params)):
+        for path in write_arrays(args.out, r.variables(), provenance(model, params)):
             text += f"\n  wrote {path}"
     emit(args, s, text, model=model, parameters=params)
     return 0

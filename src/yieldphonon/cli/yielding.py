@@ -57,13 +57,13 @@ def run(args):
     with flags({"N": "--N" if args.N is not None else "--cells"}):
         if cells is not None:
             from yieldphonon.errors import NoYieldError
-            from yieldphonon.numeric.lattice import PhaseTable, lattice_yield, min_eigenvalue, parse_cells
+            from yieldphonon.numeric.lattice import (PhaseTable, lattice_yield, min_eigenvalue, parse_cells,
+                                                   supercell_text)
 
             S = parse_cells(cells, model.dim)
             if abs(round(np.linalg.det(S))) > 4 * 10**6:
                 say(f"scanning {abs(round(np.linalg.det(S))):.3g} wave vectors ...")
-            size = (" x ".join(str(int(x)) for x in np.diag(S)) if np.count_nonzero(S - np.diag(np.diag(S))) == 0
-                    else f"supercell {S.tolist()}")
+            size = supercell_text(S)
             try:
                 y = lattice_yield(model, S)
             except NoYieldError as exc:
@@ -79,40 +79,14 @@ def run(args):
                 emit(args, out, note, model=model, parameters={"cells": S.tolist()})
                 return 0
             out = {"gamma_c": y.gamma_c, **y.summary(), "stable_at_rest": True, "warnings": []}
-            text = f"{size} crystal ({model.label}): gamma_c = {y.gamma_c:.15g}; {len(y.k_soft)} soft wave vectors"
-            if y.kind == "stiffness-jump":
-                text += f" (a stiffness jump: the bond n = {list(y.bond)} crosses its cutoff)"
-            if out.get("theta_c") is not None:
-                text += f" along theta = {out['theta_c'] / np.pi:.12g} pi"
-            for kv in y.k_soft:
-                text += "\n  k = (" + ", ".join(f"{x: .12g}" for x in kv) + ")"
-            emit(args, out, text, model=model, parameters={"cells": S.tolist()})
+            emit(args, out, y.text(), model=model, parameters={"cells": S.tolist()})
             return 0
         from yieldphonon.numeric.stability import stability
 
         r = stability(model)
-    lw = r.long_wave
-    long = r.instability in ("long-wave", "stiffness-jump")
     out = {**r.yield_summary(), "warnings": []}  # the report renders itself (the whole of it: `crystal --json`)
-    if not r.stable_at_rest:
-        mode = r.at_rest
-        note = (f"{model.label} is unstable at rest: lambda_min(Lambda_2) = {mode['lambda_min']:.4g} along "
-                f"u = {np.round(mode['k_direction'], 6).tolist()}; no yield strain")
-        out["warnings"].append(note)
-        text = note
-    elif r.gamma_c is None:
-        note = f"{model.label}: no instability for |gamma| <= {model.gamma_max:g}"
-        out["warnings"].append(note)
-        text = note
-    elif long:
-        th = out["theta_c"]
-        how = ("long-wave" if r.instability == "long-wave" else
-               f"stiffness jump: the bond n = {list(lw.bond or ())} crosses its cutoff and lambda_min(Lambda_2) jumps below 0")
-        text = (f"continuum ({model.label}): gamma_c = {r.gamma_c:.15g} ({how}; relative error <= "
-                f"{out['relative_error']:.1g})" + (f", theta_c = {th:.15g} rad = {th / np.pi:.12g} pi" if th is not None
-                                                    else f", soft direction u_c = {np.round(out['soft_direction'], 9).tolist()}"))
-    else:
-        text = (f"continuum ({model.label}): gamma_c = {r.gamma_c:.15g} (finite-k: k = "
-                f"{np.round(out['k_soft'][0], 9).tolist()} goes soft before the long waves)")
+    text = r.yield_text()
+    if not r.stable_at_rest or r.gamma_c is None:
+        out["warnings"].append(text)
     emit(args, out, text, model=model)
     return 0

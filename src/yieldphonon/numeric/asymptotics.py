@@ -34,12 +34,13 @@ from yieldphonon.model.model import check_model
 from yieldphonon.numeric.dynmat import dgamma_omega2, omega2_omega4, state
 from yieldphonon.numeric.geometry import bond_arrays
 from yieldphonon.numeric.longwave import _grad_hess
+from yieldphonon.outputs import Described, Variable
 
 __all__ = ["NearYield", "near_yield"]
 
 
 @dataclass(frozen=True)
-class NearYield:
+class NearYield(Described):
     """The expansion of the soft branch at the continuum yield point of a model.
 
     Attributes
@@ -94,6 +95,23 @@ class NearYield:
         return {"gamma_c": self.gamma_c, "soft_direction": self.u_c.tolist(), "theta_c": self.theta_c, "A": self.A,
                 "B": self.B, "dgamma_Omega2": self.dgamma_Omega2, "curvatures": self.curvatures.tolist(),
                 "vdos_prefactor": self.vdos_C, "vdos_exponent": self.vdos_exponent}
+
+    def variables(self) -> dict:
+        """A, B, d_gamma Omega_2, the VDOS law as numbers; u_c along ``dim``; the curvatures along ``tangent``."""
+        return {"gamma_c": Variable(self.gamma_c, (), "1", "continuum yield strain (signed)"),
+                "u_c": Variable(self.u_c, ("dim",), "1", "soft direction (lab frame)"),
+                "A": Variable(self.A, (), "Omega2", "A: omega_-^2 ~ A Delta_gamma k^2 + B k^4 along u_c"),
+                "B": Variable(self.B, (), "Omega4", "B: omega_-^2 ~ A Delta_gamma k^2 + B k^4 along u_c"),
+                "dgamma_Omega2": Variable(self.dgamma_Omega2, (), "Omega2", "d_gamma Omega_2 at (u_c, gamma_c)"),
+                "curvatures": Variable(self.curvatures, ("tangent",), "Omega2",
+                                       "principal curvatures of Omega_2 on the unit sphere at u_c"),
+                "vdos_C": Variable(self.vdos_C, (), "1", "C of D(omega) ~ C omega^p at gamma_c (reduced units)"),
+                "vdos_exponent": Variable(self.vdos_exponent, (), "1", "p of D(omega) ~ C omega^p")}
+
+    def text(self) -> str:
+        """One line: A, B, the curvatures and the VDOS law."""
+        return (f"near yield: A = {self.A:.6g}, B = {self.B:.6g}, curvatures {np.round(self.curvatures, 6).tolist()}; "
+                f"D(omega) ~ {self.vdos_C:.6g} omega^{self.vdos_exponent:g} (Debye: omega^{self.model.dim - 1})")
 
 
 @logged

@@ -8,6 +8,7 @@ JSON form (``crystal --json``, the report's and the scenes' metrics), and ``deta
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -91,6 +92,16 @@ class LongWaveCriterion(Criterion):
         return cls(gamma=cy.gamma_c, kind=cy.kind, soft_direction=_floats(cy.u_c), theta_c=cy.theta_c,
                    polarisation=_floats(cy.polarisation), relative_error=cy.error,
                    bond=tuple(int(x) for x in cy.bond) if jump else None, jump=cy.jump if jump else None)
+
+    def line(self, label: str) -> str:
+        """The yield point in one line (``yieldphonon yield``): gamma_c, how E reaches 0, the error bound, u_c."""
+        how = ("long-wave" if self.kind == "long-wave" else f"stiffness jump: the bond n = {list(self.bond or ())} "
+               "crosses its cutoff and lambda_min(Lambda_2) jumps below 0")
+        th = self.theta_c
+        where = (f", theta_c = {th:.15g} rad = {th / math.pi:.12g} pi" if th is not None
+                 else f", soft direction u_c = {[round(x, 9) for x in self.soft_direction or ()]}")
+        return (f"continuum ({label}): gamma_c = {self.gamma:.15g} ({how}; relative error <= "
+                f"{self.relative_error:.1g}){where}")
 
     def _json(self) -> dict[str, Any]:
         out = super()._json()

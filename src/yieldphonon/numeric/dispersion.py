@@ -31,6 +31,7 @@ import numpy as np
 from yieldphonon._timing import logged
 from yieldphonon.errors import ParameterError, check_finite, check_int
 from yieldphonon.numeric import series
+from yieldphonon.outputs import Described
 from yieldphonon.numeric.asymptotics import near_yield
 from yieldphonon.numeric.spectrum import frequency, omega2
 from yieldphonon.numeric.strain import resolve_strain
@@ -66,7 +67,7 @@ def map_plane(model):
 
 
 @dataclass(frozen=True)
-class DispersionMap:
+class DispersionMap(Described):
     """omega_- on a square grid of a plane of k-space (Fig. 3a).
 
     Attributes
@@ -88,6 +89,30 @@ class DispersionMap:
     omega_minus: np.ndarray
     zone: list
     strains: list = field(default_factory=list)
+
+    def variables(self, dgammas=None) -> dict:
+        """The grid axes s1, s2, the plane (``dim`` x ``two``), omega_- (``strain`` x s2 x s1) and the strains
+        (``dgammas``: the Delta_gamma asked for, labels of the strain axis; default the realised ones)."""
+        from yieldphonon.outputs import Variable, strain_variables
+
+        realised = [s.dgamma for s in self.strains]
+        return {"s1": Variable(self.s1, ("s1",), "wavenumber", "k along the plane's e_1"),
+                "s2": Variable(self.s2, ("s2",), "wavenumber", "k along the plane's e_2"),
+                "plane": Variable(self.plane, ("dim", "two"), "1", "orthonormal e_1, e_2 (columns)"),
+                "omega_minus": Variable(self.omega_minus, ("strain", "s2", "s1"), "frequency", "signed omega_-"),
+                **strain_variables([s.gamma for s in self.strains], realised if dgammas is None else dgammas,
+                                   realised)}
+
+    def summary(self) -> dict:
+        """JSON-ready: the strains, the grid axes, omega_- on the grid and each strain's zone polygon."""
+        return {"gamma": [s.gamma for s in self.strains], "s1": self.s1.tolist(), "s2": self.s2.tolist(),
+                "omega_minus": self.omega_minus.tolist(), "zone": [z.tolist() for z in self.zone]}
+
+    def text(self, label="") -> str:
+        """One line: the grid, the strains and the lowest omega_- of each (the grid itself is in the files)."""
+        return (f"map of omega_- ({label}), {len(self.s1)} x {len(self.s2)} points per strain, strains "
+                f"{np.round([s.gamma for s in self.strains], 12).tolist()}; min omega_- per strain: "
+                f"{[float(np.nanmin(w)) for w in self.omega_minus]} (use --out or --json for the grid)")
 
 
 @logged
@@ -202,7 +227,7 @@ def along_soft_direction(model, *, k=None, gamma=None, dgamma=None, direction=No
 
 
 @dataclass(frozen=True)
-class Collapse:
+class Collapse(Described):
     """The scaled dispersion along u_c (Fig. 4; Fig. 5 for potentials without an h-series).
 
     Attributes
@@ -244,12 +269,27 @@ class Collapse:
         px, py = self.powers
         out = {"h": Variable(self.h, ("curve",), "1", "overlap h"),
                "dgamma": Variable(self.dgamma, ("curve",), "1", "Delta_gamma"),
-               "x": Variable(self.x, ("curve", "x"), "1", f"k Delta_gamma^(-1/2) h^{power(px)}"),
-               "y": Variable(self.y, ("curve", "x"), "1", f"omega_- Delta_gamma^(-1) h^{power(py)}"),
+               "x": Variable(self.x, ("curve", "point"), "1", f"k Delta_gamma^(-1/2) h^{power(px)}"),
+               "y": Variable(self.y, ("curve", "point"), "1", f"omega_- Delta_gamma^(-1) h^{power(py)}"),
                "l_c": Variable(self.l_c, ("curve",), "length", "sqrt(B / (A Delta_gamma)), A and B exact at h")}
         for how, v in self.curves.items():
-            out[f"y_{how}"] = Variable(v, ("curve", "x"), "1", f"predicted y ({how} coefficients)")
+            out[f"y_{how}"] = Variable(v, ("curve", "point"), "1", f"predicted y ({how} coefficients)")
         return out
+
+    def summary(self) -> dict:
+        """JSON-ready: each curve's h, Delta_gamma and l_c, the powers and the deviation from each prediction."""
+        return {"h": self.h.tolist(), "dgamma": self.dgamma.tolist(), "l_c": self.l_c.tolist(),
+                "powers": list(self.powers), "deviation": {k: v.tolist() for k, v in self.deviation.items()},
+                "k_max": self.k_max}
+
+    def text(self) -> str:
+        """A table: h, Delta_gamma, l_c and the max deviation |y / y_pred - 1| from each prediction, per curve."""
+        keys = list(self.deviation)
+        cols = [self.h.tolist(), self.dgamma.tolist(), self.l_c.tolist()] + [self.deviation[k].tolist() for k in keys]
+        names = ["h", "dgamma", "l_c"] + [f"dev_{k}" for k in keys]
+        lines = ["  ".join(f"{n:>17}" for n in names)]
+        lines += ["  ".join(f"{x: .6e}" for x in row) for row in zip(*cols)]
+        return "\n".join(lines)
 
 
 def power_text(p):

@@ -23,16 +23,18 @@ import math
 import time
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
 from yieldphonon._timing import logged
-from yieldphonon.model.model import check_model
+from yieldphonon.model.model import Model, check_model
 from yieldphonon.errors import NoYieldError, ParameterError, check_int
 from yieldphonon.numeric.dynmat import lam_from_factors, state
 from yieldphonon.numeric.eigen import eigvalsh
 from yieldphonon.numeric.geometry import (bond_arrays, bond_blocks, cutoff_crossings, scan_strains,
                                           simultaneous_crossings, sorted_set)
+from yieldphonon.outputs import Described, Variable
 from yieldphonon.numeric.roots import bracketed_root
 
 __all__ = ["PhaseTable", "parse_cells", "k_vectors", "lattice_spectrum", "min_eigenvalue", "LatticeYield",
@@ -226,8 +228,15 @@ def min_eigenvalue(model, cells, gamma, table=None):
     return best, top
 
 
+def supercell_text(S) -> str:
+    """A supercell as text: ``"6 x 6"`` for a diagonal one, else ``"supercell [[...]]"``."""
+    S = np.asarray(S)
+    diagonal = np.count_nonzero(S - np.diag(np.diag(S))) == 0
+    return " x ".join(str(int(x)) for x in np.diag(S)) if diagonal else f"supercell {S.tolist()}"
+
+
 @dataclass(frozen=True)
-class LatticeYield:
+class LatticeYield(Described):
     """Finite-size yield point of a periodic crystal.
 
     Attributes
@@ -253,7 +262,7 @@ class LatticeYield:
         The bond that crosses its cutoff (stiffness jump).
     """
 
-    model: object
+    model: Model
     supercell: np.ndarray
     gamma_c: float
     k_soft: np.ndarray
@@ -274,6 +283,31 @@ class LatticeYield:
         return {"gamma_c": self.gamma_c, "kind": self.kind, "bond": None if self.bond is None else list(self.bond),
                 "theta_c": theta, "k_soft": self.k_soft.tolist(),
                 **PhaseTable(self.model.bonds.n, self.supercell).describe()}
+
+    @property
+    def size(self) -> str:
+        """The supercell as text (:func:`supercell_text`)."""
+        return supercell_text(self.supercell)
+
+    def variables(self) -> dict:
+        """gamma_c as a number, the soft wave vectors and their reduced coordinates along ``soft`` x ``dim``."""
+        return {"gamma_c": Variable(self.gamma_c, (), "1", "yield strain of the periodic crystal (signed)"),
+                "k_soft": Variable(self.k_soft, ("soft", "dim"), "wavenumber", "soft wave vectors (2 pi included)"),
+                "x_soft": Variable(self.x_soft, ("soft", "dim"), "1", "their reduced coordinates"),
+                "supercell": Variable(np.asarray(self.supercell), ("row", "column"), "count",
+                                      "supercell vectors in primitive coordinates (rows)")}
+
+    def text(self) -> str:
+        """gamma_c, how, along which angle (2D) and the soft wave vectors, one per line."""
+        text = f"{self.size} crystal ({self.model.label}): gamma_c = {self.gamma_c:.15g}; {len(self.k_soft)} soft wave vectors"
+        if self.kind == "stiffness-jump":
+            text += f" (a stiffness jump: the bond n = {list(self.bond or ())} crosses its cutoff)"
+        theta = self.summary()["theta_c"]
+        if theta is not None:
+            text += f" along theta = {theta / np.pi:.12g} pi"
+        for kv in self.k_soft:
+            text += "\n  k = (" + ", ".join(f"{x: .12g}" for x in kv) + ")"
+        return text
 
 
 def _scan(model, pt):
@@ -367,7 +401,8 @@ def _lattice_yield(model, N=6) -> LatticeYield:
     x = pt.reduced(mm[sel])
     k = x @ b
     theta = np.mod(np.arctan2(k[:, 1], k[:, 0]), np.pi) if model.dim == 2 else None
-    extra = {} if jump is None else {"kind": "stiffness-jump", "bond": tuple(int(v) for v in model.bonds.n[bond])}
+    extra: dict[str, Any] = ({} if jump is None else
+                             {"kind": "stiffness-jump", "bond": tuple(int(v) for v in model.bonds.n[bond])})
     return LatticeYield(model=model, supercell=cells, gamma_c=float(g), k_soft=k, x_soft=x, theta_soft=theta,
                         seconds=time.perf_counter() - t0, **extra)
 

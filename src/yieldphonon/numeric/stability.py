@@ -24,6 +24,7 @@ rest is reported with its mode and no strains along the path are searched.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -37,6 +38,7 @@ from yieldphonon.numeric.elastic import born_min_eigenvalue
 from yieldphonon.numeric.finite_k import KEEP_OUT, finite_k_curve, finite_k_yield
 from yieldphonon.numeric.geometry import scan_strains
 from yieldphonon.numeric.roots import bracketed_root
+from yieldphonon.outputs import Described, Variable
 
 __all__ = ["Criterion", "StabilityReport", "stability", "first_instability", "finite_k_yield", "born_yield",
            "criteria_curves", "KEEP_OUT", "INSTABILITIES", "PATHS"]
@@ -72,7 +74,7 @@ def born_yield(model) -> BornCriterion:
 
 
 @dataclass(frozen=True, kw_only=True)
-class StabilityReport:
+class StabilityReport(Described):
     """The stability of a model along its loading path.
 
     Attributes
@@ -127,6 +129,69 @@ class StabilityReport:
         if not self.stable_at_rest:
             out["unstable_mode"] = self.at_rest
         return out
+
+    def variables(self) -> dict:
+        """Each criterion's signed strain (NaN: it holds on the path), gamma_c, u_c and k_soft (NaN where none)."""
+        d = self.model.dim
+
+        def num(x):
+            return math.nan if x is None else float(x)
+
+        def vec(v):
+            return np.full(d, math.nan) if v is None else np.asarray(v, dtype=float)
+
+        lw = self.long_wave
+        return {"gamma_c": Variable(num(self.gamma_c), (), "1", "yield strain: the first dynamical instability"),
+                "gamma_long_wave": Variable(num(lw.gamma), (), "1", "strain where strong ellipticity fails"),
+                "gamma_finite_k": Variable(num(self.finite_k.gamma), (), "1", "strain where a zone phonon goes soft"),
+                "gamma_born": Variable(num(self.born.gamma), (), "1", "strain where Born's criterion fails"),
+                "u_c": Variable(vec(lw.soft_direction), ("dim",), "1", "long-wave soft direction (lab frame)"),
+                "k_soft": Variable(vec(self.finite_k.k), ("dim",), "wavenumber", "soft finite-k wave vector")}
+
+    def text(self) -> str:
+        """The report as the command line prints it (``yieldphonon crystal``): a row per criterion, then which fails
+        first and what yields."""
+        def g(c):
+            return "never (on the path)" if c.gamma is None else ("at rest" if c.gamma == 0 else f"{c.gamma:.12g}")
+
+        lw = self.long_wave
+        detail = f"u_c = {np.round(lw.soft_direction, 6).tolist()}" if lw.soft_direction is not None else (lw.note or "")
+        if lw.kind == "stiffness-jump":
+            detail = (f"stiffness jump: the bond n = {list(lw.bond or ())} crosses its cutoff, lambda_min(Lambda_2) "
+                      f"falls by {lw.jump:.4g}; " + detail)
+        k = self.finite_k.k
+        rows = [("criterion", "fails at gamma", "detail"), ("long-wave (Lambda_2)", g(lw), detail),
+                ("finite-k (zone)", g(self.finite_k), f"k = {np.round(k, 6).tolist()}" if k is not None else ""),
+                ("Born (stressed stiffness)", g(self.born), "")]
+        w = [max(len(x[i]) for x in rows) for i in range(3)]
+        lines = [f"{self.model.label}: {'stable' if self.stable_at_rest else 'UNSTABLE'} at rest"]
+        if not self.stable_at_rest:
+            lines.append(f"  most unstable long wave at rest: lambda_min = {self.at_rest['lambda_min']:.4g} along "
+                         f"{np.round(self.at_rest['k_direction'], 6).tolist()}, polarisation "
+                         f"{np.round(self.at_rest['polarisation'], 6).tolist()}")
+        lines += ["  " + "  ".join(x[i].ljust(w[i]) for i in range(3)) for x in rows]
+        if self.first:
+            yields = (f"the crystal yields by a {self.instability} instability at gamma_c = {self.gamma_c:.12g}"
+                      if self.instability is not None else
+                      "no dynamical instability on the path (only Born's criterion fails)")
+            others = ", ".join(x for x in self.simultaneous if x != self.first)
+            lines.append(f"  first to fail: {self.first}" + (f" (together with {others}, to 1e-11)" if others else "")
+                         + f"; {yields}")
+        return "\n".join(lines)
+
+    def yield_text(self) -> str:
+        """The yield point in one line (``yieldphonon yield``); where there is none, why."""
+        label = self.model.label
+        if not self.stable_at_rest:
+            mode = self.at_rest
+            return (f"{label} is unstable at rest: lambda_min(Lambda_2) = {mode['lambda_min']:.4g} along "
+                    f"u = {np.round(mode['k_direction'], 6).tolist()}; no yield strain")
+        if self.gamma_c is None:
+            return f"{label}: no instability for |gamma| <= {self.model.gamma_max:g}"
+        if self.instability in ("long-wave", "stiffness-jump"):
+            return self.long_wave.line(label)
+        return (f"continuum ({label}): gamma_c = {self.gamma_c:.15g} (finite-k: k = "
+                f"{np.round(self.finite_k.k, 9).tolist()} goes soft before the long waves)")
 
     def summary(self) -> dict:
         """JSON-ready: the whole report (``yieldphonon crystal --json``)."""

@@ -55,6 +55,7 @@ from yieldphonon.numeric.geometry import (EPS, blocks_from, bond_arrays, cutoff_
 from yieldphonon.numeric.roots import bordered_newton_step, bracketed_root
 from yieldphonon.numeric.longwave import (SoftDirection, _det_trig, _grid_outer, circle_coefficients, circle_local,
                                           circle_min_lambda, circle_minima, local_expansion, min_over_sphere, screen)
+from yieldphonon.outputs import Described, Variable
 
 __all__ = ["ContinuumYield", "continuum_yield", "ellipticity", "UnstableAtRest", "error_bound", "rest_direction",
            "KINDS"]
@@ -79,7 +80,7 @@ class UnstableAtRest(NoYieldError):
 
 
 @dataclass(frozen=True)
-class ContinuumYield:
+class ContinuumYield(Described):
     """The continuum yield point of a model.
 
     Attributes
@@ -134,6 +135,21 @@ class ContinuumYield:
                 "soft_direction": self.u_c.tolist(), "polarisation": self.polarisation.tolist(),
                 "relative_error": self.error, "method": self.method,
                 "bond": None if self.bond is None else list(self.bond), "jump": self.jump}
+
+    def variables(self) -> dict:
+        """gamma_c, relative_error, theta_c (NaN in 3D) as numbers; u_c and the polarisation along ``dim``."""
+        th = math.nan if self.theta_c is None else self.theta_c
+        return {"gamma_c": Variable(self.gamma_c, (), "1", "continuum yield strain (signed)"),
+                "relative_error": Variable(self.error, (), "1", "bound on the relative error of gamma_c"),
+                "theta_c": Variable(th, (), "rad", "polar angle of u_c (2D)"),
+                "u_c": Variable(self.u_c, ("dim",), "1", "soft direction of k (lab frame)"),
+                "polarisation": Variable(self.polarisation, ("dim",), "1", "soft eigenvector of Lambda_2(u_c)")}
+
+    def text(self) -> str:
+        """One line: gamma_c, how E reaches 0, the error bound and the soft direction."""
+        from yieldphonon.numeric.criteria import LongWaveCriterion
+
+        return LongWaveCriterion.from_yield(self).line(self.model.label)
 
 
 # ------------------------------------------------------------------------------------------ E(gamma)

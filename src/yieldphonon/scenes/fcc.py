@@ -180,10 +180,10 @@ def fcc_collapse(quick=False, *, model=None, hs=None, dgammas=(1e-8, 1e-9, 1e-10
     from yieldphonon.outputs import Variable
 
     data = {"h": Variable(c.h, ("curve",), "1", "overlap h"), "dgamma": Variable(c.dgamma, ("curve",), "1", "Delta_gamma"),
-            "x": Variable(c.x, ("curve", "x"), "1", "k Delta_gamma^(-1/2)"),
-            "y": Variable(c.y, ("curve", "x"), "1", "omega_- Delta_gamma^(-1)"),
-            "X": Variable(X, ("curve", "x"), "1", "x sqrt(B/A) = k l_c"),
-            "Y": Variable(Y, ("curve", "x"), "1", "y sqrt(B)/A"),
+            "x": Variable(c.x, ("curve", "point"), "1", "k Delta_gamma^(-1/2)"),
+            "y": Variable(c.y, ("curve", "point"), "1", "omega_- Delta_gamma^(-1)"),
+            "X": Variable(X, ("curve", "point"), "1", "x sqrt(B/A) = k l_c"),
+            "Y": Variable(Y, ("curve", "point"), "1", "y sqrt(B)/A"),
             "A": Variable(A, ("curve",), "Omega2", "-d_gamma Omega_2 at yield, exact at h"),
             "B": Variable(B, ("curve",), "Omega4", "Omega_4 at yield, exact at h")}
     metrics = {"deviation_exact": float(np.max(c.deviation["exact"])), "k_max": float(c.k_max),

@@ -70,9 +70,9 @@ def fig5(quick=False, *, model=None, dgammas=DGAMMAS, x=None) -> SceneResult:
 
     cy = continuum_yield(model)
     data = {"dgamma": Variable(c.dgamma, ("curve",), "1", "Delta_gamma"),
-            "x": Variable(c.x, ("curve", "x"), "1", "k Delta_gamma^(-1/2)"),
-            "y": Variable(c.y, ("curve", "x"), "1", "omega_- Delta_gamma^(-1)"),
-            "y_exact": Variable(c.curves["exact"], ("curve", "x"), "1", "x sqrt(A + B x^2), A and B exact")}
+            "x": Variable(c.x, ("curve", "point"), "1", "k Delta_gamma^(-1/2)"),
+            "y": Variable(c.y, ("curve", "point"), "1", "omega_- Delta_gamma^(-1)"),
+            "y_exact": Variable(c.curves["exact"], ("curve", "point"), "1", "x sqrt(A + B x^2), A and B exact")}
     metrics = {"gamma_c": cy.gamma_c, "theta_c": cy.theta_c, "theta_c_over_pi": cy.theta_c / math.pi,
                "spacing": model.spacing, "A": ny.A, "B": ny.B, "x_crossover": xc,
                "x_crossover_caption": CAPTIONS["fig5"]["crossover"],

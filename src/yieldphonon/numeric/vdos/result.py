@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from yieldphonon.outputs import Described, Variable
+
 __all__ = ["VDOS"]
 
 
@@ -21,7 +23,7 @@ def _num(x):
 
 
 @dataclass(frozen=True)
-class VDOS:
+class VDOS(Described):
     """A binned vibrational density of states D(omega) of a periodic supercell.
 
     Units d = m = kappa = 1 (omega in sqrt(kappa / m)); k includes 2 pi; k = 0 excluded.
@@ -122,3 +124,29 @@ class VDOS:
             "prefactor_ratio": _num(self.prefactor_ratio), "seconds": _num(self.seconds),
             "warnings": [str(w) for w in self.warnings],
         }
+
+    def variables(self) -> dict:
+        """omega_edges along ``edge``; omega, D, counts (and the ratio to the law) along ``omega``."""
+        out = {"omega_edges": Variable(self.omega_edges, ("edge",), "frequency", "log bin edges"),
+               "omega": Variable(self.omega, ("omega",), "frequency", "bin centres"),
+               "D": Variable(self.D, ("omega",), "inverse_frequency", "D(omega), integral 1 over stable in-range modes"),
+               "counts": Variable(self.counts, ("omega",), "count", "modes per bin")}
+        if self.ratio is not None:
+            out["ratio"] = Variable(self.ratio, ("omega",), "1", "D / (C omega^p)")
+        return out
+
+    def text(self, dgamma=None) -> str:
+        """The command line's lines: what was counted and how fast, the low-frequency exponent against Debye's,
+        the ratio to the near-yield law, the modes outside the bins (``dgamma``: the Delta_gamma asked for)."""
+        ex = self.low_omega_exponent
+        dim = len(self.supercell)
+        text = (f"VDOS of {self.model}, supercell {self.supercell} at gamma = {self.gamma:.12g}"
+                + (f" (dgamma = {dgamma:.3g})" if dgamma is not None else "")
+                + f", {self.method} ({self.backend}): {self.modes} modes in {self.seconds:.3f} s\n"
+                f"  low-omega exponent: {'undetermined' if ex is None else f'{ex:.4f}'} over omega in "
+                f"[{self.fit_range[0]:.3g}, {self.fit_range[1]:.3g}] (Debye: {dim - 1})")
+        if self.prefactor_ratio is not None and self.law is not None:
+            text += (f"\n  D / (C omega^{self.law[1]:g}) = {self.prefactor_ratio:.4f} there (C = {self.law[0]:.6g}, "
+                     "the near-yield law)")
+        return text + (f"\n  negative modes: {self.negative_modes}; zero: {self.zero_modes}; below the bins: "
+                       f"{self.below:g}; above: {self.above:g}")
