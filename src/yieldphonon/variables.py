@@ -26,7 +26,7 @@ from fractions import Fraction
 
 __all__ = ["KINDS", "cf_units", "reduced_units", "check_kind"]
 
-KINDS = {
+KINDS: dict[str, tuple[int, int, int] | None] = {
     "1": (0, 0, 0),  # a pure number (strain, ratio, unit vector, exponent)
     "count": (0, 0, 0),
     "rad": (0, 0, 0),
@@ -93,7 +93,9 @@ def reduced_units(kind, alpha=None, dim=None) -> str:
             raise ValueError("a stress needs the dimension of the crystal (2 or 3)")
         x, y, z = 1, 2 - dim, -2
     else:
-        x, y, z = KINDS[kind]
+        dims = KINDS[kind]
+        assert dims is not None  # only a stress has none, handled above
+        x, y, z = dims
     al = Fraction(-1) if alpha is None else Fraction(alpha)
     a = Fraction(-z, 2)
     c = x + Fraction(z, 2)

@@ -125,7 +125,7 @@ class Generator:
     cse: bool | None = None
     """Joint CSE (default: on for NumPy; off for mpmath, where a subexpression hoisted out of an untaken
     Piecewise branch would raise ZeroDivisionError instead of giving an unused inf)."""
-    _printer: object = field(init=False, repr=False)
+    _printer: KernelNumPyPrinter | KernelMpmathPrinter = field(init=False, repr=False)
 
     def __post_init__(self):
         if self.backend not in ("numpy", "mpmath"):

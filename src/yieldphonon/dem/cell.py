@@ -41,10 +41,14 @@ import dataclasses
 import functools
 import math
 from fractions import Fraction
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from yieldphonon.errors import ParameterError, check_int
+
+if TYPE_CHECKING:
+    from yieldphonon.model.model import Model
 
 __all__ = ["Cell", "build_cell", "orthogonal_supercell", "MAX_PARTICLES", "DEFAULT_CELLS_2D", "DEFAULT_EDGE"]
 
@@ -83,7 +87,7 @@ class Cell:
         memory is spent on it).
     """
 
-    model: object
+    model: Model
     supercell: np.ndarray
     basis: np.ndarray
     kind: str

@@ -242,7 +242,7 @@ def read_curve(path) -> dict:
         raise ValueError(f"{path}: not a DEM curve (header {rows[0][:8] if rows else None!r})")
     body = rows[1:]
     integer = re.compile(r"[+-]?[0-9]{1,18}")  # int64
-    out = {name: [] for name in CSV_COLUMNS}
+    out: dict[str, list[int | float]] = {name: [] for name in CSV_COLUMNS}
     for line, r in enumerate(body, start=2):
         if len(r) != len(CSV_COLUMNS):
             raise ValueError(f"{path}, line {line}: {len(r)} fields, expected {len(CSV_COLUMNS)}")

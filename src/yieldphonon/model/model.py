@@ -199,6 +199,7 @@ class Model:
         matrix, the exact loading G and sense, and gamma_max.
         """
         kind, val = self.spacing_source
+        source: tuple[str, str, object]
         if isinstance(val, str):
             from yieldphonon.expressions import parse_number
 

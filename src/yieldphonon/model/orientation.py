@@ -233,7 +233,7 @@ def _shear_system_floats(n, s, dim, name) -> Orientation:
     x = x / np.linalg.norm(x)
     if dim == 3:
         z = np.cross(x, yn)
-        rows = (x, yn, z / np.linalg.norm(z))
+        rows: tuple[np.ndarray, ...] = (x, yn, z / np.linalg.norm(z))
     else:
         if x[0] * yn[1] - x[1] * yn[0] < 0:
             raise ParameterError(name, f"in 2D the normal must be the direction turned by +90 degrees (a proper "
@@ -317,7 +317,8 @@ def parse_orientation(spec, dim, name="orientation") -> Orientation:
         return _from_mapping(spec, dim, name)
     if isinstance(spec, (str, numbers.Real, type(None))) and not isinstance(spec, (bool, np.bool_)):
         try:
-            return _parse_hashable(spec, dim, name)
+            # typeshed gives numbers.Real the ABC's __hash__ = None; the concrete numbers here hash
+            return _parse_hashable(spec, dim, name)  # type: ignore[arg-type]
         except TypeError:  # unhashable (cannot happen for these types); parse without the cache
             return _parse_hashable.__wrapped__(spec, dim, name)
     if isinstance(spec, (list, tuple, np.ndarray)):

@@ -30,7 +30,7 @@ from functools import lru_cache
 import numpy as np
 
 from yieldphonon._timing import logged
-from yieldphonon.model.model import check_model
+from yieldphonon.model.model import Model, check_model
 from yieldphonon.numeric.dynmat import dgamma_omega2, omega2_omega4, state
 from yieldphonon.numeric.geometry import bond_arrays
 from yieldphonon.numeric.longwave import _grad_hess
@@ -61,7 +61,7 @@ class NearYield(Described):
         D(omega) ~ vdos_C omega^vdos_exponent at gamma_c.
     """
 
-    model: object
+    model: Model
     gamma_c: float
     u_c: np.ndarray
     theta_c: float | None

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from yieldphonon._timing import logged
-from yieldphonon.model.model import check_model
+from yieldphonon.model.model import Model, check_model
 from yieldphonon.errors import NoYieldError
 from yieldphonon.numeric.criteria import BornCriterion, Criterion, FiniteKCriterion, LongWaveCriterion, tensor
 from yieldphonon.numeric.elastic import born_min_eigenvalue
@@ -98,7 +98,7 @@ class StabilityReport(Described):
         Criteria failing at the same strain (to TIE_RTOL) as the first.
     """
 
-    model: object
+    model: Model
     stable_at_rest: bool
     at_rest: dict
     long_wave: LongWaveCriterion
@@ -190,8 +190,10 @@ class StabilityReport(Described):
             return f"{label}: no instability for |gamma| <= {self.model.gamma_max:g}"
         if self.instability in ("long-wave", "stiffness-jump"):
             return self.long_wave.line(label)
+        k = self.finite_k.k
+        assert k is not None  # a finite-k instability has its k
         return (f"continuum ({label}): gamma_c = {self.gamma_c:.15g} (finite-k: k = "
-                f"{np.round(self.finite_k.k, 9).tolist()} goes soft before the long waves)")
+                f"{np.round(k, 9).tolist()} goes soft before the long waves)")
 
     def summary(self) -> dict:
         """JSON-ready: the whole report (``yieldphonon crystal --json``)."""

@@ -14,7 +14,7 @@ import dataclasses
 import numpy as np
 
 from yieldphonon.errors import ConvergenceError, NoYieldError, check_int
-from yieldphonon.numeric.dynmat import lam2, lam2_tensor, state
+from yieldphonon.numeric.dynmat import State, lam2, lam2_tensor, state
 from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_arrays_mp
 from yieldphonon.numeric.longwave import min_over_sphere, soft_direction, tangent_basis
 
@@ -57,7 +57,7 @@ def refine_precise(cy, digits: int = 30, bracket=None):
         E = tangent_basis(u_start)
         Em = [np.array([mp.mpf(float(E[i, a])) for i in range(dim)], dtype=object) for a in range(dim - 1)]
         scale = [None]
-        memo = {}
+        memo: dict[mp.mpf, tuple[State, np.ndarray]] = {}  # strain -> its state and T
 
         def soft_and_grad(g, s):
             """lambda_min(Lambda_2(v)) / |v|^2 (scaled) and its gradient in s (Hellmann-Feynman), v = u0 + E s.

@@ -85,7 +85,7 @@ class Manifest:
 
     def sizes(self) -> dict:
         """size -> scene names."""
-        out = {}
+        out: dict[str, list[str]] = {}
         for name, e in self.scenes.items():
             out.setdefault(e["size"], []).append(name)
         return out

@@ -31,6 +31,7 @@ from __future__ import annotations
 import re
 from fractions import Fraction
 from functools import lru_cache
+from typing import Any
 
 __all__ = ["EQUATIONS", "NUMBER", "eq", "eq_ref", "PRINTED", "PRINTED_EQUATION", "printed", "printed_value",
            "series_comparison", "TEX_NAME", "CAPTIONS"]
@@ -131,7 +132,7 @@ PRINTED_EQUATION = {"gamma_c": "eqmain:gammac_expansion", "theta_c": "eqmain:the
                     "vdos_prefactor": "eqmain:analytical_vdos"}
 """Where each printed series stands (keys of :data:`EQUATIONS`)."""
 
-CAPTIONS = {
+CAPTIONS: dict[str, dict[str, Any]] = {
     "fig2": {"h": 0.05, "N": 6},
     "fig3": {"h": 0.05, "dgamma_map": (1e-4, 1e-8), "N_vdos": 4000},
     "fig4": {"collapse_powers": ("2", "11/4"), "crossover": 1},

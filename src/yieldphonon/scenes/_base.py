@@ -8,9 +8,13 @@ import io
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from yieldphonon.errors import ParameterError
 from yieldphonon.plotting import collapse_axes, new_figure, style  # re-exported: the scenes draw with them
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["SceneResult", "save", "style", "new_figure", "collapse_axes", "Timer", "FORMATS", "render_png", "metadata"]
 
@@ -65,7 +69,7 @@ class SceneResult:
 
     name: str
     title: str
-    figure: object
+    figure: Figure
     data: dict
     metrics: dict
     timings: dict

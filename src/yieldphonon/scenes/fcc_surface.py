@@ -155,7 +155,7 @@ def fcc_surface(quick=False, *, model=None, n_normals=None, step=None, store=Non
                    "direction": shear_direction(nv[i], float(ds["shear_angle"].values[j])).tolist(),
                    "gamma_c": float(p["gamma_c"]), "instability": str(p["instability"].item()),
                    "first": str(p["first"].item()), "u_c": [float(x) for x in p["u_c"].values]}
-    counts = {}
+    counts: dict[str, int] = {}
     for x in s["first"]:
         counts[str(x) or NONE] = counts.get(str(x) or NONE, 0) + 1
     from yieldphonon.outputs import Variable

@@ -30,7 +30,7 @@ __all__ = ["fig2a", "fig2b", "paper_model", "SIZES", "LAMMPS_WINDOW"]
 
 H = PAPER_H
 CELLS = 6
-SIZES = {
+SIZES: dict[str, dict[str, dict[str, float]]] = {
     "fig2a": {"quick": {"n_gamma": 121, "n_inset": 13}, "full": {"n_gamma": 401, "n_inset": 25}},
     "fig2b": {"quick": {"aqs_dgamma": 4e-3}, "full": {"aqs_dgamma": 1e-3}},
 }

@@ -19,6 +19,7 @@ the deviation measures the zone, not the asymptotics.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -74,7 +75,7 @@ def fig4(quick=False, *, model=None, dgammas=None, x=None) -> SceneResult:
     px, py = c.powers
     data = c.variables()
     keys = list(c.deviation)
-    metrics = {f"deviation_{k}": float(np.max(c.deviation[k])) for k in keys}
+    metrics: dict[str, Any] = {f"deviation_{k}": float(np.max(c.deviation[k])) for k in keys}
     metrics.update({f"rms_{k}": float(np.max(c.rms[k])) for k in keys})
     metrics["curves"] = [{"h": float(c.h[i]), "dgamma": float(c.dgamma[i]), "l_c": float(c.l_c[i]),
                           "l_c_paper": float(c.h[i] ** 2 / math.sqrt(c.dgamma[i])),

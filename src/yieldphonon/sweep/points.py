@@ -20,8 +20,9 @@ from yieldphonon.errors import ParameterError
 
 __all__ = ["evaluate_batch", "evaluate", "point_model", "OPTIONS", "check_options", "QUANTITY_HELP"]
 
-OPTIONS: dict[str, dict[str, Any]] = {"stability": {"path": "full"}, "continuum": {"rtol": 1e-12}, "lattice": {"cells": 6},
-           "vdos_exponent": {"cells": None, "dgamma": 1e-8, "method": "histogram", "bins": 200}}
+OPTIONS: dict[str, dict[str, Any]] = {"stability": {"path": "full"}, "continuum": {"rtol": 1e-12},
+                                     "lattice": {"cells": 6},
+                                     "vdos_exponent": {"cells": None, "dgamma": 1e-8, "method": "histogram", "bins": 200}}
 """Quantity -> its options and their defaults."""
 QUANTITY_HELP = {
     "stability": "yp.stability: the three criteria, the first dynamical instability (gamma_c) and the first to fail",
@@ -141,7 +142,8 @@ def _vdos_exponent(model, n, cells, dgamma, method, bins):
             "negative_modes": int(v.negative_modes)}
 
 
-_FUNCTIONS: dict[str, Callable[..., dict]] = {"stability": _stability, "continuum": _continuum, "lattice": _lattice, "vdos_exponent": _vdos_exponent}
+_FUNCTIONS: dict[str, Callable[..., dict]] = {"stability": _stability, "continuum": _continuum, "lattice": _lattice,
+                                              "vdos_exponent": _vdos_exponent}
 
 
 def evaluate(spec, changes, quantity, options, n_xyz) -> dict:

@@ -250,7 +250,7 @@ def verify_series(ys, model, order=None) -> bool:
         if not terms:
             return False
         p0 = sp.Rational(terms[0].power)
-        js = []
+        js: list[int] = []
         for t in terms:
             j = (sp.Rational(t.power) - p0) * D
             if not j.is_integer or j < 0 or (js and j <= js[-1]):

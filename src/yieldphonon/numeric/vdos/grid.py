@@ -299,7 +299,7 @@ class LambdaBlocks:
         gam = grid.coef[:, d - 1]
         self.Kf = Kf
         self.beta, self.gam = beta, gam
-        self.kinds = {"row": [], "col": [], "view": [], "gather": []}
+        self.kinds: dict[str, list[np.intp]] = {"row": [], "col": [], "view": [], "gather": []}
         self.rmax, self.cmax = int(rmax), int(cmax)
         tab = grid.table.table
         self.tab = tab

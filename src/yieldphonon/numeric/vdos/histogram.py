@@ -332,13 +332,14 @@ def count_rects(grid: KGrid, Kf, bins: LogBins, rects, *, chunk=CHUNK, progress=
     c = Counts.empty(bins)
     blk = _Block2(R * C, bins) if grid.dim == 2 else _Block3(R * C, bins, sum_margin(Kf, 3))
     done = 0
-    pending = []
+    pending: list[tuple[Rect, np.ndarray]] = []
     for big in rects:
         for rect in _cut(big, R, C):
             r, cc = rect.shape
             out = lb.fill(rect.prefix, rect.r0, r, rect.c0, cc, ent, work)
-            if grid.dim == 2:
-                blk.count(*out, rect.weight, c)
+            if isinstance(blk, _Block2):  # grid.dim == 2
+                xx, xy, yy = out
+                blk.count(xx, xy, yy, rect.weight, c)
             else:
                 blk.count(out, rect.weight, c, rect, pending)
                 if pending:
