@@ -21,6 +21,7 @@ Shapes: ``gamma`` (...) gives R (..., nb, d), r and xi (..., nb), K
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 from functools import lru_cache
 
 import numpy as np
@@ -53,9 +54,9 @@ class BondArrays:
     quad: np.ndarray
     norm: np.ndarray
     nm1: np.ndarray
-    a: object
-    deficit: object
-    kernel: object
+    a: Any  # float or mpf
+    deficit: Any
+    kernel: Any
     precise: bool = False
 
     def pair(self, xi):

@@ -46,9 +46,9 @@ from functools import lru_cache
 import numpy as np
 
 from yieldphonon._timing import logged
-from yieldphonon.model.model import check_model
+from yieldphonon.model.model import Model, check_model
 from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, check_int, check_positive
-from yieldphonon.numeric.dynmat import dgamma_omega2, lam2_tensor, lam2_tensor_dgamma, state
+from yieldphonon.numeric.dynmat import State, dgamma_omega2, lam2_tensor, lam2_tensor_dgamma, state
 from yieldphonon.numeric.eigen import KERNEL_ULPS, screen_min
 from yieldphonon.numeric.geometry import (EPS, blocks_from, bond_arrays, cutoff_crossings, gap_error, geometry,
                                           scan_strains, simultaneous_crossings, sorted_set)
@@ -111,7 +111,7 @@ class ContinuumYield(Described):
         For a stiffness jump, E just before minus E just after (units of lambda).
     """
 
-    model: object
+    model: Model
     gamma_c: float
     u_c: np.ndarray
     theta_c: float | None
@@ -160,7 +160,7 @@ class _Point:
     gamma: float
     value: float
     sd: SoftDirection | None = None
-    st: object = None
+    st: State | None = None
     u: np.ndarray | None = None
 
 
@@ -222,6 +222,7 @@ class _Ellipticity:
 
     def slope(self, p: _Point) -> float:
         """dE/dgamma at the point's minimiser (Hellmann-Feynman)."""
+        assert p.st is not None and p.sd is not None, "a screened point has no state"
         return float(dgamma_omega2(p.st, p.sd.u, p.sd.polarisation))
 
     def local(self, gamma, u):
