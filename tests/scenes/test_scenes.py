@@ -546,3 +546,66 @@ def test_every_cli_array_file_has_coordinates_and_round_trips_netcdf(tmp_path):
     ds = xr.open_dataset(nc, engine="scipy")
     _select_everywhere_and_rewrite(ds, nc)
     assert float(ds.gamma_c.sel(h=0.05, sense="negative")) < 0
+
+
+def _in_view(t, lim, i):
+    lo, hi = sorted(lim)
+    x = t.get_position()[i]
+    return lo - 1e-9 * abs(hi - lo) <= x <= hi + 1e-9 * abs(hi - lo)
+
+
+def _drawn_texts(fig):
+    """Every text the reader sees: tick labels inside the view, axis labels, titles, texts, legends, figure texts."""
+    out = []
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        if ax.axison:
+            out += [t for t in ax.get_xticklabels() if _in_view(t, ax.get_xlim(), 0)]
+            out += [t for t in ax.get_yticklabels() if _in_view(t, ax.get_ylim(), 1)]
+            out += [ax.xaxis.label, ax.yaxis.label]
+        out += [ax.title, ax._left_title, ax._right_title, *ax.texts]
+        for leg in [ax.get_legend(), *[a for a in ax.artists if hasattr(a, "get_texts")]]:
+            if leg is not None and leg.get_visible():
+                out += [*leg.get_texts(), leg.get_title()]
+    for leg in fig.legends:
+        out += [*leg.get_texts(), leg.get_title()]
+    return [t for t in [*out, *fig.texts] if t.get_visible() and t.get_text().strip()]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", NAMES)
+def test_figure_anatomy(results, name):
+    """Issue 19, item 6: every panel that shows tick labels names its axis (a colour bar included), no panel has a
+    single labelled y tick, no text overlaps another, and every text lies inside the figure."""
+    import itertools
+
+    from yieldphonon.scenes import style
+
+    fig = results[name].figure
+    bad = []
+    with style():
+        fig.canvas.draw()
+        ren = fig.canvas.get_renderer()
+        for ax in fig.axes:
+            if not (ax.get_visible() and ax.axison):
+                continue
+            xt = [t for t in ax.get_xticklabels() if t.get_visible() and t.get_text().strip()
+                  and _in_view(t, ax.get_xlim(), 0)]
+            yt = [t for t in ax.get_yticklabels() if t.get_visible() and t.get_text().strip()
+                  and _in_view(t, ax.get_ylim(), 1)]
+            if xt and not ax.get_xlabel().strip():
+                bad.append(f"panel {ax.get_title()!r}: x tick labels without an x label")
+            if yt and not ax.get_ylabel().strip():
+                bad.append(f"panel {ax.get_title()!r}: y tick labels without a y label")
+            if len(yt) == 1 and ax.get_label() != "<colorbar>":
+                bad.append(f"panel {ax.get_title()!r}: a single labelled y tick")
+        boxes = [(t, t.get_window_extent(ren)) for t in _drawn_texts(fig)]
+        W, H = fig.bbox.width, fig.bbox.height
+        bad += [f"outside the figure: {t.get_text()[:40]!r}" for t, b in boxes
+                if b.x0 < -1 or b.y0 < -1 or b.x1 > W + 1 or b.y1 > H + 1]
+        for (a, ba), (b, bb) in itertools.combinations(boxes, 2):
+            ov = ba.intersection(ba, bb)
+            if ov is not None and ov.width > 1 and ov.height > 1:
+                bad.append(f"{a.get_text()[:30]!r} overlaps {b.get_text()[:30]!r} ({ov.width:.0f} x {ov.height:.0f} px)")
+    assert not bad, "\n".join(bad)

@@ -88,7 +88,7 @@ def _draw_angular(ang, k, R, dg, labels, centre, d, same, quick, panel, width, h
     from matplotlib.ticker import NullFormatter
 
     fig = new_figure(width, height)
-    axes = fig.subplots(1, len(k), sharey=False)
+    axes = fig.subplots(1, len(k), sharey=True)  # one scale: how deep the dip is at each k reads across the panels
     axes = np.atleast_1d(axes)
     x = ang / np.pi
     for j, (ax, kv) in enumerate(zip(axes, k)):
@@ -96,15 +96,15 @@ def _draw_angular(ang, k, R, dg, labels, centre, d, same, quick, panel, width, h
             st = strain_style(dg[i])
             ax.semilogy(x, np.where(R[i, j] > 0, R[i, j], np.nan), color=st["color"], ls=st["ls"], lw=st["lw"],
                         zorder=st["zorder"], label=labels[i])
-        mark_vertical(ax, centre / np.pi, (r"$\theta_c$" if d == 2 else r"$\mathbf{u}_c$") if j == 0 else None,
-                      text_y=0.9, gid="soft-direction")
+        mark_vertical(ax, centre / np.pi, r"$\theta_c$" if d == 2 else r"$\mathbf{u}_c$", text_y=0.9,
+                      gid="soft-direction")
         ax.set_xlabel(r"$\theta/\pi$" if d == 2 else r"angle from $\mathbf{u}_c$ $/\pi$")
         ax.set_title(rf"$kd={kv:g}$")
         ax.set_xlim(x.min(), x.max())
         ax.yaxis.set_minor_formatter(NullFormatter())
         if same[j]:
             a, b = same[j][0]
-            note(ax, f"{a} and\n${b.split('=')[-1]}\ncoincide (2 %)", x=0.03, y=0.04, ha="left")
+            note(ax, f"{a} and ${b.split('=')[-1]}\ncoincide (2 %)", x=0.03, y=0.04, ha="left")
     axes[0].set_ylabel(r"$\omega_-/k$")
     fig.legend(*axes[0].get_legend_handles_labels(), loc="outside right upper", ncol=1)
     panel_label(axes[0], panel, outside=True)
@@ -356,7 +356,8 @@ def _draw_vdos(runs, dgs, rows, ny, paper_law, model, w_res, method, quick, pane
     axr.set_ylim(max(0.0, min(lo, 0.8)), min(max(hi, 1.2), 4.0))
     n = int(np.round(r0.k_points ** (1 / d)))
     size = r"\times".join([str(n)] * d)
-    stamp(fig, quick, f"{method}, ${size}$ cells, {r0.modes:,} modes\ngrey: fit window of the nearest strain")
+    stamp(fig, quick, f"{method}, ${size}$ cells, {r0.modes:,} modes\ngrey band: the exponent's fit range at "
+                      f"{strain_label(dgs[-1])}\ndotted: the grid's lowest frequency")
     return fig
 
 

@@ -42,7 +42,7 @@ SIZES = {
     "fcc_criteria": {"quick": {"n_gamma": 24}, "full": {"n_gamma": 81}},
     "fcc_angular": {"quick": {"n_angle": 181, "n_fine": 41}, "full": {"n_angle": 721, "n_fine": 161}},
     "fcc_line": {"quick": {"n_k": 60}, "full": {"n_k": 200}},
-    "fcc_collapse": {"quick": {"hs": (0.05,), "n_x": 30}, "full": {"hs": (0.02, 0.05, 0.1), "n_x": 80}},
+    "fcc_collapse": {"quick": {"hs": (0.05, 0.1), "n_x": 30}, "full": {"hs": (0.02, 0.05, 0.1), "n_x": 80}},
 }
 CRITERIA = (("long_wave", "long-wave", "long-wave: $\\min_u\\lambda_{\\min}(\\Lambda_2)$", "#D55E00", "-"),
             ("finite_k", "finite-k", "finite-k: isolated $\\min\\lambda_{\\min}(\\Lambda(k))$", "#0072B2", (0, (4, 1.6))),
@@ -200,7 +200,7 @@ def fcc_collapse(quick=False, *, model=None, hs=None, dgammas=(1e-8, 1e-9, 1e-10
 def _draw_collapse(X, Y, c, hs, model, quick):
     from yieldphonon.scenes.fig4 import H_COLOURS, MARKERS
 
-    fig, ax, axr, lax = collapse_axes(4.6, (3.0, 1.3, 0.9))
+    fig, ax, axr, lax = collapse_axes(5.0, (3.0, 1.3, 0.8))
     colour = {float(h): H_COLOURS[i % len(H_COLOURS)] for i, h in enumerate(hs)}
     seen = {}
     for i in range(len(c.h)):
@@ -209,18 +209,21 @@ def _draw_collapse(X, Y, c, hs, model, quick):
         j.append(i)
         mk = MARKERS[(len(j) - 1) % len(MARKERS)]
         ax.loglog(X[i], Y[i], mk, ms=3.0, mfc="none", mew=0.7, color=colour[h],
-                  label=rf"$h={h:g}$, $\Delta\gamma={exp_label(c.dgamma[i])}$", zorder=3)
+                  label=rf"${h:g},\,{exp_label(c.dgamma[i])}$", zorder=3)
         dev = np.abs(c.y[i] / c.curves["exact"][i] - 1)
         axr.loglog(X[i], np.where(dev > 0, dev, np.nan), mk, ms=2.4, mfc="none", mew=0.6, color=colour[h])
     xf = np.logspace(math.log10(np.nanmin(X)), math.log10(np.nanmax(X)), 200)
     ax.loglog(xf, xf * np.sqrt(1 + xf**2), "k-", lw=1.0, zorder=5, label=r"$X\sqrt{1+X^2}$")
     ax.axvline(1.0, color="0.5", ls=":", lw=0.9)
     ax.set_ylabel(r"$Y=\omega_-\sqrt{B}/(A\,\Delta\gamma)$")
+    ax.set_xlabel(r"$X=k\,l_c$", labelpad=1)
     axr.set_xlabel(r"$X=k\,l_c=k\sqrt{B/(A\Delta\gamma)}$")
     axr.set_ylabel(r"$|y/y_{\rm pred}-1|$")
     panel_label(ax, "fcc")
-    note(ax, "$A$, $B$ exact at each $h$\nsymbols of one $h$ coincide", x=0.97, y=0.04)
+    note(ax, "$A$, $B$ exact at each $h$:\nall symbols on one curve", x=0.97, y=0.04)
     h1, l1 = ax.get_legend_handles_labels()
-    lax.legend(h1, l1, loc="upper left", ncol=2, borderaxespad=0.0, handletextpad=0.3, columnspacing=0.6)
+    lax.legend(h1, l1, loc="upper left", ncol=3, title=r"symbols: $h,\ \Delta\gamma$ (lower panel: against $A$, $B$ exact)",
+               fontsize=8, title_fontsize=8, borderaxespad=0.0, handletextpad=0.3, columnspacing=0.8,
+               labelspacing=0.25, alignment="left")
     stamp(fig, quick, f"continuum, fcc hertz, {ORIENTATION}")
     return fig

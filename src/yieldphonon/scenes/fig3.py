@@ -27,7 +27,7 @@ from yieldphonon.reports.paper import eq_ref
 from yieldphonon.figures import TITLES
 from yieldphonon.scenes._base import SceneResult, Timer, new_figure, style
 from yieldphonon.scenes._common import angular_scene, line_scene, vdos_scene
-from yieldphonon.scenes._draw import panel_label, stamp, strain_label
+from yieldphonon.scenes._draw import note, panel_label, stamp, strain_label
 from yieldphonon.scenes.fig2 import paper_model
 
 __all__ = ["fig3a", "fig3b", "fig3c", "fig3d", "SIZES"]
@@ -41,6 +41,8 @@ SIZES = {
 }
 SOFT = 0.05
 """fig3a's soft fraction: the part of the zone where omega_- < SOFT max omega_-(gamma = 0)."""
+ZOOM = 1.0
+"""|k d| of the lower row of Fig. 3(a): the crossover 1/l_c = sqrt(A Delta_gamma / B) is ~1 at Delta_gamma = 1e-4."""
 
 
 def _size(name, quick):
@@ -66,6 +68,10 @@ def fig3a(quick=False, *, model=None, n=None, dgammas=(1e-4, 1e-8)) -> SceneResu
         with Timer() as t_map:
             m0 = dispersion_map(model, gamma=0.0, n=n)
             m1 = dispersion_map(model, dgamma=list(dgammas), n=n)
+            # the zoom |k d| < 1 on a log scale: where Delta_gamma = 1e-4 and 1e-8 differ (omega ~ k against k^2)
+            z0 = dispersion_map(model, gamma=0.0, n=n, kmax=ZOOM)
+            z1 = dispersion_map(model, dgamma=list(dgammas), n=n, kmax=ZOOM)
+        WZ = np.concatenate([z0.omega_minus, z1.omega_minus])
         W = np.concatenate([m0.omega_minus, m1.omega_minus])
         zones = list(m0.zone) + list(m1.zone)
         strains = list(m0.strains) + list(m1.strains)
@@ -78,29 +84,39 @@ def fig3a(quick=False, *, model=None, n=None, dgammas=(1e-4, 1e-8)) -> SceneResu
             inside = MPath(z).contains_points(pts).reshape(S1.shape)
             frac.append(float(np.mean(w[inside & np.isfinite(w)] < SOFT * wmax)))
         with style():
-            fig = _draw_3a(m0.s1, m0.s2, W, zones, dg, wmax, model, n, quick)
+            fig = _draw_3a(m0.s1, m0.s2, W, zones, dg, wmax, model, n, quick, (z0.s1, z0.s2, WZ))
     from yieldphonon.outputs import Variable, strain_variables
 
     data = {"kx": Variable(m0.s1, ("kx",), "wavenumber", "k_x"), "ky": Variable(m0.s2, ("ky",), "wavenumber", "k_y"),
             "omega_minus": Variable(W, ("strain", "ky", "kx"), "frequency", "signed omega_- (Eq. (8))"),
             **strain_variables([s.gamma for s in strains], [None, *dgammas], dg),
             "b": Variable(np.array([model.reciprocal_vectors(s.gamma) for s in strains]), ("strain", "i", "dim"),
-                          "wavenumber", "reciprocal vectors b_i (rows)")}
+                          "wavenumber", "reciprocal vectors b_i (rows)"),
+            "kx_zoom": Variable(z0.s1, ("kx_zoom",), "wavenumber", "k_x of the zoom"),
+            "ky_zoom": Variable(z0.s2, ("ky_zoom",), "wavenumber", "k_y of the zoom"),
+            "omega_minus_zoom": Variable(WZ, ("strain", "ky_zoom", "kx_zoom"), "frequency",
+                                         "signed omega_- for |k d| < 1 (the lower row, log colour)")}
     for i, z in enumerate(zones):
         data[f"zone_{i}"] = Variable(z, (f"vertex_{i}", "xy"), "wavenumber", f"first Brillouin zone of strain {i} (exact)")
+    from yieldphonon.numeric.asymptotics import near_yield
+
+    ny = near_yield(model)
     metrics = {"n": n, "soft_fraction": frac, "zone_vertices": [len(z) for z in zones],
-               "dgammas": list(map(float, dgammas)), "wmax_gamma0": wmax}
+               "dgammas": list(map(float, dgammas)), "wmax_gamma0": wmax, "zoom_kmax": ZOOM,
+               "k_crossover": [float(1 / ny.l_c(x)) for x in dgammas]}
     return SceneResult("fig3a", TITLES["fig3a"], fig, data, metrics,
                        {"maps": t_map.seconds, "soft_fraction": t_map.seconds}, t_all.seconds, quick, model,
                        {"n": n, "dgammas": list(map(float, dgammas)), "soft_threshold": SOFT})
 
 
-def _draw_3a(kx, ky, W, zones, dg, wmax, model, n, quick):
-    fig = new_figure(7.0, 2.75)
-    axes = fig.subplots(1, len(W), sharey=True)
+def _draw_3a(kx, ky, W, zones, dg, wmax, model, n, quick, zoom):
+    from matplotlib.colors import LogNorm
+
+    fig = new_figure(7.0, 5.3)
+    grid = fig.subplots(2, len(W), sharey="row", sharex="row")
     ext = [kx[0], kx[-1], ky[0], ky[-1]]
     im = None
-    for i, ax in enumerate(axes):
+    for i, ax in enumerate(grid[0]):
         im = ax.imshow(W[i], origin="lower", extent=ext, cmap="viridis", vmin=0, vmax=wmax, interpolation="nearest")
         z = np.vstack([zones[i], zones[i][:1]])
         ax.plot(z[:, 0], z[:, 1], color="w", lw=0.8, gid=f"zone-{i}")
@@ -109,11 +125,29 @@ def _draw_3a(kx, ky, W, zones, dg, wmax, model, n, quick):
         ax.set_aspect("equal")
         ax.set_xlim(ext[0], ext[1])
         ax.set_ylim(ext[2], ext[3])
-    axes[0].set_ylabel(r"$k_y d$")
-    panel_label(axes[0], "(a)", color="w")
-    cb = fig.colorbar(im, ax=list(axes), shrink=0.92, pad=0.015)
+    grid[0, 0].set_ylabel(r"$k_y d$")
+    panel_label(grid[0, 0], "(a)", color="w")
+    cb = fig.colorbar(im, ax=list(grid[0]), shrink=0.92, pad=0.015)
     cb.set_label(r"$\omega_-$ (%s)" % eq_ref("eqmain:eigenvalue"))
-    stamp(fig, quick, f"continuum, {model.label}; {n} x {n} points per map; white: first Brillouin zone")
+    zx, zy, WZ = zoom
+    zext = [zx[0], zx[-1], zy[0], zy[-1]]
+    pos = WZ[np.isfinite(WZ) & (WZ > 0)]
+    norm = LogNorm(vmin=max(float(pos.min()), 1e-6), vmax=float(pos.max()))
+    for i, ax in enumerate(grid[1]):
+        im = ax.imshow(np.where(WZ[i] > 0, WZ[i], np.nan), origin="lower", extent=zext, cmap="magma", norm=norm,
+                       interpolation="nearest")
+        ax.set_xlabel(r"$k_x d$")
+        ax.set_aspect("equal")
+        ticks = [-0.5 * zx[-1], 0.0, 0.5 * zx[-1]]  # (no label at the panels' shared edges)
+        ax.set_xticks(ticks)
+        ax.set_yticks(ticks)
+    grid[1, 0].set_ylabel(r"$k_y d$ (zoom)")
+    cb = fig.colorbar(im, ax=list(grid[1]), shrink=0.92, pad=0.015)
+    cb.set_label(r"$\omega_-$, log scale")
+    note(grid[1, -1], r"$\omega_-\sim k$ out to $k\,l_c\sim1$" "\n" r"at $\Delta\gamma=10^{-4}$, $\sim k^2$ at $10^{-8}$",
+         x=0.03, y=0.03, ha="left", color="w")
+    stamp(fig, quick, f"continuum, {model.label}; {n} x {n} points per map; white: first Brillouin zone; "
+                      f"lower row: |k d| < {zx[-1]:g}")
     return fig
 
 

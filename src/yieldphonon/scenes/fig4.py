@@ -92,7 +92,7 @@ def fig4(quick=False, *, model=None, dgammas=None, x=None) -> SceneResult:
 def _draw(c, c_paper, quick):
     from yieldphonon.numeric.dispersion import power_text
 
-    fig, ax, axr, lax = collapse_axes(5.6, (3.0, 1.45, 1.3))
+    fig, ax, axr, lax = collapse_axes(5.6, (3.0, 1.45, 1.1))
     px, py = c.powers
     hs = list(dict.fromkeys(float(h) for h in c.h))
     colour = {h: H_COLOURS[i % len(H_COLOURS)] for i, h in enumerate(hs)}
@@ -102,9 +102,11 @@ def _draw(c, c_paper, quick):
         r = rank.setdefault(h, [])
         r.append(i)
         ax.loglog(c.x[i], c.y[i], MARKERS[(len(r) - 1) % len(MARKERS)], ms=3.2, mfc="none", mew=0.7, color=colour[h],
-                  label=rf"$h={h:g}$, $\Delta\gamma={exp_label(c.dgamma[i])}$", zorder=3)
+                  label=rf"${h:g},\,{exp_label(c.dgamma[i])}$", zorder=3)
     xf = np.logspace(math.log10(np.nanmin(c.x)), math.log10(np.nanmax(c.x)), 200)
     ax.loglog(xf, xf * np.sqrt(c_paper + xf**2), "k-", lw=1.0, zorder=5, label=eq_ref("eqmain:scaled_omega"))
+    xlabel = r"$k\,\Delta\gamma^{-1/2}h^{%s}$" % power_text(px)
+    ax.set_xlabel(xlabel, labelpad=1)
     ax.set_ylabel(r"$\omega_-\,\Delta\gamma^{-1}h^{%s}$" % power_text(py))
     slope_guide(ax, 1.0, 0.015, 0.015 * math.sqrt(c_paper) / 5, decades=0.9, label="1", where="below")
     slope_guide(ax, 2.0, 1.2, 1.2**2 / 6, decades=0.8, label="2", where="below")
@@ -132,15 +134,16 @@ def _draw(c, c_paper, quick):
                 continue
             dev = np.abs(c.y[i] / c.curves[how][i] - 1)
             axr.loglog(c.x[i], np.where(dev > 0, dev, np.nan), color=colour[h], ls=ls, lw=1.0,
-                       label=f"{text} ($h={h:g}$)" if h == hs[-1] else None)
-    axr.set_xlabel(r"$k\,\Delta\gamma^{-1/2}h^{%s}$" % power_text(px))
+                       label=text if h == hs[-1] else None)
+    axr.set_xlabel(xlabel)
     axr.set_ylabel(r"$|y/y_{\rm pred}-1|$")
-    axr.set_title(r"deviation at the smallest $\Delta\gamma$ of each $h$", fontsize=8)
     lo, hi = axr.get_ylim()
     axr.set_ylim(lo, hi * 8)
     h1, l1 = ax.get_legend_handles_labels()
-    h2, l2 = axr.get_legend_handles_labels()
-    lax.legend(h1 + h2, l1 + l2, loc="upper left", ncol=2, borderaxespad=0.0, handletextpad=0.3, columnspacing=0.6,
-               handlelength=2.0)
-    stamp(fig, quick, "continuum, triangular hertz; colour: h\nthe symbols of one h coincide (the collapse)")
+    kw = dict(fontsize=8, title_fontsize=8, borderaxespad=0.0, handletextpad=0.3, columnspacing=0.8,
+              labelspacing=0.25, alignment="left")
+    lax.add_artist(lax.legend(h1, l1, loc="upper left", ncol=2, title=r"symbols: $h,\ \Delta\gamma$", **kw))
+    lax.legend(*axr.get_legend_handles_labels(), loc="upper right", handlelength=2.2,
+               title=r"lower: at the smallest $\Delta\gamma$", **kw)
+    stamp(fig, quick, "continuum, triangular hertz; colour: h\nthe symbols of each h fall on one curve")
     return fig
