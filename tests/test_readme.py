@@ -78,3 +78,27 @@ def test_readme_worked_example_prints_what_it_says(tmp_path):
             assert r.returncode == 0, (command, r.stderr)
             for number in re.findall(r"-?\d+\.\d{4,}(?:e[-+]\d+)?", line):
                 assert number in printed, (command, number, printed)
+
+
+def test_every_quoted_run_time_is_the_measured_one():
+    """Issue 19, item 7: every run time the README, the guide and --help quote ("about 25 s") is one of
+    yieldphonon.measured.QUOTED, which benchmarks/bench_commands.py measures; the commands' own lines quote theirs."""
+    from yieldphonon.cli.reproduce import HELP
+    from yieldphonon.measured import QUOTED, quoted
+
+    readme = README.read_text()
+    guide = (README.parent / "docs" / "guide.md").read_text()
+    allowed = {quoted(k) for k in QUOTED}
+    pattern = re.compile(r"(?:about|under|~) ?\d+(?:\.\d+)? ?(?:s|min|minutes|seconds)\b")
+    for name, text in (("README", readme), ("guide", guide), ("reproduce --help", HELP)):
+        found = {m.group(0) for m in pattern.finditer(text)}
+        assert found <= allowed, f"{name} quotes {sorted(found - allowed)}: not in yieldphonon.measured"
+    intro = readme.split("\n\n", 4)[3]  # the paragraph under the two set-up commands
+    for what in ("reproduce --quick", "reproduce", "suite"):
+        assert quoted(what) in intro, what
+    lines = {line.split("#")[0].strip(): line for line in guide.splitlines() if line.startswith("yieldphonon ")}
+    assert quoted("reproduce --quick") in lines["yieldphonon reproduce --quick"]
+    assert quoted("reproduce") in lines["yieldphonon reproduce"]
+    assert {quoted("report precision --quick"), quoted("report precision")} <= set(
+        re.findall(r"about \d+ (?:s|min)", lines["yieldphonon report precision --quick"]))
+    assert quoted("reproduce --quick") in HELP and quoted("reproduce") in HELP

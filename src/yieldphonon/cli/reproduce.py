@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
-HELP = """Run the scenes (one per figure panel of the paper, and the 3D fcc crystal's), save each figure
+from yieldphonon.measured import quoted
+
+HELP = f"""Run the scenes (one per figure panel of the paper, and the 3D fcc crystal's), save each figure
 with its data and provenance into DIR, and update DIR/manifest.json and DIR/report.md (every
 number with its run time and the paper's equation numbers).
 
 Scenes: fig2a fig2b fig3a fig3b fig3c fig3d fig4 fig5 (the paper) and fcc_criteria fcc_angular
 fcc_line fcc_vdos fcc_collapse (fcc Hertz, h = 0.05, x || [1-10], y || [111]); default all.
---quick runs every one at reduced size (under 30 s in all; every figure and the report say
-so). A run into a directory with results of the other size marks those stale in the manifest
+--quick runs every one at reduced size ({quoted("reproduce --quick")} in all; every figure and the report
+say so; without it {quoted("reproduce")}). A run into a directory with results of the other size marks those stale in the manifest
 and the report; a run of some scenes updates their sections of an existing report.
 
 Files per scene: NAME.png (and .pdf, .svg with --format; metadata: version, model,

@@ -1,0 +1,26 @@
+"""The run times the documentation quotes, in one place (issue 19, item 7).
+
+The README, the user guide and ``--help`` quote these and nothing else (a test reads them all);
+``python benchmarks/bench_commands.py`` measures them (medians of fresh processes on this 2-core
+machine) and prints measured / quoted, so a quote that drifts shows up there, never as a timed assert.
+"""
+
+from __future__ import annotations
+
+__all__ = ["QUOTED", "quoted"]
+
+QUOTED: dict[str, float] = {
+    "reproduce --quick": 25.0,       # every scene at reduced size, with report.md (17-24 s measured)
+    "reproduce": 60.0,               # the paper's sizes (the 4000 x 4000 VDOS; 46-55 s)
+    "report precision --quick": 30.0,
+    "report precision": 120.0,
+    "suite": 20 * 60.0,              # python -m pytest, the README's test command (17-19 min on a clean clone)
+    "numba load": 0.35,              # importing the compiled VDOS path (bench_vdos.py's fresh-interpreter rows)
+}
+"""Wall seconds of each command, rounded up to a figure worth quoting ("about 25 s")."""
+
+
+def quoted(what: str) -> str:
+    """The quote of :data:`QUOTED`'s ``what`` as the docs print it: ``"about 25 s"``, ``"about 2 min"``."""
+    s = QUOTED[what]
+    return f"about {s:g} s" if s < 60 else f"about {s / 60:g} min"
