@@ -371,3 +371,50 @@ def test_any_energy_text_gives_a_model_or_a_one_line_parameter_error(energy, h):
     ranges, _ = _bond_ranges(m)
     r = np.concatenate([np.linspace(a, min(b, 1 - 1e-9), 257) for a, b in ranges])
     assert all(np.all(np.isfinite(v)) for v in jets(pot.energy, r, {"d": 1.0, "kappa": 1.0}))
+
+
+LJ_H = "4*kappa*((d/r)**12-(d/r)**6)"
+
+
+@settings(max_examples=30, deadline=None, derandomize=True)
+@given(how=st.sampled_from(["h", "h-decimal", "spacing", "default", "lj-h", "lj-spacing"]),
+       x=st.floats(1e-12, 0.6))
+def test_the_spacing_is_one_value_for_float64_and_mpmath(how, x):
+    """Issue 19, item 3: the spacing is one value object (model.spacing_source, a Spacing): the float model and the
+    30-digit bond arrays take a and r_c - a from the same expression. A potential whose spacing depends on h but
+    is not a contact had a = 1 - h on the mpmath path (so precise=True solved another crystal)."""
+    import mpmath as mp
+
+    from yieldphonon import Model, custom  # the public Model compiles a user potential's kernels
+    from yieldphonon.model.spacing import Spacing
+    from yieldphonon.numeric.geometry import bond_arrays_mp
+
+    lj = custom("ljh_prop", LJ_H, "5*d/2", spacing="2**(1/6)*(1 - h)*d")
+    spec = {"h": ("triangular", "hertz", {"h": x}), "h-decimal": ("triangular", "hertz", {"h": f"{x:.15f}"}),
+            "spacing": ("triangular", "hertz", {"spacing": 1 - x}), "default": ("fcc", "lj:2.5", {}),
+            "lj-h": ("fcc", lj, {"h": min(x, 0.3)}), "lj-spacing": ("fcc", "lj:2.5", {"spacing": 1.1 - x / 3})}[how]
+    try:
+        m = Model(spec[0], spec[1], **spec[2])
+    except ParameterError:
+        return  # (a decimal of x that rounds outside the range, or no contact at that spacing)
+    sp = m.spacing_source
+    assert isinstance(sp, Spacing) and (sp.a, sp.deficit) == (m.spacing, m.deficit)
+    assert Model(spec[0], spec[1], **m.spacing_source.spec()) == m  # it rebuilds the same crystal
+    with mp.workdps(40):
+        ba = bond_arrays_mp(m, 40)
+        a, deficit = ba.a, ba.deficit
+        assert abs(a - m.spacing) <= 4e-16 * m.spacing, (how, a, m.spacing)
+        assert abs(deficit - m.deficit) <= 4e-16 * max(abs(m.deficit), 1e-300) + 4e-16 * m.spacing
+        if sp.given == "h" and m.potential.is_contact:
+            assert deficit == mp.mpf(sp.value)  # a contact's deficit is h itself, every digit of a decimal
+
+
+def test_precise_yield_of_a_compressed_lennard_jones_is_the_float_one():
+    """The regression: fcc with LJ at spacing 2^(1/6) (1 - h) d, h = 0.1: the 32-digit gamma_c was 0.16215 (the
+    crystal at spacing 0.9 d), the float one 0.16420."""
+    from yieldphonon import Model, custom
+    from yieldphonon.numeric.yielding import continuum_yield
+
+    m = Model("fcc", custom("ljh_reg", LJ_H, "5*d/2", spacing="2**(1/6)*(1 - h)*d"), h=0.1)
+    a, b = continuum_yield(m), continuum_yield(m, precise=True)
+    assert b.method.startswith("mpmath") and abs(a.gamma_c / b.gamma_c - 1) <= max(a.error, 1e-14)

@@ -33,8 +33,7 @@ def model_spec(model) -> dict:
     lattice = lat.name if LATTICES.get(lat.name) == lat else {"name": lat.name,
                                                                "vectors": [[x.text for x in r] for r in lat.vectors]}
     ori = model.orientation.label
-    kind, val = model.spacing_source
-    spacing = {kind: val} if kind in ("h", "spacing") else {}
+    spacing = model.spacing_source.spec()
     return {"lattice": lattice, "potential": model.potential.name, **spacing,
             "orientation": None if ori == "default" else ori, "sense": model.loading.sense_name,
             "gamma_max": model.gamma_max}

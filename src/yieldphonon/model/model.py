@@ -24,6 +24,7 @@ from yieldphonon.model.lattices import Lattice, get_lattice
 from yieldphonon.model.loading import Loading, parse_loading
 from yieldphonon.model.orientation import Orientation, parse_orientation
 from yieldphonon.model.potentials import Potential, get_potential
+from yieldphonon.model.spacing import Spacing
 from yieldphonon.model.validity import check_potential
 
 __all__ = ["Model", "GAMMA_MAX", "H_MIN", "PAPER_H", "FCC_ORIENTATIONS", "paper_model", "check_model"]
@@ -90,11 +91,11 @@ class Model:
         self.gamma_max = gmax
         pot = self.potential
         rc = pot.cutoff_value
-        a, h, deficit, self.spacing_source = _spacing(pot, rc, h, spacing)
-        self.h = float(h)
-        self.spacing = float(a)
-        self.deficit = float(deficit)
-        src = {"h": "h", "spacing": "spacing"}.get(self.spacing_source[0], "potential")
+        self.spacing_source: Spacing = Spacing.resolve(pot, h, spacing)
+        self.h = self.spacing_source.h
+        self.spacing = a = self.spacing_source.a
+        self.deficit = self.spacing_source.deficit
+        src = {"h": "h", "spacing": "spacing"}.get(self.spacing_source.given, "potential")
         try:
             self.bonds: BondSet = enumerate_bonds(self.lattice, self.orientation.Q, self.loading.G, a, rc, gmax)
         except ParameterError as exc:
@@ -184,9 +185,7 @@ class Model:
         """The keyword arguments that rebuild this model."""
         out = {"lattice": self.lattice, "potential": self.potential, "orientation": self.orientation,
                "loading": self.loading, "sense": self.loading.sense_name, "gamma_max": self.gamma_max}
-        kind, val = self.spacing_source
-        if kind in ("h", "spacing"):
-            out[kind] = val  # as given (a decimal string stays one)
+        out.update(self.spacing_source.spec())  # as given (a decimal string stays one)
         return out
 
     @cached_property
@@ -198,19 +197,9 @@ class Model:
         decimal, are different crystals at 20 digits), the exact orientation
         matrix, the exact loading G and sense, and gamma_max.
         """
-        kind, val = self.spacing_source
-        source: tuple[str, str, object]
-        if isinstance(val, str):
-            from yieldphonon.expressions import parse_number
-
-            source = (kind, "decimal", parse_number(val, kind))
-        elif isinstance(val, float):
-            source = (kind, "float", val)
-        else:
-            source = (kind, "expression", val.node)
         pot = self.potential
-        return (self.lattice.key, (pot.definition(), pot.kernel, pot.params), self.h, self.spacing, source,
-                self.orientation.key, self.loading.key, self.gamma_max)
+        return (self.lattice.key, (pot.definition(), pot.kernel, pot.params), self.h, self.spacing,
+                self.spacing_source.key, self.orientation.key, self.loading.key, self.gamma_max)
 
     def __eq__(self, other):
         return isinstance(other, Model) and self.key == other.key
@@ -257,55 +246,6 @@ class Model:
         ang = self.orientation.angle
         return (self.lattice.name == "triangular" and self.potential.power_law and self.potential.is_contact
                 and self.loading.name == "simple-shear" and ang is not None and ang % 60 == 0)
-
-
-def _spacing(pot, rc, h, spacing):
-    """(a, h, r_c - a, source) from ``h``, ``spacing`` or the potential's default; ParameterError if invalid.
-
-    A contact's spacing is (1 - h) d with H_MIN <= h < 1, however it is given
-    (``spacing=a`` is h = 1 - a). ``h`` of a potential whose default spacing
-    depends on it is that dependence; of any other potential it is refused.
-    """
-    if h is not None and spacing is not None:
-        raise ParameterError("h", "give h or spacing, not both")
-    if h is not None:
-        h_exact = h  # a decimal string keeps all its digits on the mpmath path
-        if isinstance(h, str):
-            from yieldphonon.expressions import parse_number
-
-            hf = float(parse_number(h, "h"))
-        else:
-            hf = float(check_finite("h", h))
-        if pot.is_contact:
-            if not H_MIN <= hf < 1:
-                raise ParameterError("h", f"must be in [{H_MIN:g}, 1) for the contact potential {pot.name}, got {h!r}")
-            a = 1.0 - hf
-            deficit = hf if rc == 1.0 else rc - a
-        elif "h" in pot.spacing.names:
-            a = pot.spacing_value(hf)
-            if not a > 0:
-                raise ParameterError("h", f"the spacing {pot.spacing.text} of {pot.name} must be > 0, got {a:g} d "
-                                          f"at h = {h!r}")
-            deficit = rc - a
-        else:
-            raise ParameterError("h", f"is the overlap of a contact potential (spacing (1 - h) d); {pot.name} is not "
-                                      f"a contact: give spacing instead (its default is {pot.spacing.text})")
-        return a, hf, deficit, ("h", h_exact if isinstance(h_exact, str) else hf)
-    if spacing is not None:
-        a = float(check_finite("spacing", spacing))
-        if not a > 0:
-            raise ParameterError("spacing", f"must be > 0, got {spacing!r}")
-        if pot.is_contact and rc == 1.0 and not H_MIN <= 1.0 - a < 1:  # (a cutoff beyond d: no overlap to bound)
-            raise ParameterError("spacing", f"a contact's spacing is (1 - h) d with {H_MIN:g} <= h < 1, so it must be "
-                                            f"in (0, 1 - {H_MIN:g}] d for {pot.name}, got {spacing!r}")
-        return a, 1.0 - a, rc - a, ("spacing", a)
-    if "h" in pot.spacing.names:
-        raise ParameterError("h", f"is required for the contact potential {pot.name} (0 < h < 1)")
-    a = pot.spacing_value()
-    if not a > 0:
-        raise ParameterError("potential", f"the default spacing {pot.spacing.text} of {pot.name} must be > 0, "
-                                          f"got {a:g} d")
-    return a, 1.0 - a, rc - a, ("default", pot.spacing)
 
 
 @lru_cache(maxsize=32)

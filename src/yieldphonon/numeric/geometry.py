@@ -106,18 +106,7 @@ def bond_arrays_mp(model, dps: int) -> BondArrays:
         nm1 = [(x - 1) / (y + 1) for x, y in zip(norm2, norm)]
         lin = [2 * sum(x * y for x, y in zip(v, gv)) / n2 for v, gv, n2 in zip(e, Ge, norm2)]
         quad = [sum(y * y for y in gv) / n2 for gv, n2 in zip(Ge, norm2)]
-        rc = evaluate_mp(model.potential.cutoff, {"d": 1})
-        kind, val = model.spacing_source
-        if kind == "h":
-            hv = mp.mpf(val)  # a float exactly, or a decimal string at the working precision
-            a = 1 - hv
-            deficit = hv if model.deficit == model.h and model.potential.is_contact else rc - a
-        elif kind == "spacing":
-            a = mp.mpf(val)
-            deficit = rc - a
-        else:
-            a = evaluate_mp(val, {"d": 1})
-            deficit = rc - a
+        a, deficit = model.spacing_source.mp()  # the float path's spacing, from the same expression
 
         def arr(x):
             return np.array(x, dtype=object)

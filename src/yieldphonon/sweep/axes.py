@@ -232,7 +232,7 @@ class Grid:
         """Potential axis without an h/spacing axis: contacts keep the base h, others their default spacing."""
         if "potential" not in axes or "h" in axes or "spacing" in axes:
             return
-        kind = self.base.spacing_source[0]
+        kind = self.base.spacing_source.given
         for ch in next(a for a in self.axes if a.name == "potential").changes:
             pot = ch["potential"]
             if kind == "h" and not pot.is_contact:
