@@ -49,7 +49,7 @@ from yieldphonon._version import __version__
 from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, YieldphononError
 
 _LAZY = {
-    "Model": "yieldphonon.resolve", "custom": "yieldphonon.model", "Lattice": "yieldphonon.model",
+    "Model": "yieldphonon.model", "custom": "yieldphonon.model", "Lattice": "yieldphonon.model",
     "get_potential": "yieldphonon.model",
     "yield_series": "yieldphonon.symbolic.cache:cached_yield_series",
     "continuum_yield": "yieldphonon.numeric.yielding", "lattice_yield": "yieldphonon.numeric.lattice",

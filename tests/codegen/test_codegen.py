@@ -161,3 +161,24 @@ def test_unwritable_cache_is_a_warning_and_memory(tmp_path, monkeypatch, caplog)
         m = yieldphonon.Model("triangular", pot, h=0.05)
     assert "not usable" in caplog.text
     assert yieldphonon.continuum_yield(m).gamma_c > 0
+
+
+def test_one_model_class_that_compiles_a_user_potential_on_first_use(tmp_path, monkeypatch):
+    """Issue 19, item 3: yieldphonon.Model is yieldphonon.model.Model (one class; with_ keeps it): a user potential's
+    kernels are made the first time a model uses it, and an energy no kernel can be generated from is refused by
+    name (abs() and sqrt(x**2) give DiracDelta; a literal beyond the float range gave ValueError; r/0 KeyError)."""
+    _fresh(monkeypatch, tmp_path)
+    import yieldphonon
+    import yieldphonon.model as ym
+    from yieldphonon.errors import ParameterError
+
+    assert yieldphonon.Model is ym.Model
+    m = ym.Model("triangular", custom("onecls", "2*kappa*(d - r)**(5/2)/5", "d", exponent="3/2"), h=0.05)
+    assert type(m.with_(h=0.04)) is ym.Model and len(list((tmp_path / "kernels").glob("yp_onecls_*.py"))) == 2
+    assert abs(yieldphonon.continuum_yield(m).gamma_c - yieldphonon.continuum_yield(
+        ym.Model("triangular", "hertz", h=0.05)).gamma_c) < 1e-14
+    for i, energy in enumerate(["kappa*(d - r)**2/2 + sqrt((d - r)*(d - r))", "kappa*(d - r)**2/2 + abs(d - r)",
+                                "kappa*(d - r)**2/2 + (1e-300**19/20)", "kappa*(d - r)**2/2 + r/0"]):
+        with pytest.raises(ParameterError) as exc:
+            ym.Model("triangular", custom(f"rough{i}", energy, "d"), h=0.05)
+        assert exc.value.name == "energy" and "\n" not in str(exc.value), str(exc.value)

@@ -200,7 +200,7 @@ def flags(extra=None):
 
 def model_from_args(args, **overrides):
     """The :class:`~yieldphonon.model.Model` of the model flags (user potentials compiled here)."""
-    from yieldphonon.resolve import Model
+    from yieldphonon.model import Model
 
     kw = {"lattice": args.lattice, "potential": args.potential, "orientation": args.orientation,
           "loading": args.loading, "sense": args.sense, "gamma_max": args.gamma_max}

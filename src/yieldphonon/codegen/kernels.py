@@ -77,6 +77,14 @@ def pair_spec(kernel, potential=None) -> KernelSpec:
         # no expand ((r_c - xi)^-13 stays a power); powsimp turns x^(alpha+1)/x into x^alpha (no 0/0)
         # Piecewise, not a product with Theta: xi^(-1/2) * 0 would be NaN at contact loss
         outs.append((name, sp.Piecewise((sp.powsimp(e.subs(UNITS).subs(r, rr), force=True), XI > 0), (0, True))))
+    if kernel == "user":  # |x|, sign, Heaviside: derivatives with a DiracDelta no kernel can evaluate
+        rough = sorted({type(a).__name__ for _, e in outs for a in e.atoms(sp.DiracDelta, sp.Heaviside, sp.sign, sp.Abs)})
+        if rough:
+            from yieldphonon.errors import ParameterError
+
+            raise ParameterError("energy", f"the energy of {potential.name} is not smooth where it acts: its "
+                                           f"derivatives in r contain {', '.join(rough)} (from abs(), sqrt(x**2) or a "
+                                           "step); write it as a smooth expression for r < r_c")
     plines = "".join(f"\n{p} : float\n    Runtime parameter of the potential." for p in params)
     doc = f"""phi(r) and its first three derivatives at the gap xi = r_c - r (zero where xi <= 0).
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import sys
 import types
 
+from yieldphonon.errors import ParameterError
 from yieldphonon._cache import writable_cache_dir
 from yieldphonon._io import atomic_write
 from yieldphonon.model.kernels import register, user_module_name
@@ -44,7 +45,14 @@ def compile_potential(potential):
         register(potential, *found)
         return found
     key = user_module_name(potential)
-    texts = pair_modules("user", potential, key=key)
+    try:
+        texts = pair_modules("user", potential, key=key)
+    except ParameterError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - user text at the boundary: refused by name, never a traceback
+        first = (str(exc).splitlines() or [""])[0][:160]
+        raise ParameterError("energy", f"the kernels of {potential.name} cannot be generated from its energy "
+                                       f"({type(exc).__name__}: {first})") from None
     directory = writable_cache_dir("kernels")
     mods = []
     for fname, text in texts:

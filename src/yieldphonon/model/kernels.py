@@ -2,8 +2,8 @@
 
 Built-in potentials have committed modules ``yieldphonon/numeric/_generated/pair_<kernel>.py``
 (NumPy) and ``pair_<kernel>_mp.py`` (mpmath, the 50-digit reference path),
-written by ``yieldphonon codegen``. A user potential's modules are compiled
-by :func:`yieldphonon.codegen.compile_potential` (SymPy) into the per-user
+written by ``yieldphonon codegen``. A user potential's modules are compiled,
+the first time a model uses it (:data:`COMPILER`, SymPy), into the per-user
 cache under a key made of its definition and the generator version; loading
 them afterwards needs no SymPy. Each module defines ``pair(xi, *params)``
 returning (phi, dphi/dr, d2phi/dr2, d3phi/dr3) of the gap xi = r_c - r
@@ -116,13 +116,24 @@ def _builtin(kernel):
             _OnFirstUse(f"yieldphonon.numeric._generated.pair_{kernel}_mp"))
 
 
+COMPILER = "yieldphonon.codegen.user:compile_potential"
+"""Where a user potential's kernels are made, the first time it is used and not in the cache: looked up by name
+(the model layer is data and imports no code generator; this is the one place it asks for one). It needs SymPy,
+once per potential; afterwards the kernels load from the per-user cache without it."""
+
+
+def _compile(potential):
+    mod, _, fn = COMPILER.partition(":")
+    return getattr(importlib.import_module(mod), fn)(potential)
+
+
 def pair_kernel(potential) -> PairKernel:
-    """The :class:`PairKernel` of ``potential`` (built-in, registered, or cached compiled).
+    """The :class:`PairKernel` of ``potential`` (built-in, registered, cached, or compiled now).
 
     Raises
     ------
     ParameterError
-        A user potential that has not been compiled (``yieldphonon.compile_potential``).
+        A user potential whose kernels cannot be made (the code generator refuses it).
     """
     from fractions import Fraction
 
@@ -132,9 +143,7 @@ def pair_kernel(potential) -> PairKernel:
         key = user_module_name(potential)
         found = _REGISTRY.get(key) or _load_cached(potential)
         if found is None:
-            raise ParameterError("potential", f"the user potential {potential.name!r} has no compiled kernels: build the "
-                                              "model with yieldphonon.Model(...), which compiles them, or call "
-                                              "yieldphonon.codegen.compile_potential(potential)")
+            found = _compile(potential)  # registers them for this process and caches them
         _REGISTRY[key] = found
         mod, mod_mp = found
     params = potential.params

@@ -103,6 +103,10 @@ class Model:
         if not np.any(self.bonds.norm_minus_one == 0) and pot.is_contact:
             raise ParameterError("lattice", "no nearest-neighbour bond found")
         check_potential(self)
+        if pot.kernel == "user":  # its kernels, from this process, the cache or the code generator (once)
+            from yieldphonon.model.kernels import pair_kernel
+
+            pair_kernel(pot)
         object.__setattr__(self, "_frozen", True)
 
     def __setattr__(self, name, value):
@@ -179,7 +183,7 @@ class Model:
         if "h" in changes:
             spec.pop("spacing", None)
         spec.update(changes)
-        return type(self)(**spec)  # yieldphonon.Model stays one (it compiles a user potential)
+        return type(self)(**spec)
 
     def spec(self) -> dict:
         """The keyword arguments that rebuild this model."""

@@ -10,9 +10,10 @@ from the same expression, so the float and the 30-digit paths cannot describe tw
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from yieldphonon.errors import H_MIN, ParameterError, check_finite
+from yieldphonon.model.potentials import Potential
 
 __all__ = ["Spacing", "GIVEN"]
 
@@ -45,7 +46,7 @@ class Spacing:
     a: float
     h: float
     deficit: float
-    potential: object
+    potential: Potential = field(repr=False)
 
     @classmethod
     def resolve(cls, pot, h=None, spacing=None) -> Spacing:

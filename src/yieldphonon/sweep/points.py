@@ -81,7 +81,7 @@ def check_options(quantity, options, dim) -> dict:
 
 def point_model(spec, changes):
     """The model ``Model(**spec).with_(**changes)``: ``h`` / ``spacing`` set to None are left to the model's rules."""
-    from yieldphonon.resolve import Model
+    from yieldphonon.model import Model
 
     kw = {**spec, **changes}
     for k in ("h", "spacing"):
@@ -174,7 +174,7 @@ def warm(quantity):
     """Import what ``quantity`` needs (once per worker process), so that a point's ``seconds`` is its own."""
     import importlib
 
-    for mod in ("yieldphonon.resolve", *_MODULES[quantity], "scipy.optimize"):
+    for mod in ("yieldphonon.model", *_MODULES[quantity], "scipy.optimize"):
         importlib.import_module(mod)
 
 
