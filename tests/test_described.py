@@ -36,6 +36,7 @@ def _results(name):
         out["lattice"] = lattice_yield(m, 8)
     if name == "triangular":
         out["collapse"] = collapse(m, hs=[0.05], dgammas=[1e-6, 1e-7])
+        out["dem"] = yp.run_dem(m, engine="aqs", cells=(6, 6), gamma_start=0.10, gamma_end=0.115)
     return out
 
 
@@ -59,7 +60,7 @@ def test_every_result_is_its_own_dataset_json_and_text(name, tmp_path):
             np.testing.assert_array_equal(back[k].values, ds[k].values)
         js = r.to_json()
         assert js == json.loads(json.dumps(js, allow_nan=False))
-        text = r.text()
+        text = r.text(MODELS[name].label) if what == "dem" else r.text()
         assert isinstance(text, str) and text.strip() and "nan" not in text.lower().replace("nanmin", ""), what
         gamma = getattr(r, "gamma_c", None)
         if gamma is not None and "gamma_c" in ds:

@@ -273,7 +273,7 @@ def provenance_of(ds) -> dict:
     return out
 
 
-AXIS_LABELS = {"strain": ("gamma", "dgamma"), "curve": ("dgamma", "h", "gamma"), "sample": ("dem_gamma",),
+AXIS_LABELS = {"strain": ("gamma", "dgamma"), "curve": ("dgamma", "h", "gamma"), "sample": ("dem_gamma", "gamma"),
                "edge": ("omega_edges",)}
 """The 1-D variables that label a dimension of the written arrays: each becomes an indexed coordinate along it
 (``ds.sel(dgamma=1e-8)`` on a scene's ``strain`` axis). A variable named like its dimension is its index anyway."""

@@ -115,13 +115,7 @@ def run(args):
     s = res.summary()
     where = _write(args.out, res, model, params, s)
     s.setdefault("warnings", [])
-    gd, gc = s["gamma_drop"], s["gamma_c_hessian"]
-    work = "minimisations" if res.engine == "aqs" else "MD steps"
-    text = (f"{res.engine} ({model.label}), {s['particles']} particles on {s['ranks']} rank(s): stress drop after "
-            f"gamma = {'none' if gd is None else f'{gd:.10g}'}; Hessian gamma_c of the same crystal "
-            f"{'none' if gc is None else f'{gc:.10g}'}"
-            + (f" (drop - gamma_c = {s['drop_minus_gamma_c']:.3g})" if s["drop_minus_gamma_c"] is not None else "")
-            + f"; {s['steps']} {work} in {s['seconds']:.2f} s")
+    text = res.text(model.label)
     if where:
         text += f"\nwrote {where} and {where}.json"
     emit(args, s, text, model=model, parameters=params)
@@ -135,11 +129,9 @@ def _write(path, res, model, params, summary):
     """
     if path is None:
         return None
-    from yieldphonon.dem.result import CSV_COLUMNS
+    from yieldphonon.dem.result import CSV_COLUMNS, CSV_KINDS
     from yieldphonon.outputs import provenance, write_csv
 
-    units = {"gamma": "1", "sigma_xy": "stress", "energy": "energy", "contacts": "count",
-             "step": "count"}  # kinds (yieldphonon.variables): the units follow from the model
-    write_csv(path, {c: getattr(res, c) for c in CSV_COLUMNS}, provenance(model, params), units, name="--out",
+    write_csv(path, {c: getattr(res, c) for c in CSV_COLUMNS}, provenance(model, params), CSV_KINDS, name="--out",
               summary=summary)
     return path

@@ -15,11 +15,16 @@ import math
 import numpy as np
 
 from yieldphonon._io import atomic_output, deliver
+from yieldphonon.outputs import Described
 
 __all__ = ["DemResult", "DemInterrupted", "detect_drop", "read_curve", "write_curve", "CSV_COLUMNS", "DROP_REL", "DROP_ONSET"]
 
 CSV_COLUMNS = ("gamma", "sigma_xy", "energy", "contacts", "step")
 """Columns of :meth:`DemResult.to_csv`; ``contacts`` and ``step`` are integers."""
+CSV_KINDS = {"gamma": "1", "sigma_xy": "stress", "energy": "energy", "contacts": "count", "step": "count"}
+"""The kind of quantity of each column (:data:`yieldphonon.variables.KINDS`: the units follow from the model)."""
+_LONG = {"gamma": "shear strain (signed)", "sigma_xy": "sigma_xy = -P_xy", "energy": "total pair energy of the box",
+         "contacts": "interacting pairs", "step": "MD steps or minimisations so far"}
 DROP_REL = 0.05
 """A drop: one sample falls by more than this fraction of max |sigma_xy|."""
 DROP_ONSET = 1e-3
@@ -85,7 +90,7 @@ def _json_safe(v):
 
 
 @dataclasses.dataclass
-class DemResult:
+class DemResult(Described):
     """A stress-strain curve from a DEM engine (Fig. 2b).
 
     Attributes
@@ -191,6 +196,23 @@ class DemResult:
             "cell": self.cell, "hessian": self.gamma_c_hessian, "model": self.model, "meta": self.meta,
             "warnings": [str(self.meta[k]) for k in ("restart_error", "out_error") if self.meta.get(k)],
         })
+
+    def variables(self) -> dict:
+        """The curve's columns along ``sample`` (strain, stress, energy, contacts, steps), kinds as in the CSV."""
+        from yieldphonon.outputs import Variable
+
+        return {k: Variable(np.asarray(getattr(self, k)), ("sample",), CSV_KINDS[k], _LONG[k]) for k in CSV_COLUMNS}
+
+    def text(self, label="") -> str:
+        """One line: where the stress drops against the Hessian gamma_c of the same crystal, and the work done."""
+        s = self.summary()
+        gd, gc = s["gamma_drop"], s["gamma_c_hessian"]
+        work = "minimisations" if self.engine == "aqs" else "MD steps"
+        return (f"{self.engine} ({label}), {s['particles']} particles on {s['ranks']} rank(s): stress drop after "
+                f"gamma = {'none' if gd is None else f'{gd:.10g}'}; Hessian gamma_c of the same crystal "
+                f"{'none' if gc is None else f'{gc:.10g}'}"
+                + (f" (drop - gamma_c = {s['drop_minus_gamma_c']:.3g})" if s["drop_minus_gamma_c"] is not None else "")
+                + f"; {s['steps']} {work} in {s['seconds']:.2f} s")
 
     def to_csv(self, path, name="out") -> list:
         """Write the columns :data:`CSV_COLUMNS` atomically (floats to 17 digits, integers as integers).
