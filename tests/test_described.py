@@ -86,3 +86,25 @@ def test_the_command_line_prints_the_results_own_text(argv, make):
     with contextlib.redirect_stdout(f):
         assert main(argv) == 0
     assert f.getvalue().startswith(make())
+
+
+def test_the_h_series_describes_itself(tmp_path):
+    """The exact series too: its JSON is `series --json`'s, its text the table, its Dataset the float coefficients
+    (reduced units) that equal the exact ones to 1e-15."""
+    import sympy as sp
+
+    from yieldphonon.model import get_potential
+    from yieldphonon.symbolic.cache import cached_yield_series
+    from yieldphonon.symbolic.report import SERIES_NAMES
+
+    ys = cached_yield_series(get_potential("hertz"), 1)
+    assert isinstance(ys, Described) and ys.text().startswith("h-series")
+    ds = ys.to_dataset()
+    for name in SERIES_NAMES:
+        for i, t in enumerate(ys.series[name]):
+            exact = float(sp.N(t.coefficient.subs({sp.Symbol("kappa", positive=True): 1, sp.Symbol("d", positive=True): 1,
+                                                     sp.Symbol("m", positive=True): 1}), 30))
+            assert abs(float(ds[f"{name}_coefficient"][i]) - exact) <= 1e-15 * abs(exact)
+            assert float(ds[f"{name}_power"][i]) == float(t.power)
+    assert ys.to_json()["series"]["gamma_c"]["terms"][0]["power"] == str(ys.series["gamma_c"][0].power)
+    ds.to_netcdf(tmp_path / "series.nc", engine="scipy")

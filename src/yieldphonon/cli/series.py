@@ -47,10 +47,9 @@ def run(args):
         model = Model("triangular", pot, h=0.05, orientation=args.orientation, sense=args.sense)
         say(f"deriving the order-{args.order} h-series of {model.label} (cached after the first run)")
         from yieldphonon.symbolic.cache import cached_yield_series
-        from yieldphonon.symbolic.report import series_json, series_table
 
         ys = cached_yield_series(pot, args.order, model=model)
     from yieldphonon.reports.paper import printed_refs
 
-    emit(args, series_json(ys), printed_refs(series_table(ys)), model=model, parameters={"order": args.order})
+    emit(args, ys.summary(), printed_refs(ys.text()), model=model, parameters={"order": args.order})
     return 0

@@ -1,4 +1,5 @@
-"""Readable and JSON renderings of a :class:`~yieldphonon.symbolic.yielding.YieldSeries`."""
+"""Readable and JSON renderings of a :class:`~yieldphonon.symbolic.yielding.YieldSeries` (its ``text`` and
+``summary``), and the float arrays of its coefficients (its ``variables``)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,9 @@ import sympy as sp
 
 from yieldphonon.symbolic.symbols import UNITS
 from yieldphonon.symbolic.tidy import tidy  # noqa: F401  (re-exported)
-from yieldphonon.symbolic.yielding import SERIES_NAMES
+
+SERIES_NAMES = ("gamma_c", "theta_c", "dgamma_Omega2", "dtheta2_Omega2", "Omega4", "vdos_prefactor")
+"""The series a :class:`~yieldphonon.symbolic.yielding.YieldSeries` holds, in the order they are printed."""
 
 _LABELS = {
     "gamma_c": "gamma_c (eqmain:gammac_expansion)",
@@ -45,3 +48,17 @@ def series_table(ys) -> str:
             c = _render(t.coefficient)
             lines.append(f"  h^{str(sp.Rational(t.power)):<6} {float(sp.N(c, 20)):+.12e}   {sp.sstr(c)}")
     return "\n".join(lines)
+
+
+def series_variables(ys) -> dict:
+    """``{name}_power`` and ``{name}_coefficient`` (m = d = kappa = 1, float64) along ``{name}_term`` per series."""
+    from yieldphonon.outputs import Variable
+
+    out = {}
+    for name in SERIES_NAMES:
+        terms = ys.series[name]
+        out[f"{name}_power"] = Variable([float(sp.Rational(t.power)) for t in terms], (f"{name}_term",), "1",
+                                        f"powers of h in the series of {name}")
+        out[f"{name}_coefficient"] = Variable([float(sp.N(_render(t.coefficient), 20)) for t in terms],
+                                              (f"{name}_term",), "1", f"{_LABELS[name]}: coefficients, reduced units")
+    return out

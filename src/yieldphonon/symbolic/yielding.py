@@ -45,12 +45,13 @@ from yieldphonon.errors import ParameterError, check_int
 from yieldphonon.symbolic.potential import sym
 from yieldphonon.symbolic.series import HSeries, RingDomain, Term, TSeries
 from yieldphonon.symbolic.symbols import d, kappa, m, r
+from yieldphonon.outputs import Described
+from yieldphonon.symbolic.report import SERIES_NAMES, series_json, series_table, series_variables  # noqa: F401 (SERIES_NAMES re-exported)
 
-SERIES_NAMES = ("gamma_c", "theta_c", "dgamma_Omega2", "dtheta2_Omega2", "Omega4", "vdos_prefactor")
 
 
 @dataclass
-class YieldSeries:
+class YieldSeries(Described):
     """Exact h-series at the continuum yield point.
 
     Attributes
@@ -87,6 +88,18 @@ class YieldSeries:
     def leading(self, name) -> Term:
         """The lowest-power term of ``name``."""
         return self.series[name][0]
+
+    def summary(self) -> dict:
+        """The JSON of ``yieldphonon series --json``: each term's power, exact coefficient and value."""
+        return series_json(self)
+
+    def text(self) -> str:
+        """The readable table, one block per series (equation labels as in the LaTeX source)."""
+        return series_table(self)
+
+    def variables(self) -> dict:
+        """The powers and float coefficients of each series along its terms."""
+        return series_variables(self)
 
 
 def _check_alpha(potential):
