@@ -70,7 +70,8 @@ def _hessian(model, cell):
 def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, rate=None, np=1, resume=False,
             restart_dir=None, out=None, progress=None, seed=0, *, dt=DEFAULT_DT, noise=1e-8, sample_dgamma=1e-6,
             stop_after_drop=None, dgamma=1e-3, gamma_tol=1e-10, restart_every=300.0, restitution=0.5,
-            affine_velocity=True, max_steps=None, max_particle_steps=MAX_PARTICLE_STEPS, max_particles=None):
+            affine_velocity=True, max_steps=None, max_particle_steps=MAX_PARTICLE_STEPS,
+            max_particles=None) -> DemResult:
     """Shear the model's periodic crystal and return its stress-strain curve and drop (Fig. 2b).
 
     Parameters

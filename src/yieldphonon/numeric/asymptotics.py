@@ -73,21 +73,21 @@ class NearYield(Described):
     vdos_C: float
     vdos_exponent: float
 
-    def l_c(self, dgamma):
+    def l_c(self, dgamma) -> np.ndarray:
         """Crossover length sqrt(B / (A Delta_gamma)) (units d)."""
         return np.sqrt(self.B / (self.A * np.asarray(dgamma, dtype=float)))
 
-    def omega_minus(self, k, dgamma):
+    def omega_minus(self, k, dgamma) -> np.ndarray:
         """omega_- ~ sqrt(A Delta_gamma k^2 + B k^4) along u_c."""
         k = np.asarray(k, dtype=float)
         return np.sqrt(self.A * np.asarray(dgamma, dtype=float) * k**2 + self.B * k**4)
 
-    def scaled(self, x):
+    def scaled(self, x) -> np.ndarray:
         """y = x sqrt(A + B x^2), x = k Delta_gamma^{-1/2}, y = omega_- Delta_gamma^{-1}."""
         x = np.asarray(x, dtype=float)
         return x * np.sqrt(self.A + self.B * x**2)
 
-    def vdos(self, omega):
+    def vdos(self, omega) -> np.ndarray:
         """The law C omega^p."""
         return self.vdos_C * np.asarray(omega, dtype=float) ** self.vdos_exponent
 

@@ -25,6 +25,7 @@ coefficients and two terms of the exact series.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -44,7 +45,8 @@ MAX_MAP = 2001
 """Largest points per axis of a map (4 M wave vectors per strain)."""
 
 
-def strains(model, gamma=None, dgamma=None, reference="continuum", cells=None, names=("gamma", "dgamma")):
+def strains(model, gamma=None, dgamma=None, reference="continuum", cells=None,
+            names=("gamma", "dgamma")) -> list:  # of Strain
     """A list of :class:`~yieldphonon.numeric.strain.Strain` for scalar-or-sequence ``gamma`` / ``dgamma``."""
     if (gamma is None) == (dgamma is None):
         raise ParameterError(names[0], f"give exactly one of {names[0]} and {names[1]}")
@@ -57,7 +59,7 @@ def strains(model, gamma=None, dgamma=None, reference="continuum", cells=None, n
                            reference, cells, names=names) for v in seq]
 
 
-def map_plane(model):
+def map_plane(model) -> np.ndarray:
     """Orthonormal columns (dim, 2) of the map plane (2D: the kx-ky plane; 3D: u_c and the widest valley direction)."""
     if model.dim == 2:
         return np.eye(2)
@@ -116,7 +118,8 @@ class DispersionMap(Described):
 
 
 @logged
-def dispersion_map(model, *, gamma=None, dgamma=None, kmax=None, n=201, reference="continuum", cells=None):
+def dispersion_map(model, *, gamma=None, dgamma=None, kmax=None, n=201, reference="continuum",
+                   cells=None) -> DispersionMap:
     """omega_-(k) over [-kmax, kmax]^2 in the map plane (Fig. 3a).
 
     Parameters
@@ -147,7 +150,8 @@ def dispersion_map(model, *, gamma=None, dgamma=None, kmax=None, n=201, referenc
 
 
 @logged
-def angular(model, *, k=(0.01, 0.1, 1.0), gamma=None, dgamma=None, angles=None, reference="continuum", cells=None):
+def angular(model, *, k=(0.01, 0.1, 1.0), gamma=None, dgamma=None, angles=None, reference="continuum",
+            cells=None) -> dict[str, Any]:
     """omega_- / k against the angle (Fig. 3b): 2D the polar angle theta in (0, pi); 3D the angle from u_c.
 
     Returns
@@ -188,7 +192,7 @@ def _has_yield(model):
 
 @logged
 def along_soft_direction(model, *, k=None, gamma=None, dgamma=None, direction=None, reference="continuum", cells=None,
-                         precise=False, dps=30):
+                         precise=False, dps=30) -> dict[str, Any]:
     """omega_- against k along u_c (Fig. 3c).
 
     Parameters
@@ -261,7 +265,7 @@ class Collapse(Described):
     rms: dict
     k_max: float
 
-    def variables(self):
+    def variables(self) -> dict:
         """The arrays as :class:`~yieldphonon.outputs.Variable` objects (dimensions, units, long names) for output."""
         from yieldphonon.outputs import Variable
 
@@ -292,7 +296,7 @@ class Collapse(Described):
         return "\n".join(lines)
 
 
-def power_text(p):
+def power_text(p) -> str:
     """An exponent as exact text: 0.5 -> "1/2", -2.75 -> "-11/4", 2.0 -> "2"."""
     from fractions import Fraction
 

@@ -59,11 +59,11 @@ class State:
         return State(self.ba, self.gamma, xi)
 
     @property
-    def dim(self):
+    def dim(self) -> int:
         return self.R.shape[-1]
 
     @property
-    def T(self):
+    def T(self) -> np.ndarray:
         """T_jl = sum_R R_j R_l K_R, shape (d, d, d, d) [j, l, i, k]."""
         if not hasattr(self, "_T"):
             self._T = lam2_tensor(self.R, self.K)
@@ -83,7 +83,7 @@ def _sin2(x):
     return np.sin(x / 2) ** 2
 
 
-def lam(st: State, k):
+def lam(st: State, k) -> np.ndarray:
     """Lambda(k), shape (..., d, d), for wave vectors ``k`` (..., d) (1/d, 2 pi included)."""
     k = np.asarray(k)
     phase = k @ st.R.T  # (..., nb)
@@ -91,7 +91,7 @@ def lam(st: State, k):
     return lam_from_factors(st, f)
 
 
-def lam_from_factors(st: State, f):
+def lam_from_factors(st: State, f) -> np.ndarray:
     """sum_R f_R K_R for phase factors f (..., nb) = 4 sin^2(k.R/2), shape (..., d, d)."""
     d = st.dim
     if f.dtype == object or st.K.dtype == object:
@@ -113,17 +113,17 @@ def _bond_sum(P, K):
     return out.reshape(lead + (d,) * 4)
 
 
-def lam2_tensor(R, K):
+def lam2_tensor(R, K) -> np.ndarray:
     """T_jl (i, k) = sum_R R_j R_l K_R,ik, shape (..., d, d, d, d) for R (..., nb, d) and K (..., nb, d, d)."""
     return _bond_sum(R[..., :, None] * R[..., None, :], K)
 
 
-def lam2(T, u):
+def lam2(T, u) -> np.ndarray:
     """Lambda_2(u) = u_j u_l T_jl, shape (..., d, d) for directions ``u`` (..., d) (not normalised)."""
     return np.einsum("...j,...l,jlik->...ik", u, u, T)
 
 
-def lam4(st: State, u):
+def lam4(st: State, u) -> np.ndarray:
     """Lambda_4(u) = (1/12) sum_R (R.u)^4 K_R, shape (..., d, d)."""
     mu = np.asarray(u) @ st.R.T
     return np.einsum("...b,bik->...ik", mu**4, st.K) / 12
@@ -148,19 +148,19 @@ def _dgamma_blocks(st: State):
     return dR, dK
 
 
-def lam2_tensor_dgamma(st: State):
+def lam2_tensor_dgamma(st: State) -> np.ndarray:
     """dT/dgamma = sum_R (dR_j R_l + R_j dR_l) K_R + R_j R_l dK_R/dgamma, shape (d, d, d, d) (analytic)."""
     dR, dK = _dgamma_blocks(st)
     RdR = dR[:, :, None] * st.R[:, None, :]
     return _bond_sum(RdR + np.swapaxes(RdR, 1, 2), st.K) + lam2_tensor(st.R, dK)
 
 
-def lam2_dgamma(st: State, u):
+def lam2_dgamma(st: State, u) -> np.ndarray:
     """d Lambda_2(u) / d gamma at fixed u, shape (..., d, d) (analytic)."""
     return lam2(lam2_tensor_dgamma(st), u)
 
 
-def omega2_omega4(st: State, u):
+def omega2_omega4(st: State, u) -> tuple[np.ndarray, np.ndarray]:
     """(Omega_2, Omega_4) along unit directions ``u`` (..., d): the soft branch's k^2, k^4 coefficients."""
     u = np.asarray(u, dtype=float)
     L2 = lam2(st.T, u)
@@ -170,7 +170,7 @@ def omega2_omega4(st: State, u):
     return w[..., 0], -np.einsum("...i,...ij,...j->...", v, L4, v)
 
 
-def dgamma_omega2(st: State, u, v=None):
+def dgamma_omega2(st: State, u, v=None) -> np.ndarray:
     """d Omega_2 / d gamma at fixed unit u (Hellmann-Feynman: v.(dLambda_2/dgamma) v), shape (...).
 
     ``v`` (..., d): the soft eigenvector of Lambda_2(u), if the caller has it (else it is computed).

@@ -72,7 +72,7 @@ def screen_min(Lf, d) -> np.ndarray:
                                                   Lf[..., 2])[0], dtype=float)
 
 
-def eigh(L):
+def eigh(L) -> tuple[np.ndarray, np.ndarray]:
     """(eigenvalues (..., d) ascending, unit eigenvectors (..., d, d) as columns) of symmetric ``L`` (float64)."""
     L = np.asarray(L, dtype=float)
     d = L.shape[-1]
@@ -87,7 +87,7 @@ def eigh(L):
     return w, V
 
 
-def relative_error_bound(lam_min, lam_max, eps=EPS):
+def relative_error_bound(lam_min, lam_max, eps=EPS) -> np.ndarray:
     """Relative accuracy of the soft eigenvalue: KERNEL_ULPS eps |lam_max| / |lam_min| (inf where lam_min = 0)."""
     wm = np.abs(np.asarray(lam_min, dtype=float))
     wp = np.abs(np.asarray(lam_max, dtype=float))

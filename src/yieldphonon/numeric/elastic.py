@@ -20,6 +20,8 @@ in Mandel notation, be positive definite. Units kappa d^(alpha-2) in 2D.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from yieldphonon.numeric.geometry import bond_arrays
@@ -63,7 +65,7 @@ def elastic_constants(model, gamma) -> np.ndarray:
     return C.reshape(C.shape[:-2] + (d, d, d, d)) / vol[..., None, None, None, None]
 
 
-def mandel_pairs(d):
+def mandel_pairs(d) -> tuple[list[tuple[int, int]], np.ndarray]:
     """Index pairs (i, j) of the Mandel basis of symmetric d x d tensors and their weights (1 or sqrt 2)."""
     pairs = [(i, i) for i in range(d)] + ([(0, 1)] if d == 2 else [(1, 2), (0, 2), (0, 1)])
     w = [1.0] * d + [np.sqrt(2.0)] * (len(pairs) - d)
@@ -85,7 +87,7 @@ def born_matrix(model, gamma) -> np.ndarray:
     return 0.5 * (M + np.swapaxes(M, -1, -2))
 
 
-def born_min_eigenvalue(model, gamma):
+def born_min_eigenvalue(model, gamma) -> tuple[Any, np.ndarray]:  # (float or ndarray (...), eps)
     """(smallest eigenvalue of the Born matrix, its eigen-strain as a symmetric d x d tensor).
 
     ``gamma`` may be an array: then arrays of shape (...) and (..., d, d).

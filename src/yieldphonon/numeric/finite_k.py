@@ -366,7 +366,7 @@ def finite_k_yield(model, M=None, at_rest_only=False, long_wave=None, until=None
     grid = model.sense * scan_strains(model)
     rejected = np.zeros((0, model.dim))  # soft places of the long-wave valley (or saddles): not tried again
 
-    def new(X):  # (Lambda(x) = Lambda(-x) = Lambda(x + n): the same place up to inversion and periodicity)
+    def new(X) -> np.ndarray:  # (Lambda(x) = Lambda(-x) = Lambda(x + n): the same place up to inversion, periodicity)
         if len(rejected) == 0:
             return np.ones(len(X), dtype=bool)
         dm = np.abs((X[:, None, :] - rejected[None] + 0.5) % 1 - 0.5).max(axis=2)
@@ -454,7 +454,7 @@ def _onset(model, z, grid, i, x):
         return out
     state = {"x": x, "lost": False}
 
-    def f(g):
+    def f(g) -> tuple[float, np.ndarray]:
         v, xn = _tracked(model, z, g, state["x"])
         if v is None or np.abs(xn - state["x"]).max() > 0.05:  # lost: it left its valley
             state["lost"] = True

@@ -59,7 +59,7 @@ class BondArrays:
     kernel: Any
     precise: bool = False
 
-    def pair(self, xi):
+    def pair(self, xi) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(phi, dphi, ddphi, dddphi) of the gaps ``xi`` with the right backend."""
         if not self.precise:
             return self.kernel.pair(xi)
@@ -108,7 +108,7 @@ def bond_arrays_mp(model, dps: int) -> BondArrays:
         quad = [sum(y * y for y in gv) / n2 for gv, n2 in zip(Ge, norm2)]
         a, deficit = model.spacing_source.mp()  # the float path's spacing, from the same expression
 
-        def arr(x):
+        def arr(x) -> np.ndarray:
             return np.array(x, dtype=object)
 
         return BondArrays(e=arr(e), Ge=arr(Ge), lin=arr(lin), quad=arr(quad), norm=arr(norm), nm1=arr(nm1),
@@ -123,7 +123,7 @@ def _sqrt(x):
     return np.sqrt(x)
 
 
-def geometry(ba: BondArrays, gamma):
+def geometry(ba: BondArrays, gamma) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(R, r, xi, w) of every bond at strains ``gamma``.
 
     Parameters
@@ -151,7 +151,7 @@ def geometry(ba: BondArrays, gamma):
     return R, r, xi, w
 
 
-def blocks_from(R, r, dphi, ddphi):
+def blocks_from(R, r, dphi, ddphi) -> np.ndarray:
     """K = (phi'' - phi'/r) nu nu^T + (phi'/r) 1 (eqmain:Kpq for any central potential), shape (..., nb, d, d)."""
     nu = R / r[..., None]
     t = dphi / r
@@ -160,14 +160,14 @@ def blocks_from(R, r, dphi, ddphi):
     return (ddphi - t)[..., None, None] * nu[..., :, None] * nu[..., None, :] + t[..., None, None] * eye
 
 
-def bond_blocks(ba: BondArrays, gamma):
+def bond_blocks(ba: BondArrays, gamma) -> np.ndarray:
     """K_R of every bond pair at strains ``gamma``, shape (..., nb, d, d) (zero for open bonds)."""
     R, r, xi, _ = geometry(ba, gamma)
     _, dphi, ddphi, _ = ba.pair(xi)
     return blocks_from(R, r, np.asarray(dphi), np.asarray(ddphi))
 
 
-def gap_error(ba: BondArrays, gamma, dgamma_abs=0.0):
+def gap_error(ba: BondArrays, gamma, dgamma_abs=0.0) -> np.ndarray:
     """A first-order bound on the absolute float64 error of each gap xi, shape (..., nb).
 
     Rounding in the three terms of xi (each a few ulps of its magnitude) plus,
@@ -182,7 +182,7 @@ def gap_error(ba: BondArrays, gamma, dgamma_abs=0.0):
     return 8 * EPS * terms + dxi * np.asarray(dgamma_abs, dtype=float)[..., None]
 
 
-def cutoff_crossings(ba: BondArrays, sense=1, gamma_max=None):
+def cutoff_crossings(ba: BondArrays, sense=1, gamma_max=None) -> list[tuple[Any, int, bool]]:  # |gamma|: float or mpf
     """Every |gamma| of the loading ``sense`` at which a bond crosses its cutoff (xi = 0), ascending.
 
     The gap vanishes where quad gamma^2 + lin gamma - W = 0 with W = c (2 + c),
@@ -216,14 +216,14 @@ def cutoff_crossings(ba: BondArrays, sense=1, gamma_max=None):
     return sorted(out, key=lambda c: (float(c[0]), c[1]))
 
 
-def simultaneous_crossings(crossings):
+def simultaneous_crossings(crossings) -> list[tuple[float, np.ndarray, bool]]:
     """Crossings (|gamma_b|, bond, opens) grouped where bonds cross together: (|gamma|, bonds (array), opens).
 
     Bonds related by a symmetry of the sheared crystal (a mirror pair) cross at the same strain in exact
     arithmetic and within a few ulps in float64; forcing one of them alone to its side of the cutoff would
     leave the other on either side by rounding, and a jump of the pair would read as a softening.
     """
-    groups = []
+    groups: list[tuple[float, list[int], bool]] = []
     for gb, bond, opens in sorted(crossings, key=lambda c: (float(c[0]), bool(c[2]))):
         last = groups[-1] if groups else None
         if last is not None and last[2] == bool(opens) and abs(float(gb) - last[0]) <= 64 * EPS * abs(last[0]):
@@ -233,7 +233,7 @@ def simultaneous_crossings(crossings):
     return [(g, np.array(b), o) for g, b, o in groups]
 
 
-def sorted_set(*parts):
+def sorted_set(*parts) -> np.ndarray:
     """The sorted distinct values of 1-D arrays ``parts``, shape (n,): np.unique of their concatenation, without
     the import of numpy.ma that np.unique makes at its first call (~20 ms of every command's start)."""
     x = np.sort(np.concatenate(parts))
@@ -251,7 +251,7 @@ def _base_strains(gmax, n_lin):
 
 
 @lru_cache(maxsize=64)
-def scan_strains(model, n_lin=41, gamma_max=None):
+def scan_strains(model, n_lin=41, gamma_max=None) -> np.ndarray:
     """The |gamma| grid of every strain scan along the loading path, ascending, shape (n,).
 
     Geometric from 1e-14 gamma_max (small h), linear up to gamma_max, and dense

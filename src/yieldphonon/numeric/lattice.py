@@ -23,7 +23,7 @@ import math
 import time
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -36,6 +36,9 @@ from yieldphonon.numeric.geometry import (bond_arrays, bond_blocks, cutoff_cross
                                           simultaneous_crossings, sorted_set)
 from yieldphonon.outputs import Described, Variable
 from yieldphonon.numeric.roots import bracketed_root
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
 
 __all__ = ["PhaseTable", "parse_cells", "k_vectors", "lattice_spectrum", "min_eigenvalue", "LatticeYield",
            "lattice_yield", "BLOCK", "MAX_KPOINTS"]
@@ -130,23 +133,23 @@ class PhaseTable:
     TABLE_MAX = 1 << 25
     """Largest L tabulated (256 MB)."""
 
-    def indices(self, start, stop):
+    def indices(self, start, stop) -> np.ndarray:
         """m (n, dim) of the flattened indices start..stop-1 (C order over the representative box)."""
         return np.stack(np.unravel_index(np.arange(start, stop), self.box), -1)
 
-    def factors(self, m):
+    def factors(self, m) -> np.ndarray:
         """4 sin^2(k.R/2), shape (n, nb), for integer coordinates ``m`` (n, dim)."""
         q = (m.astype(np.int64) @ self.coef.T) % self.L
         if self.table is None:
             return 4.0 * np.sin(np.pi * (q / self.L)) ** 2  # q exact, one rounding in q / L
         return self.table[q]
 
-    def reduced(self, m):
+    def reduced(self, m) -> np.ndarray:
         """Reduced k coordinates x = P m / L folded into (-1/2, 1/2]^d, shape (n, dim)."""
         x = ((m.astype(np.int64) @ self.P.T) % self.L) / self.L
         return np.where(x > 0.5, x - 1.0, x)
 
-    def blocks(self, block=BLOCK, skip_zero=True):
+    def blocks(self, block=BLOCK, skip_zero=True) -> Iterator[tuple[np.ndarray, np.ndarray]]:
         """Yield (m, factors) over the whole k-set in blocks (k = 0, the first index, left out)."""
         for s in range(0, self.total, block):
             e = min(self.total, s + block)
@@ -156,7 +159,7 @@ class PhaseTable:
             if m.shape[0]:
                 yield m, self.factors(m)
 
-    def k(self, m, b):
+    def k(self, m, b) -> np.ndarray:
         """Cartesian k of coordinates m (n, dim), folded into the reduced cell (-1/2, 1/2]^d, for reciprocal rows ``b``."""
         return self.reduced(m) @ b
 
@@ -186,7 +189,7 @@ def _inverse_fraction(A):
     return [row[d:] for row in M]
 
 
-def k_vectors(model, cells, gamma=0.0):
+def k_vectors(model, cells, gamma=0.0) -> np.ndarray:
     """All allowed k != 0 of the periodic crystal, shape (n, dim), folded into the reduced cell (-1/2, 1/2]^d."""
     pt = PhaseTable(model.bonds.n, parse_cells(cells, model.dim))
     if pt.total > 10**7:
@@ -195,7 +198,7 @@ def k_vectors(model, cells, gamma=0.0):
     return pt.k(m, model.reciprocal_vectors(gamma))
 
 
-def lattice_spectrum(model, cells, gamma):
+def lattice_spectrum(model, cells, gamma) -> np.ndarray:
     """omega^2 of every branch at every k != 0, shape (n, dim) ascending (C order of m; at most 1e7 k)."""
     pt = PhaseTable(model.bonds.n, parse_cells(cells, model.dim))
     if pt.total > 10**7:
@@ -204,7 +207,7 @@ def lattice_spectrum(model, cells, gamma):
     return np.concatenate([eigvalsh(lam_from_factors(st, f)) for _, f in pt.blocks()])
 
 
-def min_eigenvalue(model, cells, gamma, table=None):
+def min_eigenvalue(model, cells, gamma, table=None) -> tuple[np.ndarray, np.ndarray]:
     """min over k != 0 of lambda_min(Lambda(k)) (and its scale max lambda), vectorised over ``gamma`` (1-D).
 
     Returns
@@ -273,7 +276,7 @@ class LatticeYield(Described):
     bond: tuple | None = None
 
     @property
-    def h(self):
+    def h(self) -> float:
         return self.model.h
 
     def summary(self) -> dict:
@@ -378,7 +381,7 @@ def _lattice_yield(model, N=6) -> LatticeYield:
     cells = parse_cells(N, model.dim)
     pt = PhaseTable(model.bonds.n, cells)
     lo, hi = _scan(model, pt)
-    def f(x):
+    def f(x) -> float:
         return float(min_eigenvalue(model, cells, [x], pt)[0][0])
 
     g, _, _ = bracketed_root(f, lo, hi, method="lattice yield (regula falsi on min_k lambda_min)")

@@ -140,7 +140,7 @@ def _grad_hess_batch(Tf, U, E):
     return lam, g, H, w, V
 
 
-def local_expansion(T, Tp, u):
+def local_expansion(T, Tp, u) -> tuple[float, np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]:
     """lambda_min(Lambda_2) near unit ``u`` and its strain derivatives: what a joint Newton step in (gamma, u) needs.
 
     Parameters
@@ -220,7 +220,7 @@ def _canonical(U):
     return np.where((key < 0)[..., None], -U, U)
 
 
-def polish(T, U0, max_iter=40):
+def polish(T, U0, max_iter=40) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Newton's method on the sphere from every row of ``U0`` at once (one batch).
 
     Parameters
@@ -336,7 +336,7 @@ def _candidates(vals, dim, n_grid, best, local_max=32, avoid=None):
     tried = []
     taken = [] if avoid is None else list(np.asarray(avoid, dtype=float))
 
-    def distinct(i):
+    def distinct(i) -> bool:
         if any(abs(float(U[i] @ U[j])) > 0.995 for j in tried):
             return False
         return not any(abs(float(U[i] @ a)) > near for a in taken)
@@ -370,7 +370,7 @@ def min_over_sphere(T, n_grid=None, polish_best=3, extra=None) -> SoftDirection:
     return SoftDirection(u=Up[j], value=float(w[j, 0]), polarisation=V[j, :, 0], eigenvalues=w[j], iterations=it)
 
 
-def screen(Ts, n_grid=None, polish_best=2, local_max=8):
+def screen(Ts, n_grid=None, polish_best=2, local_max=8) -> tuple[np.ndarray, np.ndarray]:
     """min over u of lambda_min(Lambda_2(u)) for a stack of tensors, searched globally in one batch.
 
     Parameters
@@ -389,6 +389,7 @@ def screen(Ts, n_grid=None, polish_best=2, local_max=8):
     n, d = Ts.shape[0], Ts.shape[1]
     vals = screen_min(_grid_outer(d, n_grid) @ Ts.reshape(n, d * d, d * d), d)  # (n, n_grid)
     U = sphere_grid(d, n_grid)
+    rows: list[int] | np.ndarray  # the stack index of every start (a list, then an array)
     rows, starts = [], []
     for i in range(n):
         idx = _candidates(vals[i], d, n_grid, polish_best, local_max)
@@ -418,7 +419,7 @@ _TRIG[[4, 8], 3] = 0.5, -0.5
 _TRIG[[5, 7], 4] = 0.5
 
 
-def circle_coefficients(T):
+def circle_coefficients(T) -> np.ndarray:
     """Lambda_2(phi) = A + B cos phi + C sin phi (phi = 2 theta) for 2D tensors T (..., 2, 2, 2, 2).
 
     Returns X (..., 3, 2, 2) = (A, B, C): A = (T_xx + T_yy)/2, B = (T_xx - T_yy)/2, C = (T_xy + T_yx)/2,
@@ -442,7 +443,7 @@ def _det_trig(X, Y=None):
     return S.reshape(lead + (9,)) @ _TRIG
 
 
-def circle_minima(T):
+def circle_minima(T) -> tuple[np.ndarray, np.ndarray]:
     """The global minimum over directions of det Lambda_2 in 2D, for a stack of tensors, without a grid.
 
     The stationary points of det(phi) = d0 + Re(q1 z + q2 z^2), z = e^{i phi}, q1 = d1 - i d2, q2 = d3 - i d4
@@ -494,7 +495,7 @@ def circle_minima(T):
     return np.mod(np.angle(z), 2 * np.pi), L
 
 
-def circle_min_lambda(T):
+def circle_min_lambda(T) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(lambda_min at the minimiser of det, u (n, 2), eigenvalues (n, 2)) for 2D tensors T (n, 2, 2, 2, 2).
 
     lambda_min there has the sign of min over u of lambda_min wherever lambda_max > 0 and vanishes with it:
@@ -506,7 +507,7 @@ def circle_min_lambda(T):
     return w[:, 0], np.stack([np.cos(th), np.sin(th)], -1), w
 
 
-def circle_local(T, Tp, u):
+def circle_local(T, Tp, u) -> tuple[float, np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]:
     """The 2D analogue of :func:`local_expansion` for det Lambda_2 (trigonometric coefficients, exact).
 
     det(theta) and its theta-derivatives at u = (cos theta, sin theta), and their strain derivatives
@@ -522,7 +523,7 @@ def circle_local(T, Tp, u):
     b1 = (0.0, -2 * s_, 2 * c, -4 * s2, 4 * c2)  # d/dtheta = 2 d/dphi
     b2 = (0.0, -4 * c, -4 * s_, -16 * c2, -16 * s2)
 
-    def dot(x, y):
+    def dot(x, y) -> float:
         return x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3] + x[4] * y[4]
 
     basis = np.array([[-math.sin(th)], [math.cos(th)]])

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -60,7 +61,7 @@ def _check_dps(dps):
     return check_int("dps", dps, minimum=16, maximum=1000)
 
 
-def gamma_c_precise(model, dps=50):
+def gamma_c_precise(model, dps=50) -> tuple[Any, Any]:  # (mpf, mpf theta_c or list of mpf u_c)
     """The continuum (gamma_c, u_c or theta_c) as mpmath numbers to ``dps`` digits."""
     from yieldphonon.numeric.yielding import continuum_yield
 
@@ -80,7 +81,7 @@ def _mp_strain(model, gamma, dgamma, dps):
     return gc - model.sense * mp.mpf(dgamma)
 
 
-def omega2_precise(model, k, *, gamma=None, dgamma=None, dps=50):
+def omega2_precise(model, k, *, gamma=None, dgamma=None, dps=50) -> np.ndarray:
     """omega^2 of every branch at wave vectors ``k`` with mpmath at ``dps`` digits.
 
     Parameters
@@ -112,7 +113,7 @@ def omega2_precise(model, k, *, gamma=None, dgamma=None, dps=50):
         return eigvalsh(lam(st, ko))
 
 
-def omega2_error_bound(model, k, gamma, w, strain_error=0.0):
+def omega2_error_bound(model, k, gamma, w, strain_error=0.0) -> np.ndarray:
     """The absolute error bound of the float64 eigenvalues ``w`` (..., dim) at ``k`` and ``gamma`` (see the module)."""
     ba = bond_arrays(model)
     st = state(ba, gamma)
@@ -158,16 +159,17 @@ class CheckedOmega2:
     warnings: list
 
     @property
-    def ok(self):
+    def ok(self) -> np.ndarray:
         """True where every branch meets ``rtol``."""
         return np.all(self.error_bound <= self.rtol, axis=-1)
 
     @property
-    def omega2_minus(self):
+    def omega2_minus(self) -> np.ndarray:
         return self.omega2[..., 0]
 
 
-def omega2_checked(model, k, *, gamma=None, dgamma=None, rtol=1e-8, on_loss="precise", dps=50, max_precise=20000):
+def omega2_checked(model, k, *, gamma=None, dgamma=None, rtol=1e-8, on_loss="precise", dps=50,
+                   max_precise=20000) -> CheckedOmega2:
     """omega^2 in float64 with an error bound; mpmath where the bound exceeds ``rtol``.
 
     Parameters

@@ -18,6 +18,7 @@ direction, a wave vector) comes back with the root.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -32,7 +33,8 @@ def _split(out):
     return (out[0], out[1]) if isinstance(out, tuple) else (out, None)
 
 
-def bracketed_root(f, a, b, fa=None, fb=None, *, derivative=None, rtol=4 * EPS, max_iter=200, method="root"):
+def bracketed_root(f, a, b, fa=None, fb=None, *, derivative=None, rtol=4 * EPS, max_iter=200,
+                   method="root") -> tuple[float, float, Any]:
     """The root of ``f`` in the bracket [a, b] (either order) with f(a) > 0 >= f(b).
 
     Parameters
@@ -93,7 +95,7 @@ def bracketed_root(f, a, b, fa=None, fb=None, *, derivative=None, rtol=4 * EPS, 
     raise ConvergenceError(method, f"bracket [{a:.17g}, {b:.17g}] after {max_iter} steps")
 
 
-def bordered_newton_step(f, grad, H, f_gamma, grad_gamma):
+def bordered_newton_step(f, grad, H, f_gamma, grad_gamma) -> np.ndarray | None:
     """One Newton step of the joint system f = 0, grad_s f = 0 in (gamma, s): a strain root at a valley's floor.
 
     Solves [[f_gamma, grad^T], [grad_gamma, H]] (dgamma, ds) = -(f, grad) for a scalar f, its gradient ``grad``

@@ -15,12 +15,13 @@ from __future__ import annotations
 import importlib
 from fractions import Fraction
 from functools import lru_cache
+from typing import Any
 
 __all__ = ["table", "evaluate", "leading", "collapse_powers", "for_model"]
 
 
 @lru_cache(maxsize=None)
-def table(potential="hertz"):
+def table(potential="hertz") -> Any:  # dict[str, list[tuple[int, int, str, float]]] or None (Any: see evaluate)
     """``{name: [(p, q, exact, value), ...]}`` for a potential name, or None if no series data is committed."""
     if not isinstance(potential, str) or not potential.isidentifier():
         return None
@@ -30,14 +31,14 @@ def table(potential="hertz"):
         return None
 
 
-def for_model(model):
+def for_model(model) -> dict[str, list[tuple[int, int, str, float]]] | None:
     """The series table of a model of the paper's family (:attr:`Model.is_paper_family`), else None."""
     if not model.is_paper_family:
         return None
     return table(model.potential.name)
 
 
-def evaluate(name, h, potential="hertz", terms=None, sense=1):
+def evaluate(name, h, potential="hertz", terms=None, sense=1) -> float:
     """The truncated series ``name`` at ``h`` (first ``terms`` terms; all by default), for the loading ``sense``."""
     import math
 
@@ -50,13 +51,13 @@ def evaluate(name, h, potential="hertz", terms=None, sense=1):
     return val
 
 
-def leading(name, potential="hertz"):
+def leading(name, potential="hertz") -> tuple[float, float]:
     """(coefficient, power) of the first term of ``name``."""
     p, q, _, c = table(potential)[name][0]
     return c, p / q
 
 
-def collapse_powers(potential="hertz"):
+def collapse_powers(potential="hertz") -> tuple[Fraction, Fraction]:
     """(x power, y power) of the collapse x = k Delta_gamma^{-1/2} h^px, y = omega_- Delta_gamma^{-1} h^py.
 
     With -d_gamma Omega_2 ~ h^lg and Omega_4 ~ h^l4 (leading powers),

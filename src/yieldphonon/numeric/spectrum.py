@@ -66,13 +66,13 @@ def omega2(model, k, gamma) -> np.ndarray:
     return eigvalsh(lam(st, wave_vectors(model, k)))
 
 
-def eigenvectors(model, k, gamma):
+def eigenvectors(model, k, gamma) -> tuple[np.ndarray, np.ndarray]:
     """(omega^2 (..., dim) ascending, unit eigenvectors (..., dim, dim) as columns) at wave vectors ``k``."""
     st = _state(model, gamma)
     return eigh(lam(st, wave_vectors(model, k)))
 
 
-def frequency(omega2_values):
+def frequency(omega2_values) -> np.ndarray:
     """The signed square root sign(w2) sqrt(|w2|) (negative = unstable mode)."""
     w2 = np.asarray(omega2_values, dtype=float)
     return np.sign(w2) * np.sqrt(np.abs(w2))

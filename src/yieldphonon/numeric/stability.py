@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -118,10 +119,10 @@ class StabilityReport(Described):
         long = self.instability in ("long-wave", "stiffness-jump")
         fk = self.finite_k.k
 
-        def vec(v):
+        def vec(v) -> list[float] | None:
             return None if v is None or not long else list(v)
 
-        out = {"gamma_c": self.gamma_c, "stable_at_rest": self.stable_at_rest, "instability": self.instability,
+        out: dict[str, Any] = {"gamma_c": self.gamma_c, "stable_at_rest": self.stable_at_rest, "instability": self.instability,
                "theta_c": lw.theta_c if long else None, "soft_direction": vec(lw.soft_direction),
                "polarisation": vec(lw.polarisation), "relative_error": lw.relative_error if long else None,
                "bond": list(lw.bond) if self.instability == "stiffness-jump" and lw.bond is not None else None,
@@ -134,10 +135,10 @@ class StabilityReport(Described):
         """Each criterion's signed strain (NaN: it holds on the path), gamma_c, u_c and k_soft (NaN where none)."""
         d = self.model.dim
 
-        def num(x):
+        def num(x) -> float:
             return math.nan if x is None else float(x)
 
-        def vec(v):
+        def vec(v) -> np.ndarray:
             return np.full(d, math.nan) if v is None else np.asarray(v, dtype=float)
 
         lw = self.long_wave
@@ -151,7 +152,7 @@ class StabilityReport(Described):
     def text(self) -> str:
         """The report as the command line prints it (``yieldphonon crystal``): a row per criterion, then which fails
         first and what yields."""
-        def g(c):
+        def g(c) -> str:
             return "never (on the path)" if c.gamma is None else ("at rest" if c.gamma == 0 else f"{c.gamma:.12g}")
 
         lw = self.long_wave

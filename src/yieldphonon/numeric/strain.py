@@ -54,7 +54,8 @@ class Strain:
         return {"gamma": self.gamma, "dgamma": self.dgamma, "gamma_c": self.gamma_c, "reference": self.reference}
 
 
-def resolve_strain(model, gamma=None, dgamma=None, reference="continuum", cells=None, *, names=("gamma", "dgamma")):
+def resolve_strain(model, gamma=None, dgamma=None, reference="continuum", cells=None, *,
+                   names=("gamma", "dgamma")) -> Strain:
     """Resolve exactly one of ``gamma`` and ``dgamma`` into a :class:`Strain`.
 
     Parameters

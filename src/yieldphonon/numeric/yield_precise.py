@@ -10,6 +10,7 @@ kernels, and the root is that of min_v lambda_min(Lambda_2(v)) in the strain.
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
@@ -19,7 +20,7 @@ from yieldphonon.numeric.geometry import EPS, bond_arrays, bond_arrays_mp
 from yieldphonon.numeric.longwave import min_over_sphere, soft_direction, tangent_basis
 
 
-def refine_precise(cy, digits: int = 30, bracket=None):
+def refine_precise(cy, digits: int = 30, bracket=None) -> Any:  # a ContinuumYield (yielding imports this module)
     """Refine a float64 yield point with mpmath to ``digits`` digits.
 
     ``cy`` is a :class:`~yieldphonon.numeric.yielding.ContinuumYield`; the
@@ -56,10 +57,10 @@ def refine_precise(cy, digits: int = 30, bracket=None):
         u0 = [mp.mpf(float(x)) for x in u_start]
         E = tangent_basis(u_start)
         Em = [np.array([mp.mpf(float(E[i, a])) for i in range(dim)], dtype=object) for a in range(dim - 1)]
-        scale = [None]
+        scale: list[Any] = [None]  # the scale of lambda_min (mpf), from the first evaluation
         memo: dict[mp.mpf, tuple[State, np.ndarray]] = {}  # strain -> its state and T
 
-        def soft_and_grad(g, s):
+        def soft_and_grad(g, s) -> tuple[mp.mpf, list[mp.mpf], Any, State]:  # v: an object ndarray of mpf
             """lambda_min(Lambda_2(v)) / |v|^2 (scaled) and its gradient in s (Hellmann-Feynman), v = u0 + E s.
 
             lambda_min itself, not det: where two eigenvalues are small (two soft branches, as where two
@@ -88,7 +89,7 @@ def refine_precise(cy, digits: int = 30, bracket=None):
         s_last = [[mp.mpf(0)] * (dim - 1)]
         hess = [None]
 
-        def hessian(g, s):
+        def hessian(g, s) -> mp.matrix:
             """d^2 lambda / ds_a ds_b by central differences of the analytic gradient (once: it barely changes)."""
             eps = mp.mpf(10) ** (-(work // 3))
             H = mp.matrix(dim - 1, dim - 1)
@@ -101,7 +102,7 @@ def refine_precise(cy, digits: int = 30, bracket=None):
                     H[a, b] = (gp[a] - gm[a]) / (2 * eps)
             return H
 
-        def inner(g):
+        def inner(g) -> list[mp.mpf]:
             """The direction minimising lambda_min at strain g: Newton steps with a fixed Hessian (contracts fast)."""
             s = list(s_last[0])
             if hess[0] is None:
@@ -115,7 +116,7 @@ def refine_precise(cy, digits: int = 30, bracket=None):
             s_last[0] = s
             return s
 
-        def F(g):
+        def F(g) -> mp.mpf:
             return soft_and_grad(g, inner(g))[0]
 
         lo, hi = (mp.mpf(float(x)) for x in bracket)

@@ -126,7 +126,7 @@ class ContinuumYield(Described):
     jump: float | None = None
 
     @property
-    def h(self):
+    def h(self) -> float:
         return self.model.h
 
     def summary(self) -> dict:
@@ -180,19 +180,19 @@ class _Ellipticity:
             self.set_rest(self.tensors(np.zeros(1))[0])
         return self._scale0
 
-    def set_rest(self, T0):
+    def set_rest(self, T0) -> None:
         """Take the scale of E from the rest tensor T(0) (d, d, d, d) that a scan has computed already."""
         d = self.dim
         self._scale0 = float(np.abs(_grid_outer(d, 90 if d == 3 else 36) @ T0.reshape(d * d, d * d)).max())
 
-    def tensors(self, gammas):
+    def tensors(self, gammas) -> np.ndarray:
         """T at strains ``gammas`` (n,), shape (n, d, d, d, d)."""
         R, r, xi, _ = geometry(self.ba, gammas)
         _, dphi, ddphi, _ = self.ba.pair(xi)
         K = blocks_from(R, r, np.asarray(dphi), np.asarray(ddphi))
         return lam2_tensor(R, K)
 
-    def screen_tensors(self, Tf):
+    def screen_tensors(self, Tf) -> tuple[np.ndarray, np.ndarray]:
         """(E, u) for a stack of flattened tensors (n, d*d, d*d): exact in 2D, polished on the coarse grid in 3D."""
         d = self.dim
         Ts = Tf.reshape((len(Tf),) + (d,) * 4)
@@ -225,14 +225,14 @@ class _Ellipticity:
         assert p.st is not None and p.sd is not None, "a screened point has no state"
         return float(dgamma_omega2(p.st, p.sd.u, p.sd.polarisation))
 
-    def local(self, gamma, u):
+    def local(self, gamma, u) -> tuple[float, np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]:
         """The local expansion at (gamma, u) for a joint Newton step (2D: det Lambda_2; 3D: lambda_min)."""
         st = state(self.ba, gamma)
         fn = circle_local if self.dim == 2 else local_expansion
         return fn(st.T, lam2_tensor_dgamma(st), u)
 
 
-def ellipticity(model, gamma, n_grid=None, polish=False):
+def ellipticity(model, gamma, n_grid=None, polish=False) -> np.ndarray:
     """E(gamma) = min_u lambda_min(Lambda_2(u)), shape (n_gamma,) for ``gamma`` (1-D).
 
     ``polish=False``: the direction grid only (vectorised; an upper bound of E);
@@ -263,7 +263,7 @@ def _unstable_at_rest(model):
 
 
 # ------------------------------------------------------------------------------------------ error bound
-def error_bound(ba, st, sd, dE):
+def error_bound(ba, st, sd, dE) -> float:
     """Relative error bound of a float64 root gamma_c of E from the float64 errors there.
 
     How it works: the rounding error delta xi_b of the gap of bond b (:func:`~yieldphonon.numeric.geometry.gap_error`)
@@ -422,7 +422,7 @@ def _root(E, lo, hi):
     :func:`~yieldphonon.numeric.roots.bracketed_root` with dE/dgamma (Hellmann-Feynman), the global search at
     every strain it evaluates.
     """
-    def f(g):
+    def f(g) -> tuple[float, _Point]:
         p = E.at(g)
         return p.value, p
 

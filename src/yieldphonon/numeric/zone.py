@@ -23,7 +23,7 @@ def _shell(b, n=2):
     return np.array(pts)
 
 
-def zone_polygon(model, gamma=0.0, plane=None):
+def zone_polygon(model, gamma=0.0, plane=None) -> np.ndarray:
     """Vertices of the zone (its section by ``plane``), shape (n, 2), counter-clockwise, in plane coordinates.
 
     Parameters

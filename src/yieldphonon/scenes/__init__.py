@@ -27,15 +27,20 @@ then ``IPython.display.Image(render_png(fig))`` in a notebook.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from yieldphonon.scenes._base import FORMATS, SceneResult, new_figure, render_png, save, style
 from yieldphonon.scenes.registry import PAPER_SCENES, SCENES, SCENES_3D, get
+
+if TYPE_CHECKING:
+    from yieldphonon.scenes.runner import RunResult
 
 __all__ = ["SCENES", "PAPER_SCENES", "SCENES_3D", "SceneResult", "FORMATS", "save", "style", "run", "get", "new_figure",
            "render_png", *SCENES]
 
 
 def run(names=None, out_dir="reproduce", quick=False, formats=("png",), size=None, progress=None, engine="aqs",
-        dpi=None):
+        dpi=None) -> RunResult:
     """Run scenes, save them into ``out_dir``, and update its ``manifest.json`` and ``report.md``.
 
     See :func:`yieldphonon.scenes.runner.run` (this is the same function).

@@ -23,6 +23,7 @@ import logging
 import os
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import sympy as sp
 
@@ -33,6 +34,9 @@ from yieldphonon._io import atomic_write
 from yieldphonon.expressions import parse_number
 from yieldphonon.symbolic.expr import coefficient
 from yieldphonon.symbolic.series import Term
+
+if TYPE_CHECKING:
+    from yieldphonon.symbolic.yielding import YieldSeries
 
 log = logging.getLogger("yieldphonon")
 FORMAT = 3
@@ -206,7 +210,7 @@ def _memo(definition, order, model_key, potential, model):
     return load_or_derive(potential, order, model)
 
 
-def cached_yield_series(potential="hertz", order: int = 2, model=None):
+def cached_yield_series(potential="hertz", order: int = 2, model=None) -> YieldSeries:
     """The yield series from memory, the disk cache, or a fresh derivation (:func:`load_or_derive`)."""
     from yieldphonon.symbolic.dynmat import paper_model
     from yieldphonon.symbolic.potential import sym

@@ -43,27 +43,27 @@ class LogBins:
     bins: int
 
     @property
-    def edges(self):
+    def edges(self) -> np.ndarray:
         """Edges in omega, shape (bins + 1,)."""
         return np.exp(self.log_lo + (self.log_hi - self.log_lo) * np.arange(self.bins + 1) / self.bins)
 
     @property
-    def centres(self):
+    def centres(self) -> np.ndarray:
         """Geometric bin centres, shape (bins,)."""
         e = self.edges
         return np.sqrt(e[1:] * e[:-1])
 
     @property
-    def per_log(self):
+    def per_log(self) -> float:
         """Bins per unit of log omega."""
         return self.bins / (self.log_hi - self.log_lo)
 
-    def w2_affine(self, offset=0.0):
+    def w2_affine(self, offset=0.0) -> tuple[float, float]:
         """(s, t) with slot position x = s log(omega^2 e^offset) + t (x in [1, bins + 1) inside the range)."""
         c = self.per_log
         return 0.5 * c, 1.0 - self.log_lo * c + 0.5 * c * offset
 
-    def slot_omega(self, w):
+    def slot_omega(self, w) -> np.ndarray:
         """Slot (0..bins+1) of frequencies ``w`` (omega <= 0 and NaN -> 0), int array of the shape of ``w``."""
         w = np.asarray(w, dtype=float)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -76,7 +76,7 @@ class LogBins:
         return x.astype(np.intp)
 
 
-def check_range(omega_range, name="omega_range"):
+def check_range(omega_range, name="omega_range") -> tuple[float, float]:
     """(lo, hi) as floats with 0 < lo < hi finite, else ParameterError."""
     try:
         lo, hi = (float(x) for x in omega_range)
@@ -87,7 +87,7 @@ def check_range(omega_range, name="omega_range"):
     return lo, hi
 
 
-def omega_upper_bound(Kf, dim):
+def omega_upper_bound(Kf, dim) -> float:
     """A rigorous upper bound of omega over all k: sqrt(4 sum_b max(lambda_max(K_b), 0)) (1 + 1e-12).
 
     Parameters
@@ -104,7 +104,7 @@ def omega_upper_bound(Kf, dim):
     return math.sqrt(4.0 * s) * (1 + 1e-12)
 
 
-def omega_lower_estimate(grid, Kf, max_points=1 << 16, block=4096):
+def omega_lower_estimate(grid, Kf, max_points=1 << 16, block=4096) -> float | None:
     """Smallest omega > 0 over the k-points nearest 0 (|m_i| <= w_i), or None if none is positive."""
     d = grid.dim
     w = [max(1, min(n // 2, -(-n // 16))) for n in grid.box]
@@ -130,7 +130,7 @@ def _square(ent, d):
     return M
 
 
-def default_range(grid, Kf):
+def default_range(grid, Kf) -> tuple[float, float, list[str]]:
     """(lo, hi, warnings): the default bin range of :func:`yieldphonon.numeric.vdos.vdos`."""
     warn = []
     hi = omega_upper_bound(Kf, grid.dim)
@@ -146,7 +146,7 @@ def default_range(grid, Kf):
     return min(lo, 0.5 * hi), hi, warn
 
 
-def fit_low_omega(omega, D, fit_range, min_bins=3):
+def fit_low_omega(omega, D, fit_range, min_bins=3) -> tuple[float, None] | tuple[None, str]:
     """Least-squares slope of log D against log omega over ``fit_range`` (bins with D > 0).
 
     Returns
@@ -164,7 +164,7 @@ def fit_low_omega(omega, D, fit_range, min_bins=3):
     return float(np.polyfit(np.log(omega[m]), np.log(D[m]), 1)[0]), None
 
 
-def default_fit_range(omega, counts_cum, min_modes=1000, span=5.0):
+def default_fit_range(omega, counts_cum, min_modes=1000, span=5.0) -> tuple[float, float]:
     """(lo, span * lo), lo the first bin centre with at least ``min_modes`` modes at or below it.
 
     The lowest window with small counting noise (~3 %): for the paper's crystal

@@ -64,7 +64,7 @@ backend uses it instead of acos and cos, whose latency dominates a scalar loop.
 """
 
 
-def eig2_inplace(xx, xy, yy, U, W):
+def eig2_inplace(xx, xy, yy, U, W) -> tuple[np.ndarray, np.ndarray]:
     """U <- tr + s (= 2 lambda_+), W <- det / U (= lambda_- / 2) for tr >= 0; clobbers ``xy`` (-> 4 xy^2).
 
     All arrays have the same shape. Exact form for tr >= 0; where tr < 0 the
@@ -86,7 +86,7 @@ def eig2_inplace(xx, xy, yy, U, W):
     return U, W
 
 
-def eig2_fix(xx, xy4, yy, U, W, tr):
+def eig2_fix(xx, xy4, yy, U, W, tr) -> tuple[np.ndarray, np.ndarray]:
     """Redo :func:`eig2_inplace` in the form stable for any sign of tr: U = tr + copysign(s, tr), W = det / U.
 
     ``xy4`` is the clobbered 4 xy^2 left by :func:`eig2_inplace`; ``tr`` is scratch.
@@ -115,11 +115,11 @@ class Eig3Work:
         self.n = n
         self.q, self.p, self.t1, self.t2, self.t3 = (np.empty(n) for _ in range(5))
 
-    def views(self, n):
+    def views(self, n) -> tuple[np.ndarray, ...]:
         return tuple(a[:n] for a in (self.q, self.p, self.t1, self.t2, self.t3))
 
 
-def sum_margin(Kf, dim):
+def sum_margin(Kf, dim) -> tuple[float, float]:
     """(q_coef, const): a bound q_coef |q| + const on how much two summation orders of Lambda move an eigenvalue.
 
     Lambda's entries are sums of n = (live bonds) products f_b K_b,e; two orders of
@@ -145,7 +145,8 @@ def sum_margin(Kf, dim):
     return 0.0, scale * 4 * float(np.abs(live).max(axis=1).sum())
 
 
-def eig3_inplace(a, b, c, d, e, f, work: Eig3Work, l1, l2, l3, err, margin=(0.0, 0.0)):
+def eig3_inplace(a, b, c, d, e, f, work: Eig3Work, l1, l2, l3, err,
+                 margin=(0.0, 0.0)) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Eigenvalues l1 <= l2 <= l3 and an absolute error bound ``err`` of symmetric 3 x 3 blocks, in place.
 
     Parameters
@@ -238,7 +239,7 @@ def eig3_inplace(a, b, c, d, e, f, work: Eig3Work, l1, l2, l3, err, margin=(0.0,
     return l1, l2, l3, err
 
 
-def signed_sqrt(lam):
+def signed_sqrt(lam) -> np.ndarray:
     """In place: lambda -> sign(lambda) sqrt(|lambda|) (omega, negative for an unstable mode)."""
     sgn = np.signbit(lam)
     np.abs(lam, out=lam)
@@ -247,7 +248,7 @@ def signed_sqrt(lam):
     return lam
 
 
-def signed_omega2(xx, xy, yy, lo, hi, tr):
+def signed_omega2(xx, xy, yy, lo, hi, tr) -> tuple[np.ndarray, np.ndarray]:
     """Signed frequencies of 2 x 2 blocks, ascending (lo <= hi), in place (clobbers ``xy``; ``tr`` scratch).
 
     Lambda = 0 (k = 0) gives 0 for both.

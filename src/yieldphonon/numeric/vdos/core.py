@@ -27,6 +27,7 @@ from __future__ import annotations
 import importlib.util
 import math
 import time
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -38,6 +39,9 @@ from yieldphonon.numeric.vdos.bins import (MAX_BINS, LogBins, check_range, defau
                                            fit_low_omega)
 from yieldphonon.numeric.vdos.grid import MAX_BUFFER_BYTES, KGrid, bond_matrix
 from yieldphonon.numeric.vdos.result import VDOS
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 __all__ = ["vdos", "cache_present", "DEFAULT_CELLS", "DEFAULT_BINS", "METHODS", "BACKENDS", "AUTO_SECONDS",
            "AUTO_SECONDS_COLD", "numpy_seconds_estimate"]
@@ -207,7 +211,7 @@ def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, ome
     modes = d * n_k
     split = 0.2 if method != "histogram" else 1.0  # share of the progress bar for the histogram pass
 
-    def prog(start, share):
+    def prog(start, share) -> Callable[[float], Any] | None:
         if progress is None:
             return None
         return lambda f: progress(start + share * f)

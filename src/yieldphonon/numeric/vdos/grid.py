@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.lib.stride_tricks import as_strided
@@ -57,6 +58,9 @@ from yieldphonon.errors import ParameterError
 from yieldphonon.numeric.dynmat import state
 from yieldphonon.numeric.geometry import bond_arrays
 from yieldphonon.numeric.lattice import PhaseTable, parse_cells
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
 
 __all__ = ["KGrid", "LambdaBlocks", "Rect", "ENTRIES", "MAX_BUFFER_BYTES", "VIEW_TABLE_BYTES", "lambda_entries_at"]
 
@@ -84,14 +88,14 @@ class Rect:
     weight: int
 
     @property
-    def shape(self):
+    def shape(self) -> tuple[int, int]:
         return (self.r1 - self.r0, self.c1 - self.c0)
 
     @property
-    def size(self):
+    def size(self) -> int:
         return (self.r1 - self.r0) * (self.c1 - self.c0)
 
-    def points(self, local):
+    def points(self, local) -> np.ndarray:
         """Integer coordinates m (n, d) of flat positions ``local`` (C order) in the rectangle."""
         i, j = np.divmod(np.asarray(local, dtype=np.int64), self.c1 - self.c0)
         pre = np.broadcast_to(np.array(self.prefix, dtype=np.int64), (i.size, len(self.prefix)))
@@ -103,7 +107,7 @@ def _lcm_exponent(S) -> int:
     M = [[int(x) for x in row] for row in S]
     d = len(M)
 
-    def det(A):
+    def det(A) -> int:
         if len(A) == 1:
             return A[0][0]
         return sum((-1) ** j * A[0][j] * det([row[:j] + row[j + 1:] for row in A[1:]]) for j in range(len(A)))
@@ -170,7 +174,7 @@ class KGrid:
         return self.total - 1
 
     # ------------------------------------------------------------------ plans
-    def plan(self, *, cells=False, half_zone=True):
+    def plan(self, *, cells=False, half_zone=True) -> list[tuple[int, int, int]]:
         """Flat ranges [(start, stop, weight)] covering every point (or cell) once, up to k -> -k.
 
         Points (``cells=False``) exclude k = 0; cells (``cells=True``) are all
@@ -184,7 +188,7 @@ class KGrid:
         offset = [-1] * d if cells else [0] * d
         out = []
 
-        def rec(i, flat0, z):
+        def rec(i, flat0, z) -> None:
             n = box[i]
             a_full = offset[i] + sum(H[i][l] * z[l] for l in range(i))
             a = a_full % n
@@ -205,7 +209,7 @@ class KGrid:
             out = [(max(s, 1), e, w) for s, e, w in out if e > max(s, 1)]
         return sorted(out)
 
-    def rectangles(self, ranges, chunk):
+    def rectangles(self, ranges, chunk) -> Iterator[Rect]:
         """Cut flat ranges [(start, stop, weight)] into :class:`Rect` of at most ``chunk`` points (a generator)."""
         d, box = self.dim, self.box
         Hr, Hc = box[d - 2], box[d - 1]
@@ -225,7 +229,7 @@ class KGrid:
                     yield Rect(prefix, r, r + n, 0, Hc, w)
                     s += n * Hc
 
-    def max_rect(self, chunk):
+    def max_rect(self, chunk) -> tuple[int, int]:
         """(rows, columns): the largest rectangle :meth:`rectangles` yields for ``chunk``."""
         d = self.dim
         Hr, Hc = self.box[d - 2], self.box[d - 1]
@@ -233,13 +237,13 @@ class KGrid:
             return 1, chunk
         return min(Hr, max(1, chunk // Hc)), Hc
 
-    def alpha(self, prefix):
+    def alpha(self, prefix) -> np.ndarray:
         """Phase offsets alpha_b = coef_b[:d-2] . prefix mod L, shape (nb,) int64."""
         if not prefix:
             return np.zeros(self.coef.shape[0], dtype=np.int64)
         return (self.coef[:, :len(prefix)] @ np.asarray(prefix, dtype=np.int64)) % self.L
 
-    def shortest_diagonal(self, b):
+    def shortest_diagonal(self, b) -> tuple[int, ...]:
         """Signs s (s_0 = +1) of the shortest main diagonal sum_i s_i g_i of a grid cell in k-space.
 
         g_i = sum_j (S^-1)_ji b_j is the k-step of m -> m + e_i for reciprocal rows ``b``
@@ -253,21 +257,21 @@ class KGrid:
             n = float(np.linalg.norm(s @ g))
             if best is None or n < best[0] * (1 - 1e-12):
                 best = (n, tuple(int(x) for x in s))
-        return best[1]
+        return best[1]  # type: ignore[index]  # set by the first of the 2^(d-1) >= 2 diagonals
 
-    def is_zero(self, m):
+    def is_zero(self, m) -> np.ndarray:
         """Whether the integer coordinates m (n, d) are k = 0 (mod the supercell), shape (n,) bool."""
         return np.all((np.asarray(m, dtype=np.int64) @ self.table.P.T) % self.L == 0, axis=-1)
 
 
-def bond_matrix(model, gamma):
+def bond_matrix(model, gamma) -> np.ndarray:
     """Bond blocks K_b at ``gamma`` as independent entries, shape (nb, n_e) (order :data:`ENTRIES`)."""
     K = state(bond_arrays(model), float(gamma)).K
     idx = _INDEX[model.dim]
     return np.ascontiguousarray(np.stack([K[:, i, j] for i, j in idx], axis=-1), dtype=float)
 
 
-def lambda_entries_at(grid: KGrid, Kf, m):
+def lambda_entries_at(grid: KGrid, Kf, m) -> np.ndarray:
     """Lambda(k) entries at integer coordinates m (n, d), shape (n, n_e): exact factors @ K (PhaseTable.factors)."""
     return grid.table.factors(np.asarray(m, dtype=np.int64)) @ Kf
 
@@ -336,13 +340,13 @@ class LambdaBlocks:
         self.Kcol = Kf[self.kinds["col"]]
         self.Kgather = Kf[self.kinds["gather"]]
 
-    def scratch(self, n):
+    def scratch(self, n) -> tuple[list[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
         """Buffers for :meth:`fill` of up to ``n`` points: (n_e float arrays, two work arrays)."""
         ent = [np.empty(n) for _ in range(self.ne)]
         work = (np.empty(n), np.empty(n, dtype=np.int64), np.empty(n)) if self.kinds["gather"] else None
         return ent, work
 
-    def fill(self, prefix, r0, R, c0, C, ent, work=None):
+    def fill(self, prefix, r0, R, c0, C, ent, work=None) -> list[np.ndarray]:
         """Lambda entries on rows r0..r0+R-1 and columns c0..c0+C-1 at ``prefix``: n_e arrays (R, C) (views of ``ent``).
 
         Rows and columns may lie outside the box (phases are periodic).
@@ -383,7 +387,7 @@ class LambdaBlocks:
                 ar = (alpha[b] + self.beta[b] * rows) % L
                 ac = (self.gam[b] * cols) % L
                 np.add(ar[:, None], ac[None, :], out=j2)
-                np.take(self.tab2, j2, out=f2)
+                np.take(self.tab2, j2, out=f2)  # type: ignore[arg-type]  # tab2 is set where there are gather bonds
                 for e in range(self.ne):
                     Kbe = self.Kgather[i, e]
                     if Kbe != 0:

@@ -69,17 +69,17 @@ class Counts:
     recomputed: int = 0
 
     @classmethod
-    def empty(cls, bins: LogBins):
+    def empty(cls, bins: LogBins) -> Counts:
         return cls(np.zeros(bins.bins + 2, dtype=np.int64))
 
-    def add(self, other: "Counts"):
+    def add(self, other: "Counts") -> None:
         self.slots += other.slots
         self.negative += other.negative
         self.zero += other.zero
         self.recomputed += other.recomputed
 
 
-def recount_points(grid: KGrid, Kf, m, weights, bins: LogBins, counts: Counts):
+def recount_points(grid: KGrid, Kf, m, weights, bins: LogBins, counts: Counts) -> None:
     """Count the modes at integer coordinates ``m`` (n, d) with ``weights`` (n,) exactly (accurate kernel)."""
     m = np.asarray(m, dtype=np.int64).reshape(-1, grid.dim)
     if m.shape[0] == 0:
@@ -122,7 +122,7 @@ class _Block2:
         s, t = bins.w2_affine()
         self.s, self.tU, self.tW = s, t - s * _LOG2, t + s * _LOG2
 
-    def count(self, xx, xy, yy, w, c: Counts):
+    def count(self, xx, xy, yy, w, c: Counts) -> None:
         n = xx.size
         B = self.bins.bins
         trash = B + 2
@@ -167,7 +167,7 @@ class _Block3:
         self.s, self.t = bins.w2_affine()
         self.margin = 64 * EPS * (bins.bins + 2)
 
-    def count(self, ent, w, c: Counts, rect: Rect, pending):
+    def count(self, ent, w, c: Counts, rect: Rect, pending) -> None:
         n = ent[0].size
         B = self.bins.bins
         trash = B + 2
@@ -230,7 +230,7 @@ class _Block3:
         c.slots += cnt * w if w != 1 else cnt
 
 
-def default_threads(blocks):
+def default_threads(blocks) -> int:
     """Threads of the NumPy histogram for ``blocks`` blocks: the cores this process may use, at most
     :data:`MAX_THREADS`, one block each at least (NumPy releases the GIL inside the ufuncs of a block)."""
     try:
@@ -283,7 +283,7 @@ def _count_threaded(grid, Kf, bins, rects, n, chunk, progress, total):
     lock = threading.Lock()
     done = [0]
 
-    def tick(size):
+    def tick(size) -> None:
         with lock:  # one caller at a time (a progress bar need not be thread-safe)
             if stop.is_set():
                 raise _Stopped

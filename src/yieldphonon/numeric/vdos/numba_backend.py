@@ -114,7 +114,7 @@ def _bits(typingctx, x):  # pragma: no cover - compiled
     """The int64 bit pattern of a float64 (an LLVM bitcast: no memory round trip)."""
     sig = types.int64(types.float64)
 
-    def codegen(context, builder, signature, args):
+    def codegen(context, builder, signature, args) -> ir.Value:
         return builder.bitcast(args[0], ir.IntType(64))
 
     return sig, codegen

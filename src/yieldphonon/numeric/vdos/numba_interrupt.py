@@ -13,8 +13,12 @@ import contextlib
 import signal
 import sys
 import threading
+from typing import TYPE_CHECKING
 
 import numba.core.event
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
 
 __all__ = ["interruptible"]
 
@@ -26,7 +30,7 @@ class _PendingInterrupt:
         self.pending = False
         self.active = False
 
-    def check(self):
+    def check(self) -> None:
         if self.pending:
             raise KeyboardInterrupt
 
@@ -37,15 +41,15 @@ _STATE = _PendingInterrupt()
 class _Reraise(numba.core.event.Listener):
     """Raise a recorded SIGINT at the next numba compiler event (outside llvmlite's callbacks)."""
 
-    def on_start(self, event):
+    def on_start(self, event) -> None:
         _STATE.check()
 
-    def on_end(self, event):
+    def on_end(self, event) -> None:
         _STATE.check()
 
 
 @contextlib.contextmanager
-def interruptible():
+def interruptible() -> Iterator[None]:
     """Numba compiles and calls in which a Ctrl-C is never swallowed (module docstring, "Ctrl-C during ...").
 
     The SIGINT handler in force (Python's, the CLI's) is wrapped: the signal
@@ -61,14 +65,14 @@ def interruptible():
         yield
         return
 
-    def on_sigint(signum, frame):
+    def on_sigint(signum, frame) -> None:
         if old is signal.default_int_handler:
             _STATE.pending = True
         old(signum, frame)
 
     old_hook = sys.unraisablehook
 
-    def unraisable(u):  # a KeyboardInterrupt dropped by ctypes: recorded (re-raised below), not printed
+    def unraisable(u) -> None:  # a KeyboardInterrupt dropped by ctypes: recorded (re-raised below), not printed
         if isinstance(u.exc_value, KeyboardInterrupt):
             _STATE.pending = True
         else:

@@ -42,7 +42,7 @@ PAIR_CHUNK = 1 << 18
 """Most (simplex, edge) pairs expanded at once."""
 
 
-def simplex_vertices(diagonal):
+def simplex_vertices(diagonal) -> list[list[tuple[int, ...]]]:
     """The d! simplices of a cell m + [0, 1]^d sharing the main diagonal with signs ``diagonal``.
 
     Returns a list of d! vertex lists (d + 1 corners in {0, 1}^d each): from the corner
@@ -63,7 +63,7 @@ def simplex_vertices(diagonal):
     return out
 
 
-def sort_network(vals):
+def sort_network(vals) -> list[np.ndarray]:
     """Sort a list of equally shaped arrays elementwise in place (ascending), returning the list."""
     n = len(vals)
     pairs = {3: [(0, 1), (1, 2), (0, 1)], 4: [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)]}[n]
@@ -126,12 +126,12 @@ def _F(dim, E, *e):
     return _finish(F)
 
 
-def F_triangle(E, e1, e2, e3):
+def F_triangle(E, e1, e2, e3) -> np.ndarray:
     """Fraction of a linear triangle with value below E (vertex values sorted), shape of E (:data:`PIECES`)."""
     return _F(2, E, e1, e2, e3)
 
 
-def F_tetrahedron(E, e1, e2, e3, e4):
+def F_tetrahedron(E, e1, e2, e3, e4) -> np.ndarray:
     """Fraction of a linear tetrahedron with value below E (vertex values sorted; :data:`PIECES`)."""
     return _F(3, E, e1, e2, e3, e4)
 
@@ -155,7 +155,7 @@ class SimplexAccumulator:
         self.full = np.zeros(self.B + 2)
         self.total = 0.0
 
-    def add(self, vals, weight):
+    def add(self, vals, weight) -> None:
         """Add simplices with sorted vertex values ``vals`` (d + 1 arrays, shape (n,)) of equal ``weight``.
 
         The edges E_j with slot(e_k) <= j < slot(e_{k+1}) lie in [e_k, e_{k+1}) and take piece k.
@@ -189,7 +189,7 @@ class SimplexAccumulator:
                     Fv = _finish(piece(self.edges[j], *args))
                 self.cum += np.bincount(j, weights=Fv, minlength=self.B + 1)[:self.B + 1] * weight
 
-    def slots(self):
+    def slots(self) -> np.ndarray:
         """Weights per slot, shape (B + 2,): below, the bins, at or above the top (sum = total weight)."""
         C = np.cumsum(self.full)[:self.B + 1] + self.cum
         out = np.empty(self.B + 2)
@@ -199,7 +199,7 @@ class SimplexAccumulator:
         return out
 
 
-def block_walk(grid, Kf, chunk, half_zone):
+def block_walk(grid, Kf, chunk, half_zone) -> tuple[list[tuple[int, int, int]], int, int, int, LambdaBlocks]:
     """(plan, total cells, R, C, LambdaBlocks) of a cell walk over ``grid`` in blocks of at most ``chunk`` cells.
 
     The blocks hold the (R + 1) x (C + 1) vertices of R x C cells (the triangle
@@ -211,7 +211,7 @@ def block_walk(grid, Kf, chunk, half_zone):
     return plan, total, R, C, LambdaBlocks(grid, Kf, R + 1, C + 1)
 
 
-def gather_vertices(e, verts, grids, r, c):
+def gather_vertices(e, verts, grids, r, c) -> list[np.ndarray]:
     """Vertex values of every simplex of an r x c block of cells, as views of the buffers ``e``.
 
     ``verts`` is :func:`simplex_vertices` (2D offsets (o1, o2) into ``grids[0]``;

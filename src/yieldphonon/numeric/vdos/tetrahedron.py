@@ -49,7 +49,7 @@ class _Planes:
         self.buf = {0: [np.empty(nv) for _ in range(3)], 1: [np.empty(nv) for _ in range(3)]}
         self.key = {0: None, 1: None}
 
-    def get(self, slot, key):
+    def get(self, slot, key) -> list[np.ndarray]:
         if self.key[slot] == key:
             return self.buf[slot]
         other = 1 - slot
@@ -61,14 +61,15 @@ class _Planes:
         m = R * C
         ent = [x.reshape(-1) for x in self.lb.fill((p,), r0, R, c0, C, self.ent, self.work)]
         out = [x[:m] for x in self.buf[slot]]
-        eig3_inplace(*ent, self.eig, out[0], out[1], out[2], self.err[:m])
+        eig3_inplace(*ent, self.eig, out[0], out[1], out[2], self.err[:m])  # type: ignore[call-arg]  # *ent: 6 entries
         for x in out:
             signed_sqrt(x)
         self.key[slot] = key
         return self.buf[slot]
 
 
-def tetrahedron_slots(grid: KGrid, Kf, bins, *, half_zone=True, chunk=CHUNK, progress=None, diagonal=(1, 1, 1)):
+def tetrahedron_slots(grid: KGrid, Kf, bins, *, half_zone=True, chunk=CHUNK, progress=None,
+                      diagonal=(1, 1, 1)) -> np.ndarray:
     """Weights per slot of the linear-tetrahedron method, shape (bins.bins + 2,), summing to 3 total.
 
     Parameters

@@ -36,7 +36,7 @@ CHUNK = 16384
 """Cells per block."""
 
 
-def triangle_slots(grid: KGrid, Kf, bins, *, half_zone=True, chunk=CHUNK, progress=None, diagonal=(1, 1)):
+def triangle_slots(grid: KGrid, Kf, bins, *, half_zone=True, chunk=CHUNK, progress=None, diagonal=(1, 1)) -> np.ndarray:
     """Weights per slot of the linear-triangle method, shape (bins.bins + 2,), summing to 2 total.
 
     Parameters
