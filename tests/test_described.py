@@ -37,6 +37,9 @@ def _results(name):
     if name == "triangular":
         out["collapse"] = collapse(m, hs=[0.05], dgammas=[1e-6, 1e-7])
         out["dem"] = yp.run_dem(m, engine="aqs", cells=(6, 6), gamma_start=0.10, gamma_end=0.115)
+        from yieldphonon.numeric.eigenmode import soft_mode_at_yield
+
+        out["eigenmode"] = soft_mode_at_yield(m, 6)
     return out
 
 

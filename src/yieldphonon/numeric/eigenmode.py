@@ -8,6 +8,7 @@ import numpy as np
 
 from yieldphonon.errors import ParameterError, check_int
 from yieldphonon.numeric.lattice import PhaseTable, lattice_yield, parse_cells
+from yieldphonon.outputs import Described, Variable
 from yieldphonon.numeric.spectrum import eigenvectors, wave_vectors
 
 __all__ = ["Eigenmode", "eigenmode", "soft_mode_at_yield", "crystal_positions"]
@@ -27,7 +28,7 @@ def crystal_positions(model, cells, gamma=0.0) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class Eigenmode:
+class Eigenmode(Described):
     """A real plane-wave mode u_p = U cos(k . R_p) on the crystal.
 
     Attributes
@@ -50,6 +51,25 @@ class Eigenmode:
     omega2: float
     gamma: float
     branch: int
+
+    def variables(self) -> dict:
+        """Positions and displacements along ``particle`` x ``dim``; k and U along ``dim``; omega^2 and gamma."""
+        return {"positions": Variable(self.positions, ("particle", "dim"), "length", "reference positions (lab)"),
+                "displacement": Variable(self.displacement, ("particle", "dim"), "1", "U cos(k . R_p)"),
+                "k": Variable(self.k, ("dim",), "wavenumber", "wave vector (2 pi included)"),
+                "polarisation": Variable(self.polarisation, ("dim",), "1", "unit polarisation U"),
+                "omega2": Variable(self.omega2, (), "frequency^2", "omega^2 of the mode"),
+                "gamma": Variable(self.gamma, (), "1", "strain (signed)")}
+
+    def summary(self) -> dict:
+        """JSON-ready: the mode's k, polarisation, omega^2, strain and branch (the fields stay in the arrays)."""
+        return {"k": self.k.tolist(), "polarisation": self.polarisation.tolist(), "omega2": self.omega2,
+                "gamma": self.gamma, "branch": self.branch, "particles": int(len(self.positions))}
+
+    def text(self) -> str:
+        return (f"branch {self.branch} at k = {np.round(self.k, 9).tolist()}, gamma = {self.gamma:.12g}: omega^2 = "
+                f"{self.omega2:.6g}, polarisation {np.round(self.polarisation, 6).tolist()}, {len(self.positions)} "
+                "particles")
 
 
 def eigenmode(model, cells, k, *, gamma, branch=0) -> Eigenmode:
