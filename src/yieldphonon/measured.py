@@ -10,9 +10,9 @@ from __future__ import annotations
 __all__ = ["QUOTED", "quoted"]
 
 QUOTED: dict[str, float] = {
-    "reproduce --quick": 25.0,       # every scene at reduced size, with report.md (17-24 s measured)
+    "reproduce --quick": 20.0,       # every scene at reduced size, with report.md (15.7-18.5 s, median 16.0)
     "reproduce": 60.0,               # the paper's sizes (the 4000 x 4000 VDOS; 46-55 s)
-    "report precision --quick": 30.0,
+    "report precision --quick": 35.0,  # 31.2-34.6 s, median 32.6
     "report precision": 120.0,
     "suite": 20 * 60.0,              # python -m pytest, the README's test command (17-19 min on a clean clone)
     "numba load": 0.35,              # importing the compiled VDOS path (bench_vdos.py's fresh-interpreter rows)
