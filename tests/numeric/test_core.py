@@ -175,3 +175,15 @@ def test_circle_minima_is_the_global_minimum_of_det_over_directions(seed, kind):
     assert np.allclose(L[0], np.einsum("j,l,jlik->ik", u, u, T), atol=1e-13 * np.abs(T).max())
     assert got <= dets.min() + 1e-12 * scale
     assert got >= dets.min() - 1e-6 * scale
+
+
+@pytest.mark.parametrize("call", ["evaluate", "leading", "collapse_powers"])
+def test_series_tables_of_a_potential_without_one_are_refused_by_name(call):
+    """numeric.series for a potential without committed series data: ParameterError, not TypeError on None."""
+    from yieldphonon.errors import ParameterError
+    from yieldphonon.numeric import series
+
+    args = {"evaluate": ("gamma_c", 0.05, "wca"), "leading": ("gamma_c", "wca"), "collapse_powers": ("wca",)}[call]
+    with pytest.raises(ParameterError, match="no committed h-series for 'wca'"):
+        getattr(series, call)(*args)
+    assert series.table("wca") is None and series.evaluate("gamma_c", 0.05) > 0

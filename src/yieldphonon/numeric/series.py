@@ -17,6 +17,8 @@ from fractions import Fraction
 from functools import lru_cache
 from typing import Any
 
+from yieldphonon.errors import ParameterError
+
 __all__ = ["table", "evaluate", "leading", "collapse_powers", "for_model"]
 
 
@@ -38,11 +40,20 @@ def for_model(model) -> dict[str, list[tuple[int, int, str, float]]] | None:
     return table(model.potential.name)
 
 
+def _rows(potential) -> dict[str, list[tuple[int, int, str, float]]]:
+    """The committed table of ``potential``, or ParameterError naming it (there is none for it)."""
+    rows = table(potential)
+    if rows is None:
+        raise ParameterError("potential", f"no committed h-series for {potential!r} (the paper's family: hertz; "
+                                          "other power laws: yieldphonon series derives them)")
+    return rows
+
+
 def evaluate(name, h, potential="hertz", terms=None, sense=1) -> float:
     """The truncated series ``name`` at ``h`` (first ``terms`` terms; all by default), for the loading ``sense``."""
     import math
 
-    rows = table(potential)[name]
+    rows = _rows(potential)[name]
     val = sum(c * h ** (p / q) for p, q, _, c in rows[: terms if terms is not None else len(rows)])
     if sense < 0 and name == "gamma_c":
         return -val
@@ -53,7 +64,7 @@ def evaluate(name, h, potential="hertz", terms=None, sense=1) -> float:
 
 def leading(name, potential="hertz") -> tuple[float, float]:
     """(coefficient, power) of the first term of ``name``."""
-    p, q, _, c = table(potential)[name][0]
+    p, q, _, c = _rows(potential)[name][0]
     return c, p / q
 
 
@@ -64,7 +75,7 @@ def collapse_powers(potential="hertz") -> tuple[Fraction, Fraction]:
     omega_-^2 ~ A h^lg Dg k^2 + B h^l4 k^4 collapses for px = (l4 - lg)/2 and
     py = l4/2 - lg (Fraction objects; (2, 11/4) for Hertz).
     """
-    rows = table(potential)
+    rows = _rows(potential)
     lg = Fraction(rows["dgamma_Omega2"][0][0], rows["dgamma_Omega2"][0][1])
     l4 = Fraction(rows["Omega4"][0][0], rows["Omega4"][0][1])
     return (l4 - lg) / 2, l4 / 2 - lg
