@@ -42,7 +42,8 @@ from yieldphonon.errors import ParameterError
 from yieldphonon.variables import cf_units, check_kind, reduced_units
 
 __all__ = ["provenance", "json_safe", "dumps", "write_json", "write_arrays", "write_csv", "open_dataset", "open_table",
-           "Variable", "netcdf_attrs", "provenance_of", "json_metrics"]
+           "Variable", "netcdf_attrs", "provenance_of", "json_metrics", "Described", "strain_variables", "label_axes",
+           "AXIS_LABELS", "COMPONENT_AXES"]
 
 UNITS = "d = m = kappa = 1 (lengths in d, frequencies in sqrt(kappa d^(alpha-1) / m)); k includes 2 pi"
 
