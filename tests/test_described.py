@@ -31,7 +31,9 @@ def _results(name):
     c = yp.continuum_yield(m)
     out.update(continuum=c, near_yield=yp.near_yield(m),
                vdos=vdos(m, c.gamma_c * (1 - 1e-6), cells=40 if m.dim == 2 else 8, law=None),
-               map=dispersion_map(m, dgamma=[1e-6, 1e-4], n=11))
+               map=dispersion_map(m, dgamma=[1e-6, 1e-4], n=11),
+               angular=yp.angular(m, k=(0.01, 0.1), dgamma=[1e-6, 1e-4]),
+               line=yp.along_soft_direction(m, k=[1e-3, 1e-2], dgamma=[1e-6, 1e-4]))
     if m.dim == 2:
         out["lattice"] = lattice_yield(m, 8)
     if name == "triangular":
@@ -63,7 +65,7 @@ def test_every_result_is_its_own_dataset_json_and_text(name, tmp_path):
             np.testing.assert_array_equal(back[k].values, ds[k].values)
         js = r.to_json()
         assert js == json.loads(json.dumps(js, allow_nan=False))
-        text = r.text(MODELS[name].label) if what == "dem" else r.text()
+        text = r.text(MODELS[name].label) if what in ("dem", "line") else r.text()
         assert isinstance(text, str) and text.strip() and "nan" not in text.lower().replace("nanmin", ""), what
         gamma = getattr(r, "gamma_c", None)
         if gamma is not None and "gamma_c" in ds:
@@ -111,3 +113,14 @@ def test_the_h_series_describes_itself(tmp_path):
             assert float(ds[f"{name}_power"][i]) == float(t.power)
     assert ys.to_json()["series"]["gamma_c"]["terms"][0]["power"] == str(ys.series["gamma_c"][0].power)
     ds.to_netcdf(tmp_path / "series.nc", engine="scipy")
+
+
+def test_the_curves_still_read_by_key():
+    """Angular and SoftLine replaced dictionaries: a["omega_over_k"], line["strains"], dict(line) still work."""
+    m = MODELS["triangular"]
+    a = yp.angular(m, k=(0.1,), dgamma=1e-6, angles=[1.0, 1.6])
+    assert a["omega_over_k"] is a.omega_over_k and set(a) == {"angle", "k", "omega_over_k", "theta_c", "strains"}
+    line = yp.along_soft_direction(m, k=[0.01], dgamma=1e-6)
+    assert dict(line)["direction"] is line.direction and len(line) == 4
+    with pytest.raises(KeyError):
+        line["nope"]

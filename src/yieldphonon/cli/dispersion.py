@@ -44,12 +44,6 @@ def register(sub):
     return p
 
 
-def _table(cols, names, fmt="{: .10e}"):
-    lines = ["  ".join(f"{n:>17}" for n in names)]
-    for row in zip(*cols):
-        lines.append("  ".join(fmt.format(x) if isinstance(x, float) else f"{x:>17}" for x in row))
-    return "\n".join(lines)
-
 
 def run(args):
     import numpy as np
@@ -57,7 +51,7 @@ def run(args):
     from yieldphonon.cli.args import check_out, emit, flags, model_from_args
     from yieldphonon.errors import ParameterError
     from yieldphonon.numeric import dispersion as D
-    from yieldphonon.outputs import Variable, provenance, strain_variables, write_arrays
+    from yieldphonon.outputs import provenance, write_arrays
 
     check_out(args, (".npz", ".nc"))
     what = args.what
@@ -79,32 +73,17 @@ def run(args):
             warnings = sum((s.warnings for s in m.strains), [])
         elif what == "angle":
             a = D.angular(model, k=args.k or (0.01, 0.1, 1.0), reference=args.reference, **kw)
-            strain = np.array([s.gamma for s in a["strains"]])
-            var = {"angle": Variable(a["angle"], ("angle",), "rad", "polar angle (2D) or angle from u_c (3D)"),
-                   "k": Variable(a["k"], ("k",), "wavenumber", "wave number"),
-                   "omega_over_k": Variable(a["omega_over_k"], ("strain", "k", "angle"), "velocity", "omega_-/k"),
-                   **strain_variables(strain, args.dgamma, [s.dgamma for s in a["strains"]])}
-            summary = {"what": what, "angle": a["angle"].tolist(), "k": a["k"].tolist(), "gamma": strain.tolist(),
-                       "omega_over_k": a["omega_over_k"].tolist(), "theta_c": a["theta_c"]}
-            i = np.argmin(a["omega_over_k"], axis=-1)
-            text = "\n".join(f"gamma = {g:.12g}, k = {k:g}: min omega_-/k = {a['omega_over_k'][s, j, i[s, j]]:.6g} "
-                             f"at angle {a['angle'][i[s, j]]:.6f} rad" for s, g in enumerate(strain)
-                             for j, k in enumerate(a["k"]))
-            warnings = sum((s.warnings for s in a["strains"]), [])
+            var = a.variables(args.dgamma)
+            summary = {"what": what, **a.summary()}
+            text = a.text()
+            warnings = sum((s.warnings for s in a.strains), [])
         elif what == "line":
             kk = None if not args.k else np.asarray(args.k)
             r = D.along_soft_direction(model, k=kk, reference=args.reference, **kw)
-            strain = np.array([s.gamma for s in r["strains"]])
-            var = {"k": Variable(r["k"], ("k",), "wavenumber", "wave number along u_c"),
-                   "omega_minus": Variable(r["omega_minus"], ("strain", "k"), "frequency", "signed omega_-"),
-                   "direction": Variable(r["direction"], ("dim",), "1", "u_c"),
-                   **strain_variables(strain, args.dgamma, [s.dgamma for s in r["strains"]])}
-            summary = {"what": what, "k": r["k"].tolist(), "gamma": strain.tolist(),
-                       "omega_minus": r["omega_minus"].tolist(), "direction": r["direction"].tolist()}
-            text = (f"omega_- along u_c = {np.round(r['direction'], 9).tolist()} ({model.label})\n"
-                    + _table([r["k"].tolist()] + [w.tolist() for w in r["omega_minus"]],
-                             ["k"] + [f"gamma={g:.6g}" for g in strain]))
-            warnings = sum((s.warnings for s in r["strains"]), [])
+            var = r.variables(args.dgamma)
+            summary = {"what": what, **r.summary()}
+            text = r.text(model.label)
+            warnings = sum((s.warnings for s in r.strains), [])
         else:
             hs = args.hs
             dgs = args.dgammas or (COLLAPSE_DGAMMAS if hs and all(h in COLLAPSE_DGAMMAS for h in hs)

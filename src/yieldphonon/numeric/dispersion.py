@@ -25,13 +25,13 @@ coefficients and two terms of the exact series.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from yieldphonon._timing import logged
 from yieldphonon.errors import ParameterError, check_finite, check_int
 from yieldphonon.numeric import series
+from yieldphonon.numeric.curves import Angular, SoftLine
 from yieldphonon.outputs import Described
 from yieldphonon.numeric.asymptotics import near_yield
 from yieldphonon.numeric.spectrum import frequency, omega2
@@ -151,14 +151,14 @@ def dispersion_map(model, *, gamma=None, dgamma=None, kmax=None, n=201, referenc
 
 @logged
 def angular(model, *, k=(0.01, 0.1, 1.0), gamma=None, dgamma=None, angles=None, reference="continuum",
-            cells=None) -> dict[str, Any]:
+            cells=None) -> Angular:
     """omega_- / k against the angle (Fig. 3b): 2D the polar angle theta in (0, pi); 3D the angle from u_c.
 
     Returns
     -------
-    dict
+    Angular
         ``angle`` (n,) radians; ``k`` (n_k,); ``omega_over_k`` (n_strain, n_k, n);
-        ``theta_c`` (2D) or 0 (3D: u_c is angle 0); ``strains``.
+        ``theta_c`` (2D) or 0 (3D: u_c is angle 0); ``strains`` (also readable by key, ``a["k"]``).
     """
     sts = strains(model, gamma, dgamma, reference, cells)
     kk = np.atleast_1d(np.asarray(check_finite("k", k), dtype=float))
@@ -177,7 +177,7 @@ def angular(model, *, k=(0.01, 0.1, 1.0), gamma=None, dgamma=None, angles=None, 
     for st in sts:
         K = kk[:, None, None] * U[None, :, :]
         out.append(frequency(omega2(model, K, st.gamma)[..., 0]) / kk[:, None])
-    return {"angle": ang, "k": kk, "omega_over_k": np.array(out), "theta_c": ref, "strains": sts}
+    return Angular(angle=ang, k=kk, omega_over_k=np.array(out), theta_c=ref, strains=sts)
 
 
 def _has_yield(model):
@@ -192,7 +192,7 @@ def _has_yield(model):
 
 @logged
 def along_soft_direction(model, *, k=None, gamma=None, dgamma=None, direction=None, reference="continuum", cells=None,
-                         precise=False, dps=30) -> dict[str, Any]:
+                         precise=False, dps=30) -> SoftLine:
     """omega_- against k along u_c (Fig. 3c).
 
     Parameters
@@ -207,8 +207,8 @@ def along_soft_direction(model, *, k=None, gamma=None, dgamma=None, direction=No
 
     Returns
     -------
-    dict
-        ``k`` (n_k,); ``omega_minus`` (n_strain, n_k) signed; ``direction``; ``strains``.
+    SoftLine
+        ``k`` (n_k,); ``omega_minus`` (n_strain, n_k) signed; ``direction``; ``strains`` (also by key).
     """
     sts = strains(model, gamma, dgamma, reference, cells)
     kk = np.logspace(-4, np.log10(np.pi), 200) if k is None else np.atleast_1d(np.asarray(check_finite("k", k), dtype=float))
@@ -227,7 +227,7 @@ def along_soft_direction(model, *, k=None, gamma=None, dgamma=None, direction=No
             rows.append(frequency(np.array([float(x) for x in w[:, 0]])))
         else:
             rows.append(frequency(omega2(model, K, st.gamma)[:, 0]))
-    return {"k": kk, "omega_minus": np.array(rows), "direction": u, "strains": sts}
+    return SoftLine(k=kk, omega_minus=np.array(rows), direction=u, strains=sts)
 
 
 @dataclass(frozen=True)
