@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from yieldphonon.outputs import Described, Variable, strain_variables
+from yieldphonon.numeric.strain import strain_axis
+from yieldphonon.outputs import Described, Variable
 
 __all__ = ["Angular", "SoftLine"]
 
@@ -34,12 +35,6 @@ class _ByKey(Mapping):
 
     def _keys(self) -> tuple[str, ...]:
         return tuple(getattr(self, "__dataclass_fields__", {}))
-
-
-def _strain_axis(strains, dgammas) -> dict:
-    """The strain axis: gamma, and Delta_gamma as asked (``dgammas``; default the realised ones) and realised."""
-    realised = [s.dgamma for s in strains]
-    return strain_variables([s.gamma for s in strains], realised if dgammas is None else dgammas, realised)
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,7 +64,7 @@ class Angular(_ByKey, Described):
         return {"angle": Variable(self.angle, ("angle",), "rad", "polar angle (2D) or angle from u_c (3D)"),
                 "k": Variable(self.k, ("k",), "wavenumber", "wave number"),
                 "omega_over_k": Variable(self.omega_over_k, ("strain", "k", "angle"), "velocity", "omega_-/k"),
-                **_strain_axis(self.strains, dgammas)}
+                **strain_axis(self.strains, dgammas)}
 
     def summary(self) -> dict:
         return {"angle": self.angle.tolist(), "k": self.k.tolist(), "gamma": [s.gamma for s in self.strains],
@@ -106,7 +101,7 @@ class SoftLine(_ByKey, Described):
         """k, omega_- (strain x k), the direction along ``dim`` and the strain axis."""
         return {"k": Variable(self.k, ("k",), "wavenumber", "wave number along u_c"),
                 "omega_minus": Variable(self.omega_minus, ("strain", "k"), "frequency", "signed omega_-"),
-                "direction": Variable(self.direction, ("dim",), "1", "u_c"), **_strain_axis(self.strains, dgammas)}
+                "direction": Variable(self.direction, ("dim",), "1", "u_c"), **strain_axis(self.strains, dgammas)}
 
     def summary(self) -> dict:
         return {"k": self.k.tolist(), "gamma": [s.gamma for s in self.strains],

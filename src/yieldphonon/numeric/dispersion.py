@@ -35,7 +35,7 @@ from yieldphonon.numeric.curves import Angular, SoftLine
 from yieldphonon.outputs import Described
 from yieldphonon.numeric.asymptotics import near_yield
 from yieldphonon.numeric.spectrum import frequency, omega2
-from yieldphonon.numeric.strain import resolve_strain
+from yieldphonon.numeric.strain import resolve_strain, strain_axis
 from yieldphonon.numeric.zone import zone_polygon
 
 __all__ = ["DispersionMap", "dispersion_map", "angular", "along_soft_direction", "Collapse", "collapse",
@@ -95,15 +95,13 @@ class DispersionMap(Described):
     def variables(self, dgammas=None) -> dict:
         """The grid axes s1, s2, the plane (``dim`` x ``two``), omega_- (``strain`` x s2 x s1) and the strains
         (``dgammas``: the Delta_gamma asked for, labels of the strain axis; default the realised ones)."""
-        from yieldphonon.outputs import Variable, strain_variables
+        from yieldphonon.outputs import Variable
 
-        realised = [s.dgamma for s in self.strains]
         return {"s1": Variable(self.s1, ("s1",), "wavenumber", "k along the plane's e_1"),
                 "s2": Variable(self.s2, ("s2",), "wavenumber", "k along the plane's e_2"),
                 "plane": Variable(self.plane, ("dim", "two"), "1", "orthonormal e_1, e_2 (columns)"),
                 "omega_minus": Variable(self.omega_minus, ("strain", "s2", "s1"), "frequency", "signed omega_-"),
-                **strain_variables([s.gamma for s in self.strains], realised if dgammas is None else dgammas,
-                                   realised)}
+                **strain_axis(self.strains, dgammas)}
 
     def summary(self) -> dict:
         """JSON-ready: the strains, the grid axes, omega_- on the grid and each strain's zone polygon."""

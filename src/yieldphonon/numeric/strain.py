@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 from yieldphonon.errors import ParameterError, check_finite
 
-__all__ = ["Strain", "resolve_strain"]
+__all__ = ["Strain", "resolve_strain", "strain_axis"]
 
 EPS = 2.0**-52
 
@@ -133,3 +133,13 @@ def _gamma_c_error(model, reference, cells):
 
     e = continuum_yield(model).error
     return e if math.isfinite(e) else 1.0
+
+
+def strain_axis(strains, asked=None) -> dict:
+    """The ``strain`` axis of a result computed at ``strains`` (list of :class:`Strain`) as output variables:
+    gamma, Delta_gamma as ``asked`` (default the realised ones) and as realised
+    (:func:`yieldphonon.outputs.strain_variables`)."""
+    from yieldphonon.outputs import strain_variables
+
+    realised = [s.dgamma for s in strains]
+    return strain_variables([s.gamma for s in strains], realised if asked is None else asked, realised)
