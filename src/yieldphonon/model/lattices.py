@@ -52,6 +52,15 @@ class Lattice:
     cubic: bool = False
     description: str = field(default="", compare=False)
 
+    def __hash__(self) -> int:
+        """The hash of the compared fields, computed once (exact Fractions hash slowly, and every bond-set cache
+        looks the lattice up)."""
+        h = self.__dict__.get("_hash")
+        if h is None:
+            h = hash((self.name, self.vectors, self.gram, self.cubic))
+            object.__setattr__(self, "_hash", h)
+        return h
+
     @property
     def dim(self) -> int:
         return len(self.vectors)

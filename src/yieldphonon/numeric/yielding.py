@@ -48,13 +48,12 @@ import numpy as np
 from yieldphonon._timing import logged
 from yieldphonon.model.model import Model, check_model
 from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, check_int, check_positive
-from yieldphonon.numeric.dynmat import State, dgamma_omega2, lam2_tensor, lam2_tensor_dgamma, state
-from yieldphonon.numeric.eigen import KERNEL_ULPS, screen_min
-from yieldphonon.numeric.geometry import (EPS, blocks_from, bond_arrays, cutoff_crossings, gap_error, geometry,
-                                          scan_strains, simultaneous_crossings, sorted_set)
+from yieldphonon.numeric.eigen import KERNEL_ULPS
+from yieldphonon.numeric.ellipticity import (Ellipticity, Point, UnstableAtRest, ellipticity, residual_tol,
+                                             rest_direction, unstable_at_rest)
+from yieldphonon.numeric.geometry import EPS, cutoff_crossings, gap_error, scan_strains, simultaneous_crossings
 from yieldphonon.numeric.roots import bordered_newton_step, bracketed_root
-from yieldphonon.numeric.longwave import (SoftDirection, _det_trig, _grid_outer, circle_coefficients, circle_local,
-                                          circle_min_lambda, circle_minima, local_expansion, min_over_sphere, screen)
+from yieldphonon.numeric.yield_2d import sampled_root, scan_2d
 from yieldphonon.outputs import Described, Variable
 
 __all__ = ["ContinuumYield", "continuum_yield", "ellipticity", "UnstableAtRest", "error_bound", "rest_direction",
@@ -62,21 +61,10 @@ __all__ = ["ContinuumYield", "continuum_yield", "ellipticity", "UnstableAtRest",
 
 KINDS = ("long-wave", "stiffness-jump")
 """How E reaches 0: a softening, or a jump where a bond crosses its cutoff."""
-SCREEN_GRID_3D = 600
-"""Directions of the 3D screening grid of the strain scan (each strain's minimum is polished, so it is exact
-wherever a valley has a grid minimum; the decisions use the full 2000-point search)."""
 JUMP_RTOL = 1e-9
 """A crossing is a stiffness jump if E falls across it by more than this times the largest eigenvalue."""
 CHUNK = 24
 """Strains screened per batch (the scan stops at the first batch with a sign change)."""
-
-
-class UnstableAtRest(NoYieldError):
-    """The unsheared crystal is already unstable (``.mode`` describes the most unstable long wave)."""
-
-    def __init__(self, name, message, mode=None):
-        super().__init__(name, message)
-        self.mode = mode
 
 
 @dataclass(frozen=True)
@@ -152,116 +140,6 @@ class ContinuumYield(Described):
         return LongWaveCriterion.from_yield(self).line(self.model.label)
 
 
-# ------------------------------------------------------------------------------------------ E(gamma)
-@dataclass(frozen=True, eq=False)
-class _Point:
-    """E at one strain: the global minimum over directions, with what it was computed from (None: a screen value)."""
-
-    gamma: float
-    value: float
-    sd: SoftDirection | None = None
-    st: State | None = None
-    u: np.ndarray | None = None
-
-
-class _Ellipticity:
-    """E(gamma) of one model: global at every strain (2D exactly, 3D grid plus batched Newton)."""
-
-    def __init__(self, model):
-        self.model = model
-        self.ba = bond_arrays(model)
-        self.dim = model.dim
-        self.last = None
-
-    @property
-    def scale0(self) -> float:
-        """The largest eigenvalue of Lambda_2 at rest over the grid directions (the scale of E)."""
-        if not hasattr(self, "_scale0"):
-            self.set_rest(self.tensors(np.zeros(1))[0])
-        return self._scale0
-
-    def set_rest(self, T0) -> None:
-        """Take the scale of E from the rest tensor T(0) (d, d, d, d) that a scan has computed already."""
-        d = self.dim
-        self._scale0 = float(np.abs(_grid_outer(d, 90 if d == 3 else 36) @ T0.reshape(d * d, d * d)).max())
-
-    def tensors(self, gammas) -> np.ndarray:
-        """T at strains ``gammas`` (n,), shape (n, d, d, d, d)."""
-        R, r, xi, _ = geometry(self.ba, gammas)
-        _, dphi, ddphi, _ = self.ba.pair(xi)
-        K = blocks_from(R, r, np.asarray(dphi), np.asarray(ddphi))
-        return lam2_tensor(R, K)
-
-    def screen_tensors(self, Tf) -> tuple[np.ndarray, np.ndarray]:
-        """(E, u) for a stack of flattened tensors (n, d*d, d*d): exact in 2D, polished on the coarse grid in 3D."""
-        d = self.dim
-        Ts = Tf.reshape((len(Tf),) + (d,) * 4)
-        if d == 2:
-            lam, U, _ = circle_min_lambda(Ts)
-            return lam, U
-        return screen(Ts, SCREEN_GRID_3D)
-
-    def at(self, gamma, force=None) -> _Point:
-        """E at one strain by the full global search (warm-started from the previous strain's minimiser in 3D)."""
-        st = state(self.ba, gamma)
-        if force is not None:
-            st = st.with_gap(*force)
-        if self.dim == 2:
-            phi, L = circle_minima(st.T[None])
-            w, V = np.linalg.eigh(L[0])
-            u = np.array([math.cos(0.5 * phi[0]), math.sin(0.5 * phi[0])])
-            sd = SoftDirection(u=u, value=float(w[0]), polarisation=V[:, 0], eigenvalues=w, iterations=0)
-        elif gamma == 0 and force is None:
-            sd = rest_direction(self.model)
-        else:
-            warm = None if self.last is None else self.last.sd.u[None, :]
-            sd = min_over_sphere(st.T, extra=warm)
-        p = _Point(float(gamma), sd.value, sd, st, sd.u)
-        self.last = p
-        return p
-
-    def slope(self, p: _Point) -> float:
-        """dE/dgamma at the point's minimiser (Hellmann-Feynman)."""
-        assert p.st is not None and p.sd is not None, "a screened point has no state"
-        return float(dgamma_omega2(p.st, p.sd.u, p.sd.polarisation))
-
-    def local(self, gamma, u) -> tuple[float, np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]:
-        """The local expansion at (gamma, u) for a joint Newton step (2D: det Lambda_2; 3D: lambda_min)."""
-        st = state(self.ba, gamma)
-        fn = circle_local if self.dim == 2 else local_expansion
-        return fn(st.T, lam2_tensor_dgamma(st), u)
-
-
-def ellipticity(model, gamma, n_grid=None, polish=False) -> np.ndarray:
-    """E(gamma) = min_u lambda_min(Lambda_2(u)), shape (n_gamma,) for ``gamma`` (1-D).
-
-    ``polish=False``: the direction grid only (vectorised; an upper bound of E);
-    ``polish=True``: the global search, polished by Newton's method (exact E).
-    """
-    ba = bond_arrays(model)
-    g = np.atleast_1d(np.asarray(gamma, dtype=float))
-    if polish:
-        return np.array([min_over_sphere(state(ba, float(x)).T, n_grid).value for x in g])
-    d = model.dim
-    Ts = _Ellipticity(model).tensors(g).reshape(len(g), d * d, d * d)
-    return screen_min(_grid_outer(d, n_grid) @ Ts, d).min(axis=1)
-
-
-@lru_cache(maxsize=256)
-def rest_direction(model) -> SoftDirection:
-    """The global minimum of lambda_min(Lambda_2(u)) at rest (cached: the stability report and the yield point
-    both start from it)."""
-    return min_over_sphere(state(bond_arrays(model), 0.0).T)
-
-
-def _unstable_at_rest(model):
-    sd = rest_direction(model)
-    mode = {"k_direction": sd.u.tolist(), "polarisation": sd.polarisation.tolist(), "lambda_min": sd.value}
-    return UnstableAtRest("lattice", f"{model.label} is unstable at rest: lambda_min(Lambda_2) = {sd.value:.4g} "
-                                     f"along u = {np.round(sd.u, 6).tolist()} (polarisation "
-                                     f"{np.round(sd.polarisation, 6).tolist()})", mode)
-
-
 # ------------------------------------------------------------------------------------------ error bound
 def error_bound(ba, st, sd, dE) -> float:
     """Relative error bound of a float64 root gamma_c of E from the float64 errors there.
@@ -314,8 +192,9 @@ def _scan(E, model):
     1e-12 of the stiffness: UnstableAtRest). Strains certified stable need no search: in 3D by Weyl's
     inequality, which bounds |E(gamma) - E(0)| by the norm of T(gamma) - T(0) as a d^2 x d^2 matrix
     (lambda_min(Lambda_2(u)) changes by at most ||Delta Lambda_2(u)|| <= ||Delta T||_F for unit u); in 2D by
-    the trigonometric bounds of det Lambda_2 and tr Lambda_2 over all directions. The rest is screened in
-    batches (:meth:`_Ellipticity.screen_tensors`) up to the first E <= 0.
+    the trigonometric bounds of det Lambda_2 and tr Lambda_2 over all directions, and certified unstable by
+    det < 0 along one of 128 directions (:func:`~yieldphonon.numeric.yield_2d.scan_2d`). The rest is screened in batches
+    (:meth:`~yieldphonon.numeric.ellipticity.Ellipticity.screen_tensors`) up to the first E <= 0.
     """
     s = model.sense
     grid = s * scan_strains(model)
@@ -326,35 +205,11 @@ def _scan(E, model):
     vals = np.full(len(grid), np.nan)
     dirs = np.zeros((len(grid), d))
     if d == 2:
-        # det Lambda_2(phi) >= d0 - |(d1, d2)| - |(d3, d4)| and tr >= t0 - |(t1, t2)|: both > 0 certify E > 0
-        # (rigorously, and tighter than Weyl's bound); the rest, with the rest state, in one exact batch
-        X = circle_coefficients(Ts)
-        dc = _det_trig(X)
-        tr = X[:, :, 0, 0] + X[:, :, 1, 1]  # tr Lambda_2 = tr A + tr B cos phi + tr C sin phi
-        tr0 = tr[:, 0]
-        tr_min = tr0 - np.hypot(tr[:, 1], tr[:, 2])
-        lb = dc[:, 0] - np.hypot(dc[:, 1], dc[:, 2]) - np.hypot(dc[:, 3], dc[:, 4])
-        certified = (lb > 0) & (tr_min > 0)
-        vals[certified] = lb[certified] / tr0[certified]  # lower bounds of E (lambda_min >= det / tr)
-        todo = np.nonzero(~certified)[0]
-        first = todo[0] if todo.size else len(grid)
-        todo = sorted_set([0], todo, [first - 1] if first > 1 else []).astype(int)
-        j0, size = 0, 5
-        while j0 < len(todo):  # exact, in batches growing from 5 (the rest state, then the first uncertified ones)
-            idx = todo[j0:j0 + size]
-            vals[idx], dirs[idx] = E.screen_tensors(Tf[idx])
-            if j0 == 0 and not vals[0] > 1e-12 * E.scale0:
-                raise _unstable_at_rest(model)
-            neg = np.nonzero(vals[idx] <= 0)[0]
-            if neg.size:
-                return grid, (vals, dirs), int(idx[neg[0]])
-            j0, size = j0 + size, 2 * size
-        raise NoYieldError("gamma", f"no long-wave softening of {model.label} for |gamma| <= {model.gamma_max:g} "
-                                    f"(min over directions of lambda_min(Lambda_2) stays > 0)")
+        return scan_2d(E, model, grid, Ts, Tf, vals, dirs)
     rest = E.at(0.0)
     vals[0], dirs[0] = rest.value, rest.u
     if not vals[0] > 1e-12 * E.scale0:
-        raise _unstable_at_rest(model)
+        raise unstable_at_rest(model)
     dT = np.sqrt(np.einsum("gij,gij->g", Tf - Tf[0], Tf - Tf[0]))
     certified = dT < vals[0] * (1 - 1e-9)
     certified[0] = True
@@ -381,24 +236,26 @@ def _bracket(E, model, grid, screened, i):
     polished direction, so E <= it <= 0 there for certain; the lower end is searched again with the full grid
     (a valley the coarse screen missed would put the first crossing earlier: then step back).
     """
-    vals, dirs = screened
-    hi = _Point(float(grid[i]), float(vals[i]), u=dirs[i])
-    if E.dim == 2:  # exact values at both ends (the scan screens the strain before the first uncertified one)
-        return _Point(float(grid[i - 1]), float(vals[i - 1]), u=dirs[i - 1]), hi
+    vals, dirs = screened[:2]
+    hi = Point(float(grid[i]), float(vals[i]), u=dirs[i])
+    if E.dim == 2:  # E's sign for certain at both ends; its value where the scan screened exactly
+        exact = screened[2]
+        return (Point(float(grid[i - 1]), float(vals[i - 1]), u=dirs[i - 1], exact=bool(exact[i - 1])),
+                Point(float(grid[i]), float(vals[i]), u=dirs[i], exact=bool(exact[i])))
     j = i - 1
     lo = E.at(grid[j])
     while j > 0 and not lo.value > 0:  # the screen can miss a valley that the full search sees
         j -= 1
         hi, lo = lo, E.at(grid[j])
     if not lo.value > 0:
-        raise _unstable_at_rest(model)
+        raise unstable_at_rest(model)
     return lo, hi
 
 
 def _crossing(E, model, lo, hi):
     """Split the bracket at bond crossings: ('jump', crossing, before, after) or ('smooth', lo, hi)."""
     a, b = sorted((abs(lo.gamma), abs(hi.gamma)))
-    inside = [c for c in cutoff_crossings(E.ba, model.sense, model.gamma_max) if a < c[0] <= b]
+    inside = [c for c in E.crossings if a < c[0] <= b]
     s = model.sense
     tiny = np.finfo(float).tiny
     for gb, bonds, opens in simultaneous_crossings(inside):
@@ -422,7 +279,7 @@ def _root(E, lo, hi):
     :func:`~yieldphonon.numeric.roots.bracketed_root` with dE/dgamma (Hellmann-Feynman), the global search at
     every strain it evaluates.
     """
-    def f(g) -> tuple[float, _Point]:
+    def f(g) -> tuple[float, Point]:
         p = E.at(g)
         return p.value, p
 
@@ -481,13 +338,16 @@ def _step_tol(rtol):
 
 
 def _solve(E, model, lo, hi, rtol=1e-12):
-    """The root point in the bracket: joint Newton from the softer end's valley, checked globally; else :func:`_root`."""
+    """The root point in the bracket: in 2D from E sampled inside it (:func:`~yieldphonon.numeric.yield_2d.sampled_root`); else (or if that
+    leaves a residual) joint Newton from the softer end's valley, checked globally; else :func:`_root`."""
+    if E.dim == 2:
+        p, (lo, hi) = sampled_root(E, lo, hi, rtol)
+        if p is not None:
+            return p
     out = _joint_newton(E, lo, hi, hi.u, step_tol=_step_tol(rtol))
     if out is not None:
         p = E.at(out[0])
-        tol = 64 * EPS * E.scale0
-        if rtol > 1e-10:  # a residual that moves the root by at most rtol / 16 (the bracket's slope)
-            tol = max(tol, abs(hi.value - lo.value) / abs(hi.gamma - lo.gamma) * abs(p.gamma) * rtol / 16)
+        tol = residual_tol(E, lo, hi, p.gamma, rtol)
         if abs(p.value) <= tol and abs(float(p.sd.u @ out[1])) > 1 - 1e-6:
             return p
         if p.value < -tol:  # another valley is lower there: the first crossing lies before it
@@ -535,7 +395,7 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
         raise ParameterError("rtol", f"must be in (0, 1), got {rtol!r}")
     if digits is not None:
         digits = check_int("digits", digits, minimum=16, maximum=400)
-    E = _Ellipticity(model)
+    E = Ellipticity(model)
     grid, screened, i = _scan(E, model)
     lo, hi = _bracket(E, model, grid, screened, i)
     split = _crossing(E, model, lo, hi)

@@ -1,0 +1,226 @@
+r"""The 2D continuum yield strain exactly and fast: E's sign for certain on the strain scan from bounds, and the
+root from E sampled inside the final bracket (eqmain:lambda_0).
+
+In 2D, det Lambda_2(phi) (phi = 2 theta) is a trigonometric polynomial of degree 2 in phi, d0 + Re(q1 z + q2 z^2)
+with z = e^{i phi}: bounds of its minimum over phi decide E's sign at most scan strains without a root
+finder (:func:`sign_bounds`, :func:`scan_2d`), and where the scan leaves a bracket, E sampled at Chebyshev
+points inside it (one exact batch) gives the root by interpolation (:func:`sampled_root`), in the variable in
+which E is smooth when a Hertz-like contact opens just past the bracket (:func:`_opening_variable`). Every
+strain a decision rests on is evaluated by the exact global search
+(:func:`~yieldphonon.numeric.longwave.circle_minima`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from yieldphonon.errors import ConvergenceError, NoYieldError
+from yieldphonon.numeric.ellipticity import Point, residual_tol, unstable_at_rest
+from yieldphonon.numeric.geometry import geometry, sorted_set
+from yieldphonon.numeric.longwave import _det_trig, circle_coefficients
+from yieldphonon.numeric.roots import bracketed_root
+
+__all__ = ["sign_bounds", "scan_2d", "sampled_root", "INTERP_NODES"]
+
+_N_PHI = 128
+_PHI_GRID = np.linspace(0.0, 2 * np.pi, _N_PHI, endpoint=False)
+_TRIG_GRID = np.stack([np.ones(_N_PHI), np.cos(_PHI_GRID), np.sin(_PHI_GRID), np.cos(2 * _PHI_GRID),
+                       np.sin(2 * _PHI_GRID)])
+"""(5, 128): det Lambda_2 at 128 directions (phi = 2 theta, spacing Delta) from its trigonometric coefficients."""
+_GRID_GAP = (2 * np.pi / _N_PHI) ** 2 / 8 * (1 + 1e-9)
+"""Delta^2 / 8: min over phi of det >= its minimum on the grid - Delta^2 / 8 max |det''| (a minimiser lies within
+Delta / 2 of a grid point, where det' = 0), with |det''| <= |q1| + 4 |q2| (det = d0 + Re(q1 z + q2 z^2))."""
+
+
+def sign_bounds(Ts) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """E's sign for certain from bounds, for 2D tensors T (n, 2, 2, 2, 2) (no root finding).
+
+    Returns (positive, negative, lower, marker, u), each (n,) but ``u`` (n, 2): ``positive`` where E > 0 for
+    certain, ``lower`` = (a lower bound of min det) / (the largest tr) there, a lower bound of E (lambda_min >=
+    det / tr for a positive definite 2 x 2 matrix);
+    ``negative`` where E < 0 for certain, ``marker`` = (det along the lowest of 128 directions) / |tr0| there,
+    a number < 0 that carries E's sign (not a bound of its value); ``u`` that direction. NaN elsewhere.
+    The bounds: with q1 = (d1, d2), q2 = (d3, d4) and Delta^2 / 8 = :data:`_GRID_GAP`,
+
+        min over phi of det >= max(d0 - |q1| - |q2|, min of det on the grid - Delta^2 / 8 (|q1| + 4 |q2|))
+
+    and tr >= t0 - |(t1, t2)|: both > 0 certify E > 0; det < 0 along a direction gives Lambda_2 a negative
+    eigenvalue there.
+    """
+    X = circle_coefficients(Ts)
+    dc = _det_trig(X)
+    tr = X[:, :, 0, 0] + X[:, :, 1, 1]  # tr Lambda_2 = tr A + tr B cos phi + tr C sin phi
+    tr0 = tr[:, 0]
+    tr_amp = np.hypot(tr[:, 1], tr[:, 2])
+    tr_min = tr0 - tr_amp
+    a1, a2 = np.hypot(dc[:, 1], dc[:, 2]), np.hypot(dc[:, 3], dc[:, 4])
+    on_grid = dc @ _TRIG_GRID
+    k = np.argmin(on_grid, axis=1)
+    ub = on_grid[np.arange(len(dc)), k]
+    lb = np.maximum(dc[:, 0] - a1 - a2, ub - _GRID_GAP * (a1 + 4 * a2))
+    positive = (lb > 0) & (tr_min > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lower = np.where(positive, lb / (tr0 + tr_amp), np.nan)
+        marker = np.where(ub < 0, ub / np.abs(tr0), np.nan)
+    th = 0.5 * _PHI_GRID[k]
+    return positive, ub < 0, lower, marker, np.stack([np.cos(th), np.sin(th)], -1)
+
+
+def scan_2d(E, model, grid, Ts, Tf, vals, dirs):
+    """The 2D strain scan of :func:`~yieldphonon.numeric.yielding._scan`: (grid, (vals, dirs, exact), i).
+
+    E's sign for certain at every scan strain from :func:`sign_bounds`. The strain before the first
+    certain-negative one is the bracket's lower end unless an uncertain strain precedes it: those (and the
+    rest state, unless certified with a margin) are screened exactly, in batches growing from 5. ``exact``
+    marks the strains whose ``vals`` are E itself; the others carry E's sign only, and the root solve
+    evaluates them again (:func:`sampled_root`).
+    """
+    certified, negative, lower, marker, dirs[:] = sign_bounds(Ts)
+    vals[certified] = lower[certified]
+    vals[negative] = marker[negative]
+    exact = np.zeros(len(grid), dtype=bool)
+    if negative[0]:
+        raise unstable_at_rest(model)
+    neg = np.nonzero(negative)[0]
+    first_neg = int(neg[0]) if neg.size else len(grid)
+    todo = np.nonzero(~certified[:first_neg] & ~negative[:first_neg])[0]
+    if not (certified[0] and vals[0] > 1e-12 * E.scale0):
+        todo = sorted_set([0], todo).astype(int)
+    j0, size = 0, 5
+    while j0 < len(todo):  # exact, in batches growing from 5
+        idx = todo[j0:j0 + size]
+        vals[idx], dirs[idx] = E.screen_tensors(Tf[idx])
+        exact[idx] = True
+        if idx[0] == 0 and not vals[0] > 1e-12 * E.scale0:
+            raise unstable_at_rest(model)
+        hit = np.nonzero(vals[idx] <= 0)[0]
+        if hit.size:
+            return grid, (vals, dirs, exact), int(idx[hit[0]])
+        j0, size = j0 + size, 2 * size
+    if first_neg < len(grid):
+        return grid, (vals, dirs, exact), first_neg
+    raise NoYieldError("gamma", f"no long-wave softening of {model.label} for |gamma| <= {model.gamma_max:g} "
+                                f"(min over directions of lambda_min(Lambda_2) stays > 0)")
+
+
+INTERP_NODES = 8
+"""2D: strains sampled inside the final bracket (Chebyshev points, one exact batch) before the root is interpolated."""
+
+
+def _same_valley(p, q) -> bool:
+    """Whether two sampled points' soft directions agree (+-u is one direction): E is smooth between them."""
+    return p.u is not None and q.u is not None and abs(float(np.dot(p.u, q.u))) > 0.99
+
+
+def _barycentric(x):
+    """The interpolating polynomials on the abscissae ``x``: a callable (f, y) -> (p(y), p'(y)) for the values f_i
+    at x_i (barycentric form, x scaled to [0, 1]; p' = sum_i w_i (p - f_i) / (y - x_i)^2 / sum_i w_i / (y - x_i))."""
+    x0, sc = x[0], x[-1] - x[0]
+    t = [(xi - x0) / sc for xi in x]
+    w = [1.0 / math.prod(ti - tj for j, tj in enumerate(t) if j != i) for i, ti in enumerate(t)]
+
+    def poly(f, y) -> tuple[float, float]:
+        y = (y - x0) / sc
+        num = den = 0.0
+        for ti, fi, wi in zip(t, f, w):
+            if y == ti:
+                return fi, math.nan
+            c = wi / (y - ti)
+            num += c * fi
+            den += c
+        p = num / den
+        dp = sum(wi * (p - fi) / (y - ti) ** 2 for ti, fi, wi in zip(t, f, w)) / den
+        return p, dp / sc
+
+    return poly
+
+
+def _opening_variable(E, lo, hi, gammas):
+    """The abscissa in which E is smooth up to a contact about to open just past the bracket: xi_b^(1/q).
+
+    Near the opening of bond b (gap xi_b -> 0 at gamma_b, beyond ``hi`` by less than the bracket's width) a
+    power-law contact of exponent alpha = p/q adds xi_b^(alpha - 1) to the stiffness: E is analytic in
+    x = xi_b^(1/q) (gamma is, as xi_b is analytic in gamma), not in gamma (a square root for Hertz). Returns
+    x at ``gammas``, or None (no such opening, or not a rational power-law contact): interpolate in gamma.
+    """
+    pot = E.model.potential
+    if not (pot.is_contact and pot.exponent is not None):
+        return None
+    a, b = abs(lo.gamma), abs(hi.gamma)
+    near = [c for c in E.crossings if c[2] and b <= c[0] < b + (b - a)]
+    if not near:
+        return None
+    _, _, xi, _ = geometry(E.ba, np.asarray(gammas))
+    xb = xi[:, min(near, key=lambda c: c[0])[1]]
+    if not np.all(xb > 0):
+        return None
+    return xb ** (1.0 / pot.exponent.denominator)
+
+
+def _polynomial_root(pts, a, b, x=None) -> float:
+    """The strain in (a, b) where the polynomial through the samples ``pts`` vanishes.
+
+    Interpolated in ``x`` (one abscissa per sample; default the strain), the root found there by
+    :func:`~yieldphonon.numeric.roots.bracketed_root` (Newton steps on it) and carried back to the strain by the
+    polynomial gamma(x) through the same samples.
+    """
+    gs = [q.gamma for q in pts]
+    x = gs if x is None else list(x)
+    poly = _barycentric(x)
+    f = [q.value for q in pts]
+    ia, ib = pts.index(a), pts.index(b)
+    xr = bracketed_root(lambda y: poly(f, y), x[ia], x[ib], a.value, b.value, derivative=lambda _, d: d,
+                        method="interpolated root")[0]
+    return xr if x is gs else poly(gs, xr)[0]
+
+
+def sampled_root(E, lo, hi, rtol):
+    """2D: (the root point, or None; the narrowed bracket (lo, hi)) from E sampled inside the bracket.
+
+    How it works: E at :data:`INTERP_NODES` Chebyshev points between the ends in one exact batch (the global
+    search at every one: :func:`~yieldphonon.numeric.longwave.circle_min_lambda`); the first sign change
+    among them narrows the bracket (a crossing and a recrossing inside the old one would show here). The
+    root is interpolated (the polynomial through the run of samples in one valley around the sign change,
+    in the variable of :func:`_opening_variable` where a contact opens just past the bracket; the secant
+    if the ends' valleys differ) and E evaluated there by the full search: it is the root if its residual is
+    within :func:`~yieldphonon.numeric.ellipticity.residual_tol`; else it narrows the bracket, and one Newton
+    step from it is tried the same way (None: the caller's joint Newton takes the narrowed bracket).
+    """
+    t = 0.5 * (1 - np.cos(np.pi * (2 * np.arange(INTERP_NODES) + 1) / (2 * INTERP_NODES)))
+    t = np.concatenate([[0.0] if not lo.exact else [], t, [1.0] if not hi.exact else []])
+    nodes = lo.gamma + t * (hi.gamma - lo.gamma)
+    d = E.dim
+    vals, dirs = E.screen_tensors(E.tensors(nodes).reshape(len(nodes), d * d, d * d))
+    pts = [Point(float(g), float(v), u=u) for g, v, u in zip(nodes, vals, dirs)]
+    pts = ([lo] if lo.exact else []) + pts + ([hi] if hi.exact else [])
+    lo, hi = pts[0], pts[-1]
+    if not lo.value > 0 >= hi.value:  # the scan's bounds certify both signs: a failure here is a bug, not a result
+        raise ConvergenceError("continuum yield", f"the bracket [{lo.gamma:.17g}, {hi.gamma:.17g}] has no sign "
+                                                  f"change when evaluated exactly ({lo.value:.3g}, {hi.value:.3g})")
+    j = next(i for i, q in enumerate(pts) if not q.value > 0)  # hi.value <= 0: there is one
+    a, b = pts[j - 1], pts[j]
+    if b.value == 0:
+        return E.at(b.gamma), (a, b)
+    lo_i, hi_i = j - 1, j  # the run of samples around the sign change in one valley (the soft direction continuous)
+    while lo_i > 0 and _same_valley(pts[lo_i - 1], pts[lo_i]):
+        lo_i -= 1
+    while hi_i < len(pts) - 1 and _same_valley(pts[hi_i], pts[hi_i + 1]):
+        hi_i += 1
+    g = math.nan
+    if _same_valley(a, b):
+        run = pts[lo_i:hi_i + 1]
+        x = _opening_variable(E, lo, hi, [q.gamma for q in run])
+        g = _polynomial_root(run, a, b, x)
+    if not min(a.gamma, b.gamma) < g < max(a.gamma, b.gamma):
+        g = a.gamma - a.value * (b.gamma - a.gamma) / (b.value - a.value)
+    for _ in range(2):  # the interpolated strain, then one Newton step from it (dE/dgamma by Hellmann-Feynman)
+        p = E.at(g)
+        if abs(p.value) <= residual_tol(E, lo, hi, p.gamma, rtol):
+            return p, (a, b)
+        a, b = (p, b) if p.value > 0 else (a, p)
+        g = p.gamma - p.value / E.slope(p)
+        if not min(a.gamma, b.gamma) < g < max(a.gamma, b.gamma):
+            break
+    return None, (a, b)
