@@ -41,9 +41,10 @@ def timed(fn, args):
 
 
 def reference():
+    """(wall ms, CPU ms) of the reference workload, medians of 5."""
     M = np.random.default_rng(0).standard_normal((100000, 3, 3))
     M = M + M.transpose(0, 2, 1)
-    return timed(lambda _: np.linalg.eigvalsh(M), range(5))[0]
+    return timed(lambda _: np.linalg.eigvalsh(M), range(5))
 
 
 def whole(cmd, repeat):
@@ -91,19 +92,24 @@ def main(argv=None):
     import yieldphonon as yp
     from yieldphonon.sweep.systems import shear_direction, system_orientation, triangle_normals
 
-    ref = reference()
-    scale = ref / REFERENCE_MS
+    ref, ref_cpu = reference()
+    scale, scale_cpu = ref / REFERENCE_MS, ref_cpu / REFERENCE_MS
     rows = []
 
     def row(name, ms, goal_ms=None):
         wall, cpu = ms
-        g = "" if goal_ms is None else f"{goal_ms * scale:9.1f}   {wall / (goal_ms * scale):5.2f}"
+        g = "" if goal_ms is None else (f"{goal_ms * scale:9.1f}   {wall / (goal_ms * scale):5.2f}"
+                                        f"   {cpu / (goal_ms * scale_cpu):5.2f}")
         rows.append(f"  {name:<52} {wall:9.2f} {cpu:9.2f}   {g}")
 
     cy = yp.continuum_yield
     cy(yp.Model("triangular", "hertz", h=0.05))
-    row("2D continuum gamma_c (rtol 1e-8)", timed(lambda h: cy(yp.Model("triangular", "hertz", h=h), rtol=1e-8),
-                                                  [0.0501 + 1e-4 * i for i in range(4 * n)]), 1.0)
+    row("2D continuum gamma_c (rtol 1e-8), h near 0.05", timed(lambda h: cy(yp.Model("triangular", "hertz", h=h),
+                                                                              rtol=1e-8),
+                                                                [0.0501 + 1e-4 * i for i in range(4 * n)]), 1.0)
+    row("2D continuum gamma_c (rtol 1e-8), h 1e-6..0.3, both senses",
+        timed(lambda i: cy(yp.Model("triangular", "hertz", h=10 ** (-6 + 5.5 * (i % 12) / 11) * (1 + 1e-6 * i),
+                                    sense=("positive", "negative")[i % 2]), rtol=1e-8), range(max(24, 4 * n))), 1.0)
     for o in ORIENTATIONS:
         cy(yp.Model("fcc", "hertz", h=0.04, orientation=o), rtol=1e-8)
     row("fcc long-wave gamma_c (rtol 1e-8), README orientations",
@@ -125,8 +131,9 @@ def main(argv=None):
                                                orientation=ORIENTATIONS[0])), range(max(3, n)))
     row("fcc stability, a user Hertz potential", tu)
     row("fcc stability, the built-in hertz (same model)", tb)
-    print(f"reference workload {ref:.0f} ms in this run (63 ms quiet): goals scaled x{scale:.2f}\n")
-    print(f"  {'median per point':<52} {'wall ms':>9} {'CPU ms':>9}   {'goal ms':>9}  {'ratio':>5}")
+    print(f"reference workload {ref:.0f} ms wall, {ref_cpu:.0f} ms CPU in this run (63 ms quiet): goals scaled "
+          f"x{scale:.2f} (wall), x{scale_cpu:.2f} (CPU: the ratio a noisy machine distorts least)\n")
+    print(f"  {'median per point':<52} {'wall ms':>9} {'CPU ms':>9}   {'goal ms':>9}  {'ratio':>5}  {'CPU ratio':>5}")
     print("\n".join(rows))
     print(f"  user / built-in potential (wall): {tu[0] / tb[0]:.2f} (goal <= 2)")
     if a.quick:

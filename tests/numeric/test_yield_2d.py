@@ -41,7 +41,7 @@ def test_scan_signs_are_certain_where_the_bounds_say_so(lattice, pot, h, sense):
     assert np.all(exact[positive] > 0), grid[positive & ~(exact > 0)]
     assert np.all(exact[negative] < 0), grid[negative & ~(exact < 0)]
     assert np.all(lower[positive] <= exact[positive] * (1 + 1e-12) + 1e-15)  # a lower bound of E
-    assert np.all(marker[negative] < 0) and np.allclose(np.linalg.norm(u, axis=1), 1)
+    assert np.all(marker[negative] < 0) and np.allclose(np.linalg.norm(u[negative], axis=1), 1)
     assert np.count_nonzero(~positive & ~negative) <= 0.2 * len(grid)
 
 
@@ -94,11 +94,12 @@ def test_interpolation_in_the_opening_variable_is_what_makes_the_sample_root_exa
     lo, hi = _bracket(E, m, grid, screened, i)
     t = 0.5 * (1 - np.cos(np.pi * (2 * np.arange(10) + 1) / 20))
     nodes = lo.gamma + t * (hi.gamma - lo.gamma)
-    vals, dirs = E.screen_tensors(E.tensors(nodes).reshape(len(nodes), 4, 4))
+    T, xi = E.tensors(nodes, gaps=True)
+    vals, dirs = E.screen_tensors(T.reshape(len(nodes), 4, 4))
     pts = [Point(float(g), float(v), u=u) for g, v, u in zip(nodes, vals, dirs)]
     j = next(k for k, q in enumerate(pts) if not q.value > 0)
     a, b = pts[j - 1], pts[j]
-    x = yield_2d._opening_variable(E, pts[0], pts[-1], nodes)
+    x = yield_2d._opening_variable(E, lo, hi, xi)
     assert x is not None
     in_gamma = yield_2d._polynomial_root(pts, a, b)
     in_x = yield_2d._polynomial_root(pts, a, b, x)

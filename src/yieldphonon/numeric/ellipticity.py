@@ -80,12 +80,13 @@ class Ellipticity:
         d = self.dim
         self._scale0 = float(np.abs(_grid_outer(d, 90 if d == 3 else 36) @ T0.reshape(d * d, d * d)).max())
 
-    def tensors(self, gammas) -> np.ndarray:
-        """T at strains ``gammas`` (n,), shape (n, d, d, d, d)."""
+    def tensors(self, gammas, gaps=False):
+        """T at strains ``gammas`` (n,), shape (n, d, d, d, d); with ``gaps``, (T, the bond gaps xi (n, nb))."""
         R, r, xi, _ = geometry(self.ba, gammas)
         _, dphi, ddphi, _ = self.ba.pair(xi)
         K = blocks_from(R, r, np.asarray(dphi), np.asarray(ddphi))
-        return lam2_tensor(R, K)
+        T = lam2_tensor(R, K)
+        return (T, xi) if gaps else T
 
     def screen_tensors(self, Tf) -> tuple[np.ndarray, np.ndarray]:
         """(E, u) for a stack of flattened tensors (n, d*d, d*d): exact in 2D, polished on the coarse grid in 3D."""

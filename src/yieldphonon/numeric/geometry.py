@@ -198,6 +198,18 @@ def cutoff_crossings(ba: BondArrays, sense=1, gamma_max=None) -> list[tuple[Any,
         |gamma| of the crossing (float or mpf), the bond's index, and whether the
         bond leaves (True) or enters its cutoff there.
     """
+    if ba.precise:  # at the working precision of the caller: not cached
+        return _crossings(ba, sense, gamma_max)
+    return list(_crossings_float(ba, sense, gamma_max))
+
+
+@lru_cache(maxsize=256)
+def _crossings_float(ba, sense, gamma_max) -> tuple:
+    """:func:`cutoff_crossings` of float64 bond arrays, cached (the scan grid and the solver both ask)."""
+    return tuple(_crossings(ba, sense, gamma_max))
+
+
+def _crossings(ba, sense, gamma_max) -> list[tuple[Any, int, bool]]:
     out = []
     for b in range(len(ba.lin)):
         an = ba.a * ba.norm[b]

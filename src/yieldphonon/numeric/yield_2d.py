@@ -18,11 +18,11 @@ import numpy as np
 
 from yieldphonon.errors import ConvergenceError, NoYieldError
 from yieldphonon.numeric.ellipticity import Point, residual_tol, unstable_at_rest
-from yieldphonon.numeric.geometry import geometry, sorted_set
+from yieldphonon.numeric.geometry import sorted_set
 from yieldphonon.numeric.longwave import _det_trig, circle_coefficients
 from yieldphonon.numeric.roots import bracketed_root
 
-__all__ = ["sign_bounds", "scan_2d", "sampled_root", "INTERP_NODES"]
+__all__ = ["sign_bounds", "scan_2d", "sampled_root", "INTERP_NODES", "INTERP_NODES_LOOSE"]
 
 _N_PHI = 128
 _PHI_GRID = np.linspace(0.0, 2 * np.pi, _N_PHI, endpoint=False)
@@ -41,7 +41,8 @@ def sign_bounds(Ts) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.
     certain, ``lower`` = (a lower bound of min det) / (the largest tr) there, a lower bound of E (lambda_min >=
     det / tr for a positive definite 2 x 2 matrix);
     ``negative`` where E < 0 for certain, ``marker`` = (det along the lowest of 128 directions) / |tr0| there,
-    a number < 0 that carries E's sign (not a bound of its value); ``u`` that direction. NaN elsewhere.
+    a number < 0 that carries E's sign (not a bound of its value); ``u`` that direction where the directions
+    were needed. NaN elsewhere.
     The bounds: with q1 = (d1, d2), q2 = (d3, d4) and Delta^2 / 8 = :data:`_GRID_GAP`,
 
         min over phi of det >= max(d0 - |q1| - |q2|, min of det on the grid - Delta^2 / 8 (|q1| + 4 |q2|))
@@ -56,16 +57,23 @@ def sign_bounds(Ts) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.
     tr_amp = np.hypot(tr[:, 1], tr[:, 2])
     tr_min = tr0 - tr_amp
     a1, a2 = np.hypot(dc[:, 1], dc[:, 2]), np.hypot(dc[:, 3], dc[:, 4])
-    on_grid = dc @ _TRIG_GRID
-    k = np.argmin(on_grid, axis=1)
-    ub = on_grid[np.arange(len(dc)), k]
-    lb = np.maximum(dc[:, 0] - a1 - a2, ub - _GRID_GAP * (a1 + 4 * a2))
+    lb = dc[:, 0] - a1 - a2
+    ub = np.full(len(dc), np.inf)
+    u = np.full((len(dc), 2), np.nan)
+    rest = np.nonzero(~(lb > 0))[0]  # the directions only where the trigonometric bound leaves the sign open
+    if rest.size:
+        on_grid = dc[rest] @ _TRIG_GRID
+        k = np.argmin(on_grid, axis=1)
+        ub[rest] = on_grid[np.arange(len(rest)), k]
+        lb[rest] = np.maximum(lb[rest], ub[rest] - _GRID_GAP * (a1[rest] + 4 * a2[rest]))
+        th = 0.5 * _PHI_GRID[k]
+        u[rest, 0], u[rest, 1] = np.cos(th), np.sin(th)
     positive = (lb > 0) & (tr_min > 0)
+    negative = ub < 0
     with np.errstate(divide="ignore", invalid="ignore"):
         lower = np.where(positive, lb / (tr0 + tr_amp), np.nan)
-        marker = np.where(ub < 0, ub / np.abs(tr0), np.nan)
-    th = 0.5 * _PHI_GRID[k]
-    return positive, ub < 0, lower, marker, np.stack([np.cos(th), np.sin(th)], -1)
+        marker = np.where(negative, ub / np.abs(tr0), np.nan)
+    return positive, negative, lower, marker, u
 
 
 def scan_2d(E, model, grid, Ts, Tf, vals, dirs):
@@ -106,7 +114,9 @@ def scan_2d(E, model, grid, Ts, Tf, vals, dirs):
 
 
 INTERP_NODES = 8
-"""2D: strains sampled inside the final bracket (Chebyshev points, one exact batch) before the root is interpolated."""
+"""2D: strains sampled inside the final bracket (Chebyshev points, one exact batch, with both ends) before the
+root is interpolated; :data:`INTERP_NODES_LOOSE` for rtol > 1e-10 (their interpolant is within ~1e-12 there)."""
+INTERP_NODES_LOOSE = 6
 
 
 def _same_valley(p, q) -> bool:
@@ -137,13 +147,14 @@ def _barycentric(x):
     return poly
 
 
-def _opening_variable(E, lo, hi, gammas):
+def _opening_variable(E, lo, hi, xi):
     """The abscissa in which E is smooth up to a contact about to open just past the bracket: xi_b^(1/q).
 
     Near the opening of bond b (gap xi_b -> 0 at gamma_b, beyond ``hi`` by less than the bracket's width) a
     power-law contact of exponent alpha = p/q adds xi_b^(alpha - 1) to the stiffness: E is analytic in
     x = xi_b^(1/q) (gamma is, as xi_b is analytic in gamma), not in gamma (a square root for Hertz). Returns
-    x at ``gammas``, or None (no such opening, or not a rational power-law contact): interpolate in gamma.
+    x from the gaps ``xi`` (n, nb) of the samples, or None (no such opening, or not a rational power-law
+    contact): interpolate in gamma.
     """
     pot = E.model.potential
     if not (pot.is_contact and pot.exponent is not None):
@@ -152,7 +163,6 @@ def _opening_variable(E, lo, hi, gammas):
     near = [c for c in E.crossings if c[2] and b <= c[0] < b + (b - a)]
     if not near:
         return None
-    _, _, xi, _ = geometry(E.ba, np.asarray(gammas))
     xb = xi[:, min(near, key=lambda c: c[0])[1]]
     if not np.all(xb > 0):
         return None
@@ -179,8 +189,9 @@ def _polynomial_root(pts, a, b, x=None) -> float:
 def sampled_root(E, lo, hi, rtol):
     """2D: (the root point, or None; the narrowed bracket (lo, hi)) from E sampled inside the bracket.
 
-    How it works: E at :data:`INTERP_NODES` Chebyshev points between the ends in one exact batch (the global
-    search at every one: :func:`~yieldphonon.numeric.longwave.circle_min_lambda`); the first sign change
+    How it works: E at :data:`INTERP_NODES` Chebyshev points between the ends (and at an end the scan knows
+    only by its sign) in one exact batch (the global search at every one:
+    :func:`~yieldphonon.numeric.longwave.circle_min_lambda`); the first sign change
     among them narrows the bracket (a crossing and a recrossing inside the old one would show here). The
     root is interpolated (the polynomial through the run of samples in one valley around the sign change,
     in the variable of :func:`_opening_variable` where a contact opens just past the bracket; the secant
@@ -188,13 +199,19 @@ def sampled_root(E, lo, hi, rtol):
     within :func:`~yieldphonon.numeric.ellipticity.residual_tol`; else it narrows the bracket, and one Newton
     step from it is tried the same way (None: the caller's joint Newton takes the narrowed bracket).
     """
-    t = 0.5 * (1 - np.cos(np.pi * (2 * np.arange(INTERP_NODES) + 1) / (2 * INTERP_NODES)))
-    t = np.concatenate([[0.0] if not lo.exact else [], t, [1.0] if not hi.exact else []])
+    n = INTERP_NODES if rtol <= 1e-10 else INTERP_NODES_LOOSE
+    t = np.concatenate([[0.0], 0.5 * (1 - np.cos(np.pi * (2 * np.arange(n) + 1) / (2 * n))), [1.0]])
     nodes = lo.gamma + t * (hi.gamma - lo.gamma)
+    nodes[0], nodes[-1] = lo.gamma, hi.gamma
     d = E.dim
-    vals, dirs = E.screen_tensors(E.tensors(nodes).reshape(len(nodes), d * d, d * d))
+    T, xi = E.tensors(nodes, gaps=True)
+    vals, dirs = E.screen_tensors(T.reshape(len(nodes), d * d, d * d))
     pts = [Point(float(g), float(v), u=u) for g, v, u in zip(nodes, vals, dirs)]
-    pts = ([lo] if lo.exact else []) + pts + ([hi] if hi.exact else [])
+    for i, end in ((0, lo), (-1, hi)):  # an end known exactly stays (a crossing's one-sided state, from E.at)
+        if end.exact:
+            pts[i] = end
+            if end.st is not None:
+                xi[i] = end.st.xi
     lo, hi = pts[0], pts[-1]
     if not lo.value > 0 >= hi.value:  # the scan's bounds certify both signs: a failure here is a bug, not a result
         raise ConvergenceError("continuum yield", f"the bracket [{lo.gamma:.17g}, {hi.gamma:.17g}] has no sign "
@@ -211,8 +228,7 @@ def sampled_root(E, lo, hi, rtol):
     g = math.nan
     if _same_valley(a, b):
         run = pts[lo_i:hi_i + 1]
-        x = _opening_variable(E, lo, hi, [q.gamma for q in run])
-        g = _polynomial_root(run, a, b, x)
+        g = _polynomial_root(run, a, b, _opening_variable(E, lo, hi, xi[lo_i:hi_i + 1]))
     if not min(a.gamma, b.gamma) < g < max(a.gamma, b.gamma):
         g = a.gamma - a.value * (b.gamma - a.gamma) / (b.value - a.value)
     for _ in range(2):  # the interpolated strain, then one Newton step from it (dE/dgamma by Hellmann-Feynman)
