@@ -213,13 +213,14 @@ def model_from_args(args, **overrides):
         return Model(**kw)
 
 
-def add_strain_args(p, required=True, many=False):
-    """--gamma | --dgamma (one or comma-separated many) and --reference."""
+def add_strain_args(p, required=True, many=False, zero_dgamma=False):
+    """--gamma | --dgamma (one or comma-separated many) and --reference (``zero_dgamma``: --dgamma 0 is gamma_c)."""
     g = p.add_mutually_exclusive_group(required=required)
     typ = float_list if many else finite_float
     g.add_argument("--gamma", type=typ("--gamma", -2, 2), default=None, help="the strain itself (signed)")
-    g.add_argument("--dgamma", type=typ("--dgamma", 0, 2, **({} if many else {"open_lo": True})), default=None,
-                   help="distance below yield, gamma = gamma_c - s dgamma (s the loading sense)")
+    g.add_argument("--dgamma", type=typ("--dgamma", 0, 2, **({} if many or zero_dgamma else {"open_lo": True})),
+                   default=None, help="distance below yield, gamma = gamma_c - s dgamma (s the loading sense)"
+                                      + ("; 0: gamma_c itself (--method adaptive)" if zero_dgamma else ""))
     p.add_argument("--reference", choices=("continuum", "lattice"), default="continuum",
                    help="the gamma_c that --dgamma is measured from")
 

@@ -55,7 +55,7 @@ class Strain:
 
 
 def resolve_strain(model, gamma=None, dgamma=None, reference="continuum", cells=None, *,
-                   names=("gamma", "dgamma")) -> Strain:
+                   names=("gamma", "dgamma"), zero_ok=False) -> Strain:
     """Resolve exactly one of ``gamma`` and ``dgamma`` into a :class:`Strain`.
 
     Parameters
@@ -69,6 +69,8 @@ def resolve_strain(model, gamma=None, dgamma=None, reference="continuum", cells=
         The periodic crystal for ``reference="lattice"``.
     names : (str, str)
         Public names of the two parameters (CLI flags), for errors.
+    zero_ok : bool
+        Accept Delta_gamma = 0: gamma_c itself (for methods that hold there, e.g. the adaptive VDOS).
     """
     gname, dname = names
     if (gamma is None) == (dgamma is None):
@@ -91,8 +93,9 @@ def resolve_strain(model, gamma=None, dgamma=None, reference="continuum", cells=
                       EPS * abs(g), warnings)
     check_finite(dname, dgamma)
     dg = float(dgamma)
-    if not dg > 0:
-        raise ParameterError(dname, f"must be > 0 (the distance below yield; past yield give {gname}), got {dgamma!r}")
+    if not (dg > 0 or (zero_ok and dg == 0)):
+        raise ParameterError(dname, f"must be > {'= ' if zero_ok else ''}0 (the distance below yield; past yield give "
+                                    f"{gname}), got {dgamma!r}")
     gc = _gamma_c(model, reference, cells)
     if dg > abs(gc):
         raise ParameterError(dname, f"must be at most |gamma_c| = {abs(gc):.6g} (it is measured from the yield "

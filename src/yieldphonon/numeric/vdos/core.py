@@ -121,7 +121,8 @@ def _resolve_backend(backend, method, dim, k_points):
 
 @logged
 def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, omega_range=None, fit_range=None,
-         backend="auto", law=None, progress=None, chunk=None, half_zone=True, threads=None) -> VDOS:
+         backend="auto", law=None, progress=None, chunk=None, half_zone=True, threads=None, omega=None,
+         rtol=1e-6):
     """D(omega) of the periodic supercell ``cells`` of ``model`` at strain ``gamma`` (Fig. 3d, eqmain:analytical_vdos).
 
     Parameters
@@ -133,10 +134,14 @@ def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, ome
     cells : int, sequence of int or integer (d, d) matrix, optional
         The supercell (:func:`~yieldphonon.numeric.lattice.parse_cells`);
         default :data:`DEFAULT_CELLS`.
-    method : {"histogram", "triangle", "tetrahedron"}
+    method : {"histogram", "triangle", "tetrahedron", "adaptive"}
         ``histogram``: every mode counted in its bin (exact counts);
         ``triangle`` (2D) / ``tetrahedron`` (3D): the linear-simplex method
-        (smooth D from a coarse grid).
+        (smooth D from a coarse grid); ``adaptive``: N(< omega) and D(omega)
+        of the infinite crystal at the low frequencies ``omega``, by rays and
+        adaptive quadrature with error estimates
+        (:func:`~yieldphonon.numeric.vdos.adaptive.cumulative`; ``law`` there is
+        True/False, and it returns a :class:`~yieldphonon.numeric.vdos.adaptive.Cumulative`).
     bins : int
         Number of logarithmic bins, 2..1e6.
     omega_range : (float, float), optional
@@ -160,6 +165,10 @@ def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, ome
     threads : int, optional
         Threads of the NumPy histogram (default: the cores this process may use, at most 4; 1 inside a sweep,
         whose workers are the parallelism). The counts do not depend on it.
+    omega : sequence of float, optional
+        ``method="adaptive"`` only: the frequencies.
+    rtol : float
+        ``method="adaptive"`` only: the relative accuracy asked of each value.
 
     Returns
     -------
@@ -172,13 +181,27 @@ def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, ome
     >>> r.modes, r.negative_modes, round(r.integral, 12)
     (8190, 0, 1.0)
     """
+    if method == "adaptive":
+        from yieldphonon.numeric.vdos.adaptive import cumulative
+
+        unused = {"cells": cells, "omega_range": omega_range, "fit_range": fit_range, "progress": progress,
+                  "chunk": chunk, "threads": threads}
+        for name, value in unused.items():
+            if value is not None:
+                raise ParameterError(name, "does not apply to method='adaptive' (the infinite crystal, no grid)")
+        if omega is None:
+            raise ParameterError("omega", "method='adaptive' needs the frequencies omega")
+        return cumulative(model, gamma, omega, rtol=rtol, law=True if law is None else law)
+    if omega is not None:
+        raise ParameterError("omega", f"is for method='adaptive', not {method!r}")
     t0 = time.perf_counter()
     model = check_model(model)
     d = model.dim
     gamma = check_real("gamma", gamma)
     model.check_gamma(gamma)
     if not isinstance(method, str) or method not in ("histogram", "triangle", "tetrahedron"):
-        raise ParameterError("method", f"must be 'histogram', 'triangle' (2D) or 'tetrahedron' (3D), got {method!r}")
+        raise ParameterError("method", f"must be 'histogram', 'triangle' (2D), 'tetrahedron' (3D) or 'adaptive', "
+                                       f"got {method!r}")
     if method not in METHODS[d]:
         raise ParameterError("method", f"{method!r} is for {'2D' if method == 'triangle' else '3D'} models; "
                                        f"this model is {d}D (use {' or '.join(repr(m) for m in METHODS[d])})")
