@@ -307,6 +307,12 @@ def test_the_3d_scenes_see_the_3d_physics(results):
     v = results["fcc_vdos"].metrics
     assert v["law_p"] == 1.5 and v["debye_exponent"] == 2
     assert 1.5 < v["exponent_near"] < v["exponent_gamma0"]
+    # the adaptive count at gamma_c reaches the law the grid cannot: D / C omega^(3/2) -> 1 from above
+    ad = v["adaptive"]
+    assert ad["omega"][0] == 1e-6 and abs(v["adaptive_ratio_lowest"] - 1) < 5e-3
+    assert all(a < b for a, b in zip(ad["D_ratio"], ad["D_ratio"][1:]))
+    assert all(e < 2e-3 * r for e, r in zip(ad["D_ratio_error"], ad["D_ratio"]))
+    assert abs(results["fig3d"].metrics["adaptive_ratio_lowest"] - 1) < 2e-3
     assert results["fcc_collapse"].metrics["deviation_exact"] < 1e-3
 
 
@@ -548,9 +554,13 @@ def test_every_cli_array_file_has_coordinates_and_round_trips_netcdf(tmp_path):
     assert float(ds.gamma_c.sel(h=0.05, sense="negative")) < 0
 
 
-def _in_view(t, lim, i):
+def _in_view(t, lim, i, log=False):
     lo, hi = sorted(lim)
     x = t.get_position()[i]
+    if log:  # a log axis: the tolerance in decades (a linear one would admit every decade far below the view)
+        if not (x > 0 and lo > 0):
+            return False
+        lo, hi, x = np.log10(lo), np.log10(hi), np.log10(x)
     return lo - 1e-9 * abs(hi - lo) <= x <= hi + 1e-9 * abs(hi - lo)
 
 
@@ -561,8 +571,8 @@ def _drawn_texts(fig):
         if not ax.get_visible():
             continue
         if ax.axison:
-            out += [t for t in ax.get_xticklabels() if _in_view(t, ax.get_xlim(), 0)]
-            out += [t for t in ax.get_yticklabels() if _in_view(t, ax.get_ylim(), 1)]
+            out += [t for t in ax.get_xticklabels() if _in_view(t, ax.get_xlim(), 0, ax.get_xscale() == "log")]
+            out += [t for t in ax.get_yticklabels() if _in_view(t, ax.get_ylim(), 1, ax.get_yscale() == "log")]
             out += [ax.xaxis.label, ax.yaxis.label]
         out += [ax.title, ax._left_title, ax._right_title, *ax.texts]
         for leg in [ax.get_legend(), *[a for a in ax.artists if hasattr(a, "get_texts")]]:
@@ -591,9 +601,9 @@ def test_figure_anatomy(results, name):
             if not (ax.get_visible() and ax.axison):
                 continue
             xt = [t for t in ax.get_xticklabels() if t.get_visible() and t.get_text().strip()
-                  and _in_view(t, ax.get_xlim(), 0)]
+                  and _in_view(t, ax.get_xlim(), 0, ax.get_xscale() == "log")]
             yt = [t for t in ax.get_yticklabels() if t.get_visible() and t.get_text().strip()
-                  and _in_view(t, ax.get_ylim(), 1)]
+                  and _in_view(t, ax.get_ylim(), 1, ax.get_yscale() == "log")]
             if xt and not ax.get_xlabel().strip():
                 bad.append(f"panel {ax.get_title()!r}: x tick labels without an x label")
             if yt and not ax.get_ylabel().strip():

@@ -203,9 +203,15 @@ def law_applies(ny, dgamma, fit_range):
     return bool(w_x < fit_range[0] / 3)
 
 
+ADAPTIVE_OMEGA = (1e-6, 3e-2)
+"""The frequencies of the adaptive count drawn beside the grids (at gamma_c itself)."""
+
+
 def vdos_scene(name, title, model, quick, *, cells, dgammas, method, bins, paper_law=None, panel="(d)",
                min_counts=20, width=3.4, height=3.6):
-    """D(omega) at gamma = 0 and near yield, the Debye and near-yield slopes, the law C omega^p and D / law.
+    """D(omega) at gamma = 0 and near yield, the Debye and near-yield slopes, the law C omega^p and D / law,
+    and D at gamma_c itself from rays and adaptive quadrature down to omega = 1e-6 (with its error band):
+    the regime of the law, below every grid's resolution.
 
     ``paper_law`` = (C, p, label): a second law to compare with (the paper's printed Eq. (A27) in 2D).
     """
@@ -240,9 +246,12 @@ def vdos_scene(name, title, model, quick, *, cells, dgammas, method, bins, paper
         n = int(np.round(runs[0].k_points ** (1 / d)))
         w_res = resolution(model, ny, n)
         same = _coinciding_vdos(runs, dgs, min_counts, w_res)
+        with Timer() as t_ad:
+            ad = vdos(model, resolve_strain(model, dgamma=0.0, zero_ok=True).gamma, method="adaptive",
+                      omega=np.geomspace(*ADAPTIVE_OMEGA, 6 if quick else 10), rtol=1e-3)
         with style():
             fig = _draw_vdos(runs, dgs, rows, ny, paper_law, model, w_res, method, quick, panel, min_counts,
-                             width, height, same)
+                             width, height, same, ad)
     from yieldphonon.outputs import Variable, strain_variables
 
     data = {"omega": Variable(np.array([r.omega for r in runs]), ("strain", "bin"), "frequency", "bin centres"),
@@ -252,14 +261,23 @@ def vdos_scene(name, title, model, quick, *, cells, dgammas, method, bins, paper
             "counts": Variable(np.array([r.counts for r in runs]), ("strain", "bin"), "1", "modes per bin"),
             **strain_variables([r.gamma for r in runs], dgs, realised)}
     near = rows[-1]
-    metrics = {"cells": n, "omega_resolution": w_res, "modes": int(runs[0].modes), "method": method, "strains": rows,
+    D_ratio = ad.D / (ny.vdos_C * ad.omega ** ny.vdos_exponent)
+    data["omega_adaptive"] = Variable(ad.omega, ("adaptive",), "frequency", "frequencies of the adaptive count")
+    data["D_adaptive"] = Variable(ad.D, ("adaptive",), "inverse_frequency", "D(omega) at gamma_c, rays")
+    data["D_adaptive_error"] = Variable(ad.D_error, ("adaptive",), "inverse_frequency", "its error estimate")
+    metrics = {"adaptive": {"omega": ad.omega.tolist(), "D_ratio": D_ratio.tolist(),
+                            "D_ratio_error": (ad.D_error / (ny.vdos_C * ad.omega ** ny.vdos_exponent)).tolist(),
+                            "N_ratio": None if ad.ratio is None else ad.ratio.tolist(), "correction": ad.correction,
+                            "seconds": ad.seconds},
+               "adaptive_ratio_lowest": float(D_ratio[0]),
+               "cells": n, "omega_resolution": w_res, "modes": int(runs[0].modes), "method": method, "strains": rows,
                "exponent_gamma0": rows[0]["exponent"], "exponent_near": near["exponent"],
                "ratio_exact_near": near["ratio_exact"], "ratio_paper_near": near["ratio_paper"],
                "law_C": ny.vdos_C, "law_p": ny.vdos_exponent, "debye_exponent": d - 1,
                "negative_modes": int(sum(r["negative_modes"] for r in rows))}
     if paper_law:
         metrics["paper_law_C"] = paper_law[0]
-    timings = {"exponent_gamma0": runs[0].seconds, "exponent_near": runs[-1].seconds,
+    timings = {"adaptive_ratio_lowest": t_ad.seconds, "exponent_gamma0": runs[0].seconds, "exponent_near": runs[-1].seconds,
                "ratio_exact_near": runs[-1].seconds, "ratio_paper_near": runs[-1].seconds}
     params = {"cells": n, "method": method, "bins": bins, "dgammas": list(map(float, dgammas)),
               "law": "near_yield(model): C omega^p at gamma_c, exact at h"}
@@ -303,7 +321,8 @@ def resolution(model, ny, n):
     return float(math.sqrt(float(np.min(ny.curvatures)) / 2) * b / n)
 
 
-def _draw_vdos(runs, dgs, rows, ny, paper_law, model, w_res, method, quick, panel, min_counts, width, height, same):
+def _draw_vdos(runs, dgs, rows, ny, paper_law, model, w_res, method, quick, panel, min_counts, width, height, same,
+               ad):
     fig = new_figure(width, height)
     ax, axr = fig.subplots(2, 1, sharex=True, height_ratios=(3, 1.3))
     d = model.dim
@@ -318,25 +337,31 @@ def _draw_vdos(runs, dgs, rows, ny, paper_law, model, w_res, method, quick, pane
     near = runs[-1]
     m = near.counts >= min_counts
     w_lo, w_hi = float(near.omega[m][0]), float(near.omega[m][-1])
-    wg = np.logspace(math.log10(w_lo), math.log10(w_hi) - 0.3, 60)
+    wg = np.logspace(math.log10(min(w_lo, float(ad.omega[0]))), math.log10(w_hi) - 0.3, 60)
     p = ny.vdos_exponent
     ax.loglog(wg, ny.vdos_C * wg**p, color="k", ls=(0, (4, 2)), lw=0.9, zorder=5,
               label=(r"$C\omega^{%s}$, $C$ exact at $h$" % _pstr(p)))
     if paper_law:
         ax.loglog(wg, paper_law[0] * wg ** paper_law[1], color="0.5", ls=":", lw=1.0, zorder=5, label=paper_law[2])
+    law_ad = ny.vdos_C * ad.omega**p
+    ax.loglog(ad.omega, ad.D, color="k", marker="o", ms=2.2, lw=0.8, zorder=6, label=r"rays at $\gamma_c$")
+    axr.fill_between(ad.omega, (ad.D - ad.D_error) / law_ad, (ad.D + ad.D_error) / law_ad, color="0.6", lw=0,
+                     zorder=1)
+    axr.semilogx(ad.omega, ad.D / law_ad, color="k", marker="o", ms=2.2, lw=0.8, zorder=6)
     r0 = runs[0]
     j = int(np.searchsorted(r0.omega, r0.fit_range[0]))
     slope_guide(ax, float(d - 1), r0.omega[j], r0.D[j] / 5, decades=0.8, label=f"{d - 1}", where="below")
     ax.axvspan(*near.fit_range, color="0.9", zorder=0, lw=0)
     ax.set_ylabel(r"$D(\omega)$")
+    ax.set_ylim(bottom=float(np.min(ad.D)) / 2)  # no decade tick label on the edge shared with the ratio panel
     ax.legend(loc="upper left", ncol=1)
     panel_label(ax, panel, x=0.86, y=0.14)
     if same:
         txt = "\n".join(f"${strain_label(x)[1:-1]}$, ${exp_label(y)}$ coincide" for x, y in same)
-        note(ax, txt, x=0.97, y=0.40 if paper_law else 0.30)
+        note(ax, txt, x=0.97, y=0.30)
     if paper_law:
         diff = paper_law[0] / ny.vdos_C - 1
-        note(ax, f"{paper_law[2]} and $C$ exact at $h$\ndiffer by {100 * diff:+.1f} %", x=0.97, y=0.30)
+        note(ax, f"{paper_law[2]} and $C$ exact at $h$\ndiffer by {100 * diff:+.1f} %", x=0.80, y=0.97, va="top")
     # ratio panel: D / (C omega^p) at the nearest strain (the law is the one at gamma_c), above the grid resolution
     dgv, r, row = dgs[-1], runs[-1], rows[-1]
     if row["law_applies"]:
@@ -357,7 +382,8 @@ def _draw_vdos(runs, dgs, rows, ny, paper_law, model, w_res, method, quick, pane
     n = int(np.round(r0.k_points ** (1 / d)))
     size = r"\times".join([str(n)] * d)
     stamp(fig, quick, f"{method}, ${size}$ cells, {r0.modes:,} modes\ngrey band: the exponent's fit range at "
-                      f"{strain_label(dgs[-1])}\ndotted: the grid's lowest frequency")
+                      f"{strain_label(dgs[-1])}\ndotted: the grid's lowest frequency\n"
+                      f"dots: rays and adaptive quadrature at $\\gamma_c$ (band: its error)")
     return fig
 
 

@@ -169,8 +169,9 @@ class _Rays:
             self.frame = _frame(u_star)
 
     def values(self, psi, n_phi=None) -> tuple[np.ndarray, np.ndarray]:
-        """(N density, D density) at angles ``psi`` from u* (2D: signed; 3D: polar, integrated over the
-        azimuth with ``n_phi`` trapezoid points and the sin psi of the measure)."""
+        """(N density, D density) at angles ``psi`` from u*, shape (2, n) (2D: signed angle); 3D: polar angle,
+        integrated over the azimuth with ``n_phi`` trapezoid points and the sin psi of the measure, and again
+        with every second point, shape (4, n)."""
         d = self.d
         if d == 2:
             c, s = np.cos(psi), np.sin(psi)
@@ -186,32 +187,34 @@ class _Rays:
         fN = np.sum(k ** d, axis=1) / d
         fD = np.sum(k ** (d - 1) * dk, axis=1)
         if d == 2:
-            return fN, fD
-        fN = fN.reshape(len(psi), n_phi).mean(axis=1) * 2 * np.pi * np.sin(psi)
-        fD = fD.reshape(len(psi), n_phi).mean(axis=1) * 2 * np.pi * np.sin(psi)
-        return fN, fD
+            return np.stack([fN, fD])
+        w = 2 * np.pi * np.sin(psi)[:, None]
+        fN, fD = fN.reshape(len(psi), n_phi), fD.reshape(len(psi), n_phi)
+        # the trapezoid on n_phi points and on every second one (its error estimate, at no cost)
+        return np.stack([fN.mean(axis=1), fD.mean(axis=1), fN[:, ::2].mean(axis=1), fD[:, ::2].mean(axis=1)]) * w.T
 
 
 def _gauss_kronrod(f, breaks, rtol, max_rounds=40):
-    """(integral of (fN, fD), error estimates (2,), evaluations) over the intervals ``breaks`` by adaptive G7-K15:
-    every round evaluates the 15 nodes of every interval still too coarse in one batch and bisects those."""
+    """(integrals (c,), error estimates (c,)) of the c components of f over the intervals ``breaks`` by adaptive
+    G7-K15: every round evaluates the 15 nodes of every interval still too coarse in one batch and bisects
+    those (by the first two components: N and D)."""
     ivals = [(a, b) for a, b in zip(breaks[:-1], breaks[1:])]
-    done_I, done_E = np.zeros(2), np.zeros(2)
+    done_I = done_E = 0.0
     for _ in range(max_rounds):
         a = np.array([x[0] for x in ivals])
         b = np.array([x[1] for x in ivals])
         mid, half = 0.5 * (a + b), 0.5 * (b - a)
         x = (mid[:, None] + half[:, None] * NODES[None]).reshape(-1)
-        fN, fD = f(x)
-        F = np.stack([fN, fD]).reshape(2, len(ivals), 15)
+        F = f(x)
+        F = F.reshape(len(F), len(ivals), 15)
         K = np.einsum("cin,n->ci", F, W15) * half
         G = np.einsum("cin,n->ci", F, W7) * half
         err = np.abs(K - G)
         total = done_I + K.sum(axis=1)
         # bisect the intervals whose share of the error is above the tolerance spread over all intervals
-        budget = rtol * np.abs(total) / max(len(ivals), 1)
-        split = np.any(err > budget[:, None], axis=0) & (half > 1e-15 * np.abs(mid) + 1e-300)
-        if not split.any() or np.all(err.sum(axis=1) + done_E <= rtol * np.abs(total)):
+        budget = rtol * np.abs(total[:2]) / max(len(ivals), 1)
+        split = np.any(err[:2] > budget[:, None], axis=0) & (half > 1e-15 * np.abs(mid) + 1e-300)
+        if not split.any() or np.all((err.sum(axis=1) + done_E)[:2] <= rtol * np.abs(total[:2])):
             return total, done_E + err.sum(axis=1)
         keep = ~split
         done_I += K[:, keep].sum(axis=1)
@@ -282,18 +285,14 @@ def cumulative(model, gamma, omega, *, rtol=1e-6, law=True) -> Cumulative:
         if d == 2:
             I, E = _gauss_kronrod(R.values, _breaks(2), rtol)
         else:
-            I, E, n_phi = None, None, 16
-            while True:  # the azimuth: trapezoid points doubled until two levels agree to rtol
-                I2, E2 = _gauss_kronrod(lambda x: R.values(x, n_phi), _breaks(3), rtol)
-                if I is not None and np.all(np.abs(I2 - I) <= rtol * np.abs(I2)):
-                    E = E2 + np.abs(I2 - I)
-                    I = I2
+            n_phi = 32
+            while True:  # the azimuth: trapezoid points doubled until n_phi and n_phi / 2 agree to rtol
+                I4, E4 = _gauss_kronrod(lambda x: R.values(x, n_phi), _breaks(3), rtol)
+                I, E, gap = I4[:2], E4[:2], np.abs(I4[:2] - I4[2:])
+                if np.all(gap <= rtol * np.abs(I)) or n_phi >= 1024:
+                    E = E + gap
                     break
-                if n_phi >= 1024:
-                    E = E2 + np.abs(I2 - I)
-                    I = I2
-                    break
-                I, n_phi = I2, 2 * n_phi
+                n_phi *= 2
         E = E + np.abs(I) * d * R.rel_round
         rows.append((norm * I[0], norm * E[0], norm * I[1], norm * E[1]))
         rays.append(R.rays)

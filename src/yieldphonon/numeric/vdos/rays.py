@@ -9,8 +9,9 @@ k < k_j, and the count N(< omega) is an integral over directions of k_j^d / d. I
 (the density of states) needs dk_j / d omega = 2 omega / (d lambda_j / dk), with
 d lambda_j / dk = v_j . (d Lambda / dk) v_j (Hellmann-Feynman), d Lambda / dk = sum_R 2 sin(k R.u) (R.u) K_R.
 
-How the roots are found: a bracket [lo, hi] of k_j with lambda_j(lo) < omega^2 < lambda_j(hi) from the
-long-wave guess omega / sqrt(mu_j) (halving and doubling until it holds), then the Illinois regula
+How the roots are found: a bracket [lo, hi] of k_j with lambda_j(lo) < omega^2 < lambda_j(hi) about the
+long-wave guess, the root of mu_j k^2 - nu_j k^4 = omega^2 (nu_j = v_j . Lambda_4(u) v_j; omega / sqrt(mu_j)
+where that has none), halving and doubling until it holds, then the Illinois regula
 falsi in s = log k, all directions and branches in one batch per step, to ``rtol`` in k. Above the root
 the branch must stay above omega^2 out to the zone's inscribed sphere (checked on a geometric set of
 radii): otherwise omega is not low enough for a count along rays, and that is refused (ParameterError).
@@ -21,13 +22,13 @@ from __future__ import annotations
 import numpy as np
 
 from yieldphonon.errors import ConvergenceError, ParameterError
-from yieldphonon.numeric.dynmat import lam, lam2
+from yieldphonon.numeric.dynmat import lam, lam2, lam4
 from yieldphonon.numeric.eigen import EPS, KERNEL_ULPS, eigh, eigvalsh
 
 __all__ = ["inscribed_radius", "branch_roots", "REENTRY_RADII"]
 
-REENTRY_RADII = 8
-"""Radii between k_j and the inscribed sphere at which a branch is checked to stay above omega^2."""
+REENTRY_RADII = 4
+"""Radii from 2 k_j to the inscribed sphere (geometric) at which a branch is checked to stay above omega^2."""
 
 
 def inscribed_radius(reciprocal) -> float:
@@ -78,15 +79,18 @@ def branch_roots(st, U, omega, k_max, *, rtol=1e-13, max_iter=200) -> tuple[np.n
         The roots do not converge.
     """
     m, d = U.shape
-    mu = eigvalsh(lam2(st.T, U))  # (m, d): the long-wave slopes lambda_j ~ mu_j k^2
+    mu, V2 = eigh(lam2(st.T, U))  # (m, d): lambda_j ~ mu_j k^2 - nu_j k^4, nu_j = v_j . Lambda_4(u) v_j
+    nu = np.einsum("mij,mik,mkj->mj", V2, lam4(st, U), V2)
     w2 = omega * omega
     j = np.tile(np.arange(d), m)
     Ur = np.repeat(U, d, axis=0)
-    mu = mu.reshape(-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        guess = np.where(mu > 0, omega / np.sqrt(np.where(mu > 0, mu, 1.0)), k_max)
-    hi = np.minimum(guess, k_max)
-    lo = 0.5 * hi
+    mu, nu = mu.reshape(-1), nu.reshape(-1)
+    with np.errstate(divide="ignore", invalid="ignore"):  # the root of mu k^2 - nu k^4 = omega^2 (nu < 0: stiffening)
+        quartic = np.sqrt(2 * w2 / (mu + np.sqrt(mu * mu - 4 * nu * w2)))
+        guess = np.where(np.isfinite(quartic) & (quartic > 0), quartic,
+                         np.where(mu > 0, omega / np.sqrt(np.where(mu > 0, mu, 1.0)), k_max))
+    hi = np.minimum(1.25 * guess, k_max)
+    lo = np.minimum(0.8 * guess, 0.5 * hi)
     f_lo, f_hi = _branch(st, lo, Ur, j) - w2, _branch(st, hi, Ur, j) - w2
     for _ in range(200):  # lo down until below omega^2, hi up until above (or at k_max: refused below)
         down, up = ~(f_lo < 0), ~(f_hi > 0) & (hi < k_max)
@@ -136,7 +140,8 @@ def branch_roots(st, U, omega, k_max, *, rtol=1e-13, max_iter=200) -> tuple[np.n
         raise ConvergenceError("omega", f"the ray roots at omega = {omega:g} did not converge in {max_iter} steps")
     k = np.exp(0.5 * (a + b))
     # no re-entry: lambda_j stays above omega^2 from k_j out to k_max
-    rad = k[:, None] * (k_max / k)[:, None] ** (np.arange(1, REENTRY_RADII + 1) / REENTRY_RADII)
+    rad = (2 * k)[:, None] * (k_max / (2 * k))[:, None] ** (np.arange(REENTRY_RADII) / (REENTRY_RADII - 1))
+    rad = np.minimum(rad, k_max)
     n = rad.shape[1]
     wr = _branch(st, rad.reshape(-1), np.repeat(Ur, n, axis=0), np.repeat(j, n)).reshape(-1, n)
     if not np.all(wr > w2):
