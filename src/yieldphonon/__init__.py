@@ -62,6 +62,7 @@ _LAZY = {
     "stress": "yieldphonon.numeric.elastic", "born_matrix": "yieldphonon.numeric.elastic",
     "eigenmode": "yieldphonon.numeric.eigenmode", "run_dem": "yieldphonon.dem",
     "reproduce": "yieldphonon.scenes:run", "sweep": "yieldphonon.sweep:_package",
+    "to_phonopy": "yieldphonon.interop", "write_phonopy": "yieldphonon.interop", "read_phonopy": "yieldphonon.interop",
 }
 
 __all__ = ["__version__", "ConvergenceError", "NoYieldError", "ParameterError", "YieldphononError", *sorted(_LAZY)]

@@ -27,7 +27,8 @@ import threading
 from yieldphonon.cli.args import Parser
 from yieldphonon.errors import ConvergenceError, ParameterError, YieldphononError
 
-SUBCOMMANDS = ("series", "yield", "crystal", "dispersion", "vdos", "dem", "sweep", "reproduce", "report", "codegen")
+SUBCOMMANDS = ("series", "yield", "crystal", "dispersion", "vdos", "dem", "sweep", "export", "reproduce", "report",
+               "codegen")
 _MODULE = {"yield": "yielding"}
 
 DESCRIPTION = """Phonons of sheared athermal crystals near yielding.
@@ -40,6 +41,7 @@ subcommands:
   vdos        vibrational density of states of a periodic crystal
   dem         stress-strain run of a DEM engine (quasistatic, or LAMMPS on MPI ranks)
   sweep       a map of one quantity over model parameters on dask.distributed (zarr, resumable)
+  export      the sheared crystal for another tool (phonopy_params.yaml with exact force constants)
   reproduce   the paper's figures (and the 3D fcc scenes) with report.md
   report      reports: `report precision` (error against run time)
   codegen     regenerate the generated kernels (--check: test they are current)

@@ -168,7 +168,7 @@ class _Rays:
         if dim == 3:
             self.frame = _frame(u_star)
 
-    def values(self, psi, n_phi=None) -> tuple[np.ndarray, np.ndarray]:
+    def values(self, psi, n_phi=None) -> np.ndarray:
         """(N density, D density) at angles ``psi`` from u*, shape (2, n) (2D: signed angle); 3D: polar angle,
         integrated over the azimuth with ``n_phi`` trapezoid points and the sin psi of the measure, and again
         with every second point, shape (4, n)."""
