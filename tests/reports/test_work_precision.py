@@ -82,6 +82,18 @@ def test_3d_vdos_rows_approach_the_omega_3_2_law_with_N(rows):
     assert all("3/2" in r["reference"] or "1.5" in r["reference"] for r in _sel(rows, "vdos3d exponent"))
 
 
+def test_cumulative_rows_the_adaptive_count_meets_its_rtol_where_grids_do_not(rows):
+    """N(< omega) at low omega: the adaptive count's error is below its rtol (and below its stated error bound),
+    and the finest grid's is larger (2D and fcc)."""
+    for prefix in ("vdos", "vdos3d"):
+        ad = sorted(_sel(rows, f"{prefix} cumulative", "adaptive"), key=lambda r: -r["parameters"]["rtol"])
+        assert len(ad) >= 2 and all(r["error"] <= r["parameters"]["rtol"] for r in ad)
+        assert all(r["error"] <= r["parameters"]["stated"] for r in ad)
+        grids = [r for r in _sel(rows, f"{prefix} cumulative") if "N" in r["parameters"]]
+        finest = max(grids, key=lambda r: r["parameters"]["N"])
+        assert finest["error"] > ad[1]["error"] and all(r["seconds"] > 0 for r in grids)
+
+
 def test_dispersion_asymptote_approached_as_dgamma_falls(rows):
     rs = sorted(_sel(rows, "dispersion scaled", "asymptotic, A, B exact"), key=lambda r: -r["parameters"]["dgamma"])
     errs = [r["error"] for r in rs]

@@ -25,6 +25,11 @@ r"""Work-precision report: error against a stated reference versus run time, on 
     The low-omega fit of D(omega) of N x N crystals at Delta_gamma = 1e-8,
     histogram and triangle methods, against the analytic limit (exponent 1/2;
     ratio 1 to the law C omega^{1/2} with C exact at h, :func:`~yieldphonon.numeric.asymptotics.near_yield`).
+``vdos cumulative``, ``vdos3d cumulative``
+    N(< omega) at low frequencies (2D: 0.01, 0.032, 0.1; fcc: 0.03, 0.055, 0.1) at Delta_gamma = 1e-8: the
+    adaptive ray count at rtol 1e-2, 1e-4, 1e-6 (fcc: 1e-2, 1e-3, 1e-4) and the uniform grids (histogram,
+    simplices) against the adaptive count at rtol 1e-9 (fcc: 1e-6)
+    (:func:`~yieldphonon.numeric.vdos.adaptive.cumulative`).
 ``dispersion scaled``
     omega_- along theta_c against the numerics at 50 digits: the float64
     numerics and the asymptotic curve sqrt(A Delta_gamma k^2 + B k^4) with the
@@ -50,8 +55,8 @@ __all__ = ["work_precision", "KEYS", "QUANTITIES", "markdown_table", "text_table
 
 KEYS = ("quantity", "method", "parameters", "error", "reference", "seconds")
 QUANTITIES = ("gamma_c lattice", "gamma_c continuum", "theta_c continuum", "gamma_c series", "theta_c series",
-              "omega2_minus", "vdos exponent", "vdos prefactor_ratio", "vdos3d exponent", "vdos3d prefactor_ratio",
-              "dispersion scaled")
+              "omega2_minus", "vdos exponent", "vdos prefactor_ratio", "vdos cumulative", "vdos3d exponent",
+              "vdos3d prefactor_ratio", "vdos3d cumulative", "dispersion scaled")
 SECTIONS = ("reference roots", "gamma_c", "series", "omega2", "vdos", "vdos3d", "dispersion")
 REF_DIGITS = 40
 K_MAX = 0.2
@@ -227,6 +232,37 @@ def _vdos_rows(model, dgamma, ladders, prefix="vdos"):
     return rows
 
 
+def _cumulative_rows(model, dgamma, omegas, ladders, prefix="vdos", rtols=(1e-2, 1e-4, 1e-6), tight=1e-9):
+    """N(< omega) at low frequencies: the adaptive ray count at several rtol and the uniform grids (histogram,
+    simplices) of N^d crystals, against an adaptive run at a tight rtol (the infinite crystal's count).
+    ``omegas`` = (lowest, highest, count): geometric, so that they are the grids' bin edges."""
+    from yieldphonon.numeric.strain import resolve_strain
+    from yieldphonon.numeric.vdos import vdos
+
+    g = resolve_strain(model, dgamma=dgamma).gamma
+    w = np.geomspace(omegas[0], omegas[1], omegas[2])  # the grids' log bin edges are these frequencies
+    ref = vdos(model, g, method="adaptive", omega=w, rtol=tight, law=False)
+    desc = (f"N(< omega) of the infinite crystal, adaptive rays at rtol {tight:g} (stated error "
+            f"{float(np.max(ref.N_error / ref.N)):.1e}), at omega = {', '.join(f'{x:g}' for x in w)}; max relative")
+    par = {"h": model.h, "dgamma": dgamma, "omega": [float(x) for x in w]}
+    rows = []
+    for rt in rtols:
+        r, s = _measure(lambda rt=rt: vdos(model, g, method="adaptive", omega=w, rtol=rt, law=False))
+        rows.append(_row(f"{prefix} cumulative", "adaptive (rays, Gauss-Kronrod over directions)",
+                         {**par, "rtol": rt, "stated": float(np.max(r.N_error / r.N))},
+                         np.max(np.abs(r.N / ref.N - 1)), desc, s))
+    for method, Ns in ladders.items():
+        for N in Ns:
+            r, s = _measure(lambda N=N, method=method: vdos(model, g, cells=N, method=method, bins=len(w) - 1,
+                                                           omega_range=(float(w[0]), float(w[-1])), backend="numpy"))
+            if not np.allclose(r.omega_edges, w, rtol=1e-12, atol=0):  # pragma: no cover - internal consistency
+                raise RuntimeError("the bin edges are not the frequencies of the reference")
+            at_edges = r.zero_modes + r.below + np.concatenate([[0.0], np.cumsum(r.counts)])
+            rows.append(_row(f"{prefix} cumulative", method, {**par, "N": N},
+                             np.max(np.abs(at_edges / r.modes / ref.N - 1)), desc, s))
+    return rows
+
+
 def _dispersion_rows(model, dgammas, n_x):
     from yieldphonon.numeric import series
     from yieldphonon.numeric.asymptotics import near_yield
@@ -301,6 +337,7 @@ def work_precision(quick=False, h=0.05, progress=None, series_orders=None):
     ladders = ({"histogram": (250, 500, 1000), "triangle": (250, 500)} if quick
                else {"histogram": (250, 500, 1000, 2000, 4000), "triangle": (250, 500, 1000, 2000)})
     rows += _vdos_rows(model, 1e-8, ladders)
+    rows += _cumulative_rows(model, 1e-8, (1e-2, 1e-1, 3), ladders)
     say("vdos3d")
     from yieldphonon.model import Model
 
@@ -308,6 +345,8 @@ def work_precision(quick=False, h=0.05, progress=None, series_orders=None):
     ladders3 = ({"histogram": (32, 64), "tetrahedron": (32, 64)} if quick
                 else {"histogram": (32, 64, 128, 256), "tetrahedron": (32, 64, 128, 192)})
     rows += _vdos_rows(fcc, 1e-8, ladders3, prefix="vdos3d")
+    rows += _cumulative_rows(fcc, 1e-8, (3e-2, 1e-1, 3), ladders3, prefix="vdos3d",
+                             rtols=(1e-2, 1e-3) if quick else (1e-2, 1e-3, 1e-4), tight=1e-5 if quick else 1e-6)
     say("dispersion")
     rows += _dispersion_rows(model, (1e-6, 1e-8, 1e-12) if quick else (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12),
                              n_x=12 if quick else 30)
