@@ -63,6 +63,7 @@ _LAZY = {
     "eigenmode": "yieldphonon.numeric.eigenmode", "run_dem": "yieldphonon.dem",
     "reproduce": "yieldphonon.scenes:run", "sweep": "yieldphonon.sweep:_package",
     "to_phonopy": "yieldphonon.interop", "write_phonopy": "yieldphonon.interop", "read_phonopy": "yieldphonon.interop",
+    "to_ase": "yieldphonon.interop", "lattice_from_ase": "yieldphonon.interop", "model_from_ase": "yieldphonon.interop",
 }
 
 __all__ = ["__version__", "ConvergenceError", "NoYieldError", "ParameterError", "YieldphononError", *sorted(_LAZY)]

@@ -52,6 +52,14 @@ class Lattice:
     cubic: bool = False
     description: str = field(default="", compare=False)
 
+    def __post_init__(self):
+        """Refuse vectors that are not exact expressions (numbers go through :meth:`custom`), in one line."""
+        v = self.vectors
+        if not (isinstance(v, tuple) and len(v) in (2, 3)
+                and all(isinstance(r, tuple) and len(r) == len(v) and all(isinstance(x, Expr) for x in r) for r in v)):
+            raise ParameterError("lattice", "Lattice(...) takes exact expression vectors; build a lattice from "
+                                            "numbers or text with Lattice.custom(vectors, name)")
+
     def __hash__(self) -> int:
         """The hash of the compared fields, computed once (exact Fractions hash slowly, and every bond-set cache
         looks the lattice up)."""
