@@ -11,6 +11,11 @@ module (with :mod:`.md`, which it serves) that imports ``lammps``.
 
 Setup (d = m = kappa = 1; :mod:`yieldphonon.dem.contact`)
 --------------------------------------------------------
+Built once, as lists of command strings (``setup_lines``, ``region_lines``,
+``granular_lines``, ``velocity_lines``, ``shear_lines``; ``box_commands`` and
+``granular_commands`` join them for ``commands_string``), which the written
+input deck (:mod:`yieldphonon.dem.deck`) and the near-drop replay
+(:mod:`yieldphonon.dem.neardrop`) use as they are:
 ``units lj``, ``atom_style sphere``, ``dimension 2`` or 3, periodic
 ``region prism`` box of the cell (:meth:`~yieldphonon.dem.cell.Cell.lammps_box`,
 2D: z in [-0.5, 0.5] with ``fix enforce2d``; 3D: no enforce2d),
@@ -51,7 +56,7 @@ from yieldphonon.dem.contact import KN, RESTITUTION, tsuji_eta
 from yieldphonon.errors import ParameterError
 
 __all__ = ["load_lammps", "new_instance", "box_commands", "quoted", "granular_commands", "create_atoms", "gather", "snapshot",
-           "restore",
+           "restore", "setup_lines", "region_lines", "z_range", "granular_lines", "velocity_lines", "shear_lines",
            "probe_contact_law", "probe_tilt_pairing", "check_potential", "PINNED_VERSION", "INSTALL_HINT"]
 
 PINNED_VERSION = 20250722
@@ -127,31 +132,58 @@ def new_instance():
         raise ParameterError("engine", f"{INSTALL_HINT} (loading it failed: {exc})") from None
 
 
+def setup_lines(dim: int) -> list:
+    """The commands before the box exists: units, dimension, atom style, boundaries, atom map, ghost velocities."""
+    return ["units lj", f"dimension {dim}", "atom_style sphere", "boundary p p p", "atom_modify map array sort 0 0.0",
+            "comm_modify vel yes"]
+
+
+def region_lines(box: dict, dim: int) -> list:
+    """``region prism`` and ``create_box`` of the LAMMPS box ``box`` (:meth:`Cell.lammps_box`; 2D: z in [-0.5, 0.5])."""
+    zlo, zhi = z_range(box, dim)
+    region = (f"region box prism 0 {box['lx']:.17g} 0 {box['ly']:.17g} {zlo:.17g} {zhi:.17g} {box['xy']:.17g} "
+              f"{box['xz']:.17g} {box['yz']:.17g} units box")
+    return [region, "create_box 1 box"]
+
+
+def z_range(box: dict, dim: int) -> tuple:
+    """(zlo, zhi) of the box: (-0.5, 0.5) in 2D (unit depth), (0, lz) in 3D."""
+    return (-0.5, 0.5) if dim == 2 else (0.0, box["lz"])
+
+
 def box_commands(box: dict, dim: int) -> str:
     """Commands up to ``create_box`` for the LAMMPS box ``box`` (:meth:`Cell.lammps_box`)."""
-    zlo, zhi = (-0.5, 0.5) if dim == 2 else (0.0, box["lz"])
-    return f"""
-units lj
-dimension {dim}
-atom_style sphere
-boundary p p p
-atom_modify map array sort 0 0.0
-comm_modify vel yes
-region box prism 0 {box['lx']:.17g} 0 {box['ly']:.17g} {zlo:.17g} {zhi:.17g} {box['xy']:.17g} {box['xz']:.17g} {box['yz']:.17g} units box
-create_box 1 box
-"""
+    return "\n" + "\n".join(setup_lines(dim) + region_lines(box, dim)) + "\n"
+
+
+def granular_lines(kn: float = KN, e: float = RESTITUTION) -> list:
+    """Particle properties, the granular pair style (eqmain:eom_dem) and the neighbour settings, one command each."""
+    return ["set type 1 diameter 1.0", "set type 1 mass 1.0", "pair_style granular",
+            f"pair_coeff * * hertz {kn:.17g} {e:.17g} damping tsuji tangential linear_nohistory 0.0 0.0",
+            "neighbor 0.3 bin", "neigh_modify every 1 delay 0 check yes"]
 
 
 def granular_commands(kn: float = KN, e: float = RESTITUTION) -> str:
-    """Particle properties, the granular pair style (eqmain:eom_dem) and the neighbour settings."""
-    return f"""
-set type 1 diameter 1.0
-set type 1 mass 1.0
-pair_style granular
-pair_coeff * * hertz {kn:.17g} {e:.17g} damping tsuji tangential linear_nohistory 0.0 0.0
-neighbor 0.3 bin
-neigh_modify every 1 delay 0 check yes
-"""
+    """:func:`granular_lines` as one string for ``commands_string``."""
+    return "\n" + "\n".join(granular_lines(kn, e)) + "\n"
+
+
+def velocity_lines(vx_rate: float, ybar: float) -> list:
+    """The affine streaming velocity ``v_x = vx_rate (y - ybar)`` (vx_rate = sense gamma_dot), set on all atoms."""
+    return [f"variable yp_vx atom {vx_rate:.17g}*(y-{ybar:.17g})", "velocity all set v_yp_vx 0.0 0.0 units box",
+            "variable yp_vx delete"]
+
+
+def shear_lines(dim: int, box: dict, rate: float, dt: float, sense: int) -> list:
+    """Integrator, ``fix deform`` at ``sense rate`` (remap v, no flip), the time step and the thermo output.
+
+    ``box`` is the box the run starts from (its ``ly`` and ``yz`` give the tilt velocities).
+    """
+    V = sense * rate * box["ly"]
+    deform = f"xy vel {V:.17g}" + (f" xz vel {sense * rate * box['yz']:.17g}" if box["yz"] else "")
+    return (["fix 1 all nve/sphere"] + (["fix 2 all enforce2d"] if dim == 2 else [])
+            + [f"fix 3 all deform 1 {deform} remap v flip no", f"timestep {dt:.17g}",
+               "thermo_style custom step pxy xy", "thermo 0"])
 
 
 def create_atoms(lmp, pos) -> None:

@@ -62,7 +62,7 @@ from yieldphonon.dem.contact import KN, restitution_for, version_factor
 from yieldphonon.dem.job import JOB_VERSION, job_key, make_job, md_steps, model_from_spec, model_sense, model_spec, \
     physics
 from yieldphonon.dem.lammps import box_commands, create_atoms, gather, granular_commands, new_instance, \
-    probe_contact_law, quoted, restore, snapshot
+    probe_contact_law, quoted, restore, shear_lines, snapshot, velocity_lines
 from yieldphonon.dem.pairs import PairSystem
 from yieldphonon.dem.result import CSV_COLUMNS, DROP_REL, read_curve
 from yieldphonon.errors import ParameterError
@@ -146,14 +146,6 @@ def _read_restart(lmp, path, e_used, step, snap, cell, rdir):
         raise refused(rdir, f"the LAMMPS restart does not match the snapshot: {problem}")
 
 
-def _fixes(cell, box, rate, dt, sense):
-    V = sense * rate * box["ly"]
-    deform = f"xy vel {V:.17g}" + (f" xz vel {sense * rate * box['yz']:.17g}" if box["yz"] else "")
-    return ("fix 1 all nve/sphere\n" + ("fix 2 all enforce2d\n" if cell.dim == 2 else "")
-            + f"fix 3 all deform 1 {deform} remap v flip no\ntimestep {dt:.17g}\n"
-            + "thermo_style custom step pxy xy\nthermo 0\n")
-
-
 def drive(job, monitor=None, stop_file=None, workdir=None):
     """Run ``job`` on every rank (module docstring); rank 0 returns the curve, the others None.
 
@@ -217,8 +209,7 @@ def drive(job, monitor=None, stop_file=None, workdir=None):
             lmp.commands_string(granular_commands(KN, e_used))
             if job["affine_velocity"]:
                 ybar = float(cell.positions(g0)[:, 1].mean())
-                lmp.commands_string(f"variable yp_vx atom {sense * rate:.17g}*(y-{ybar:.17g})\n"
-                                    "velocity all set v_yp_vx 0.0 0.0 units box\nvariable yp_vx delete\n")
+                lmp.commands_string("\n".join(velocity_lines(sense * rate, ybar)) + "\n")
             step = 0
         else:
             step = int(state["step"])
@@ -231,7 +222,7 @@ def drive(job, monitor=None, stop_file=None, workdir=None):
             seconds_before = float(state["seconds"])
             if monitor is not None:
                 monitor.resume(step)
-        lmp.commands_string(_fixes(cell, cell.lammps_box(g0), rate, dt, sense))
+        lmp.commands_string("\n".join(shear_lines(cell.dim, cell.lammps_box(g0), rate, dt, sense)) + "\n")
 
         def sample(shift):
             pxy, xy = float(lmp.get_thermo("pxy")), float(lmp.get_thermo("xy"))

@@ -66,6 +66,69 @@ def _hessian(model, cell):
     return s, None
 
 
+def check_lammps_box(cell) -> None:
+    """ParameterError unless ``cell`` has a LAMMPS box (first edge along x, second in the xy plane)."""
+    if not cell.lammps_compatible:
+        given = cell.kind == "given"
+        raise ParameterError("cells" if given else "orientation",
+                             "LAMMPS needs a box with its first edge along x and its second in the xy plane; "
+                             + ("this supercell matrix does not give one" if given else
+                                "this orientation has no such lattice box") + ": use engine='aqs'")
+
+
+def strain_window(model, cell, gamma_start, gamma_end):
+    """(g0, g1, hess, why): the strains of a run (gamma_end default 1.25 times the Hessian yield strain of the
+    periodic crystal, which ``hess`` then holds; ``why`` a reason it has none), checked against the loading sense."""
+    g0 = _opt_float("gamma_start", gamma_start, 0.0)
+    model.check_gamma(g0, "gamma_start")
+    hess = why = None
+    if gamma_end is None:
+        hess, why = _hessian(model, cell)
+        if hess is None:
+            raise ParameterError("gamma_end", f"no default: {why}")
+        g1 = 1.25 * hess["gamma_c"]
+        if abs(g1) > model.gamma_max:
+            g1 = math.copysign(model.gamma_max, g1)
+    else:
+        g1 = float(check_finite("gamma_end", gamma_end))
+        model.check_gamma(g1, "gamma_end")
+    if not model.sense * (g1 - g0) > 0:
+        raise ParameterError("gamma_end", f"must lie beyond gamma_start = {g0:g} in the loading sense "
+                                          f"({model.loading.sense_name}), got {g1!r}")
+    return g0, g1, hess, why
+
+
+def md_schedule(cell, g0, g1, *, rate, dt, sample_dgamma, restitution, max_steps, max_particle_steps):
+    """(rate, dt, sample_dgamma, restitution, steps, every) of an MD run, each checked (named ParameterError)."""
+    from yieldphonon.dem.job import md_steps
+
+    rate = _opt_float("rate", rate, DEFAULT_RATE)
+    if not RATE_RANGE[0] <= rate <= RATE_RANGE[1]:
+        raise ParameterError("rate", f"must be in [{RATE_RANGE[0]:g}, {RATE_RANGE[1]:g}], got {rate!r}")
+    dt = _opt_float("dt", dt, DEFAULT_DT)
+    if not 0 < dt <= 1:
+        raise ParameterError("dt", f"must be in (0, 1] (time step, units sqrt(m d^2/kappa)), got {dt!r}")
+    sample_dgamma = float(check_positive("sample_dgamma", sample_dgamma))
+    restitution = float(check_finite("restitution", restitution))
+    if not 0 < restitution <= 1:
+        raise ParameterError("restitution", f"must be in (0, 1], got {restitution!r}")
+    steps = md_steps(g0, g1, rate, dt)
+    cap = MAX_MD_STEPS if max_steps is None else check_int("max_steps", max_steps, minimum=1)
+    if steps > cap:
+        raise ParameterError("rate", f"the run needs {steps:.3g} MD steps ((gamma_end - gamma_start) / (rate dt)), "
+                                     f"more than max_steps = {cap:.3g}: raise the rate or max_steps")
+    pcap = check_int("max_particle_steps", MAX_PARTICLE_STEPS if max_particle_steps is None else max_particle_steps,
+                     minimum=1)
+    if steps * cell.particles > pcap:
+        raise ParameterError("rate", f"{steps:.3g} MD steps x {cell.particles} particles exceeds "
+                                     f"max_particle_steps = {pcap:.3g} (days of CPU): raise it to insist")
+    every = max(1, round(sample_dgamma / (rate * dt)))
+    if steps / every > MAX_SAMPLES:
+        raise ParameterError("sample_dgamma", f"{steps / every:.3g} samples (at most {MAX_SAMPLES:.0e}; each costs a "
+                                              "gather and a pair sum): raise sample_dgamma")
+    return rate, dt, sample_dgamma, restitution, steps, every
+
+
 @logged
 def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, rate=None, np=1, resume=False,
             restart_dir=None, out=None, progress=None, seed=0, *, dt=DEFAULT_DT, noise=1e-8, sample_dgamma=1e-6,
@@ -175,34 +238,15 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
         if resume or restart_dir is not None:
             raise ParameterError("resume" if resume else "restart_dir", "restarts are for engine='lammps' only")
     cell = build_cell(model, cells, max_particles=limit, limit_note=f" ({engine} engine)")  # sites: built when used
-    if lmp and not cell.lammps_compatible:
-        given = cell.kind == "given"
-        raise ParameterError("cells" if given else "orientation",
-                             "LAMMPS needs a box with its first edge along x and its second in the xy plane; "
-                             + ("this supercell matrix does not give one" if given else
-                                "this orientation has no such lattice box") + ": use engine='aqs'")
+    if lmp:
+        check_lammps_box(cell)
     from yieldphonon._io import check_writable
 
     if out is not None:
         check_writable(out, "out")
     if restart_dir is not None:  # before any work; the run claims it once the job (its key) is known
         restart_dir = check_writable(restart_dir, "restart_dir", directory=True)
-    g0 = _opt_float("gamma_start", gamma_start, 0.0)
-    model.check_gamma(g0, "gamma_start")
-    hess = why = None
-    if gamma_end is None:
-        hess, why = _hessian(model, cell)
-        if hess is None:
-            raise ParameterError("gamma_end", f"no default: {why}")
-        g1 = 1.25 * hess["gamma_c"]
-        if abs(g1) > model.gamma_max:
-            g1 = math.copysign(model.gamma_max, g1)
-    else:
-        g1 = float(check_finite("gamma_end", gamma_end))
-        model.check_gamma(g1, "gamma_end")
-    if not model.sense * (g1 - g0) > 0:
-        raise ParameterError("gamma_end", f"must lie beyond gamma_start = {g0:g} in the loading sense "
-                                          f"({model.loading.sense_name}), got {g1!r}")
+    g0, g1, hess, why = strain_window(model, cell, gamma_start, gamma_end)
     if not isinstance(affine_velocity, bool):
         raise ParameterError("affine_velocity", f"must be True or False, got {affine_velocity!r}")
 
@@ -226,36 +270,16 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
         res.gamma_c_hessian = hess
         return _finish(res, out, None)
 
-    rate = _opt_float("rate", rate, DEFAULT_RATE)
-    if not RATE_RANGE[0] <= rate <= RATE_RANGE[1]:
-        raise ParameterError("rate", f"must be in [{RATE_RANGE[0]:g}, {RATE_RANGE[1]:g}], got {rate!r}")
-    dt = float(check_finite("dt", dt))
-    if not 0 < dt <= 1:
-        raise ParameterError("dt", f"must be in (0, 1] (time step, units sqrt(m d^2/kappa)), got {dt!r}")
-    sample_dgamma = float(check_positive("sample_dgamma", sample_dgamma))
-    restitution = float(check_finite("restitution", restitution))
-    if not 0 < restitution <= 1:
-        raise ParameterError("restitution", f"must be in (0, 1], got {restitution!r}")
+    rate, dt, sample_dgamma, restitution, steps, every = md_schedule(
+        cell, g0, g1, rate=rate, dt=dt, sample_dgamma=sample_dgamma, restitution=restitution, max_steps=max_steps,
+        max_particle_steps=max_particle_steps)
     if stop_after_drop is not None:
         stop_after_drop = float(check_positive("stop_after_drop", stop_after_drop))
     restart_every = float(check_finite("restart_every", restart_every))
     if restart_every < 0:
         raise ParameterError("restart_every", f"must be >= 0 seconds, got {restart_every!r}")
-    from yieldphonon.dem.job import job_key, make_job, md_steps
+    from yieldphonon.dem.job import job_key, make_job
 
-    steps = md_steps(g0, g1, rate, dt)
-    cap = MAX_MD_STEPS if max_steps is None else check_int("max_steps", max_steps, minimum=1)
-    if steps > cap:
-        raise ParameterError("rate", f"the run needs {steps:.3g} MD steps ((gamma_end - gamma_start) / (rate dt)), "
-                                     f"more than max_steps = {cap:.3g}: raise the rate or max_steps")
-    pcap = check_int("max_particle_steps", max_particle_steps, minimum=1)
-    if steps * cell.particles > pcap:
-        raise ParameterError("rate", f"{steps:.3g} MD steps x {cell.particles} particles exceeds "
-                                     f"max_particle_steps = {pcap:.3g} (days of CPU): raise it to insist")
-    every = max(1, round(sample_dgamma / (rate * dt)))
-    if steps / every > MAX_SAMPLES:
-        raise ParameterError("sample_dgamma", f"{steps / every:.3g} samples (at most {MAX_SAMPLES:.0e}; each costs a "
-                                              "gather and a pair sum): raise sample_dgamma")
     load_lammps()
     if hess is None and why is None:
         hess, why = _hessian(model, cell)
