@@ -64,6 +64,8 @@ _LAZY = {
     "reproduce": "yieldphonon.scenes:run", "sweep": "yieldphonon.sweep:_package",
     "to_phonopy": "yieldphonon.interop", "write_phonopy": "yieldphonon.interop", "read_phonopy": "yieldphonon.interop",
     "to_ase": "yieldphonon.interop", "lattice_from_ase": "yieldphonon.interop", "model_from_ase": "yieldphonon.interop",
+    "band_path": "yieldphonon.numeric.bandpath", "write_band_yaml": "yieldphonon.numeric.modefile",
+    "write_extxyz": "yieldphonon.numeric.modefile",
 }
 
 __all__ = ["__version__", "ConvergenceError", "NoYieldError", "ParameterError", "YieldphononError", *sorted(_LAZY)]

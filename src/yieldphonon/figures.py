@@ -49,6 +49,8 @@ _ALL = (
     Figure("fcc_vdos", "fcc_vdos", "fcc: VDOS (3d), Debye omega^2 and omega^(3/2) near yield"),
     Figure("fcc_collapse", "fcc", "fcc: collapse with exact-at-h coefficients (4)"),
     Figure("fcc_surface", "fcc_surface", "fcc: the yield surface, weakest shear system per plane (pole figure)"),
+    Figure("band_paths", "bands", "Every branch along the high-symmetry paths: fcc and the paper's crystal, at rest, "
+                                  "near and past yield"),
 )
 FIGURES = {f.name: f for f in _ALL}
 """Figure name -> :class:`Figure`, in figure order."""

@@ -10,11 +10,11 @@ from __future__ import annotations
 __all__ = ["QUOTED", "quoted"]
 
 QUOTED: dict[str, float] = {
-    "reproduce --quick": 20.0,       # every scene at reduced size, with report.md (15.7-18.5 s, median 16.0)
+    "reproduce --quick": 25.0,       # every scene at reduced size, with report.md (23.3 s with the adaptive VDOS and bands)
     "reproduce": 60.0,               # the paper's sizes (the 4000 x 4000 VDOS; 46-55 s)
-    "report precision --quick": 35.0,  # 31.2-34.6 s, median 32.6
-    "report precision": 120.0,
-    "suite": 20 * 60.0,              # python -m pytest, the README's test command (17-19 min on a clean clone)
+    "report precision --quick": 60.0,  # 59.8 s with the N(< omega) rows (32.6 s before them)
+    "report precision": 180.0,       # the N(< omega) rows add ~40 s to the 120 s before them
+    "suite": 25 * 60.0,              # python -m pytest, the README's test command (17-19 min before this session's ~230 tests)
     "numba load": 0.35,              # importing the compiled VDOS path (bench_vdos.py's fresh-interpreter rows)
 }
 """Wall seconds of each command, rounded up to a figure worth quoting ("about 25 s")."""

@@ -95,7 +95,7 @@ def test_2d_count_at_gamma_c_equals_an_independent_ray_count(omega):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("omega", [1e-6, 1e-4])
+@pytest.mark.parametrize("omega", [1e-6, 1e-5, 1e-4, 1e-3])
 def test_3d_count_at_gamma_c_equals_an_independent_ray_count(omega):
     """fcc Hertz h = 0.05, x || [1-10], y || [111] at gamma_c: the same against the brute-force ray count
     in 3D (graded Gauss-Legendre in the angle from the soft direction, 96-point trapezoid in the azimuth)."""

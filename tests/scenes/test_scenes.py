@@ -24,14 +24,14 @@ pytest.importorskip("matplotlib")
 
 NO_LEGEND = {"fig2a", "fig3a"}  # like the paper: one curve and annotations; colour maps
 NAMES = ["fig2a", "fig2b", "fig3a", "fig3b", "fig3c", "fig3d", "fig4", "fig5",
-         "fcc_criteria", "fcc_angular", "fcc_line", "fcc_vdos", "fcc_collapse", "fcc_surface"]
+         "fcc_criteria", "fcc_angular", "fcc_line", "fcc_vdos", "fcc_collapse", "fcc_surface", "band_paths"]
 
 
 def test_registry_lists_every_panel_and_the_3d_scenes():
     from yieldphonon.scenes import PAPER_SCENES, SCENES, SCENES_3D
 
     assert list(SCENES) == NAMES
-    assert PAPER_SCENES == tuple(NAMES[:8]) and SCENES_3D == tuple(NAMES[8:])
+    assert PAPER_SCENES == tuple(NAMES[:8]) and SCENES_3D == tuple(NAMES[8:14])
 
 
 def test_unknown_scene_is_a_parameter_error():
@@ -515,7 +515,7 @@ def test_every_scene_file_has_coordinates_and_round_trips_netcdf(results, tmp_pa
             write_arrays(path, r.data, r.provenance())
             ds = open_dataset(path)
             _select_everywhere_and_rewrite(ds, path)
-            if "dgamma" in ds.variables and ds["dgamma"].dims == ("strain",):
+            if "dgamma" in ds.variables and "gamma" in ds.variables and ds["dgamma"].dims == ("strain",):
                 dg = ds["dgamma"].values
                 last = dg[~np.isnan(dg)][-1]
                 assert float(ds.sel(dgamma=last)["gamma"]) == float(ds["gamma"].values[list(dg).index(last)])

@@ -260,7 +260,25 @@ def _fcc_surface(e):
                f"senses), {m['failed']} failed points; computed by `yp.sweep` in {_sec(e, 'sweep')}.", ""])
 
 
-_RENDER = {"fig2a": _fig2a, "fig2b": _fig2b, "fig3a": _fig3a, "fig3b": _fig3b, "fig3c": _fig3c, "fig3d": _fig3d,
+def _band_paths(e):
+    m, par = e["metrics"], e.get("parameters") or {}
+    strains = (["gamma = 0"] + [f"Delta_gamma = {d:g}" for d in par.get("dgammas", (1e-2, 1e-4))]
+               + [f"gamma = {par.get('past', 1.02):g} gamma_c"])
+    lines = []
+    for crystal in ("fcc", "triangular"):
+        if f"{crystal}_min_omega" not in m:
+            continue
+        rows = [[st, md.fmt(w, 4), str(n)] for st, w, n in zip(strains, m[f"{crystal}_min_omega"],
+                                                                 m[f"{crystal}_negative_points"])]
+        lines += [f"{crystal}: path {' - '.join(m[f'{crystal}_tick_labels'])}, gamma_c = "
+                  f"{md.fmt(m[f'{crystal}_gamma_c'], 10)}; the soft branch changes sign on it past yield: "
+                  f"{m[f'{crystal}_sign_change']}.", ""]
+        lines += md.table(["strain", "min omega_0 on the path (k != 0)", "points with omega^2 < 0"], rows, "lll")
+        lines += [""]
+    return lines
+
+
+_RENDER = {"band_paths": _band_paths, "fig2a": _fig2a, "fig2b": _fig2b, "fig3a": _fig3a, "fig3b": _fig3b, "fig3c": _fig3c, "fig3d": _fig3d,
            "fig4": _fig4, "fig5": _fig5, "fcc_criteria": _fcc_criteria, "fcc_angular": _fcc_angular,
            "fcc_line": _fcc_line, "fcc_vdos": _fcc_vdos, "fcc_collapse": _fcc_collapse, "fcc_surface": _fcc_surface}
 SECTIONS = {name: (TITLES[name], _RENDER[name]) for name in TITLES}
