@@ -59,7 +59,7 @@ def run(args):
     from yieldphonon.errors import ParameterError
 
     try:
-        from yieldphonon.interop import read_phonopy, write_phonopy
+        from yieldphonon.interop import write_phonopy
         from yieldphonon.interop.phonopy_bridge import default_supercell
     except ImportError as exc:
         raise ParameterError("export", f"needs the interop extra ({exc.name} is missing): "
@@ -72,13 +72,12 @@ def run(args):
     names = {"gamma": "--gamma", "dgamma": "--dgamma", "supercell": "--supercell", "out_dir": "--out"}
     with flags(names):
         path = write_phonopy(model, args.gamma, dgamma=args.dgamma, supercell=sc, out_dir=args.out)
-        ph = read_phonopy(path)
         S = default_supercell(model, args.gamma, dgamma=args.dgamma) if sc is None else np.asarray(
             sc if np.ndim(sc) == 2 else sc * np.eye(model.dim, dtype=int))
     import yaml  # phonopy's dependency
 
     conf = yaml.safe_load(path.read_text()).get("phonopy", {}).get("configuration", {})
-    atoms = int(len(ph.supercell))
+    atoms = int(round(abs(np.linalg.det(S))))
     load = f"phonopy-load {path} --factor 1 --nosym --band auto"
     summary = {"what": "phonopy", "path": str(path), "gamma": float(conf.get("gamma")),
                "dgamma": None if conf.get("dgamma") in (None, "None") else float(conf["dgamma"]),

@@ -49,9 +49,6 @@ How it works
 from __future__ import annotations
 
 import itertools
-import math
-import os
-from pathlib import Path
 
 import numpy as np
 
