@@ -160,7 +160,7 @@ if os.environ.get("PMI_RANK") == "0":
     _write = io.atomic_write
     def _late(path, *args, **kwargs):
         if os.path.basename(path) in ("result.json", "error.json"):  # not the checkpoints along the run
-            time.sleep(3.0)
+            time.sleep(float(os.environ.get("YP_RANK0_DELAY", "3")))
         return _write(path, *args, **kwargs)
     io.atomic_write = _late
 """
@@ -178,9 +178,12 @@ def slow_rank_0(tmp_path, monkeypatch):
     return jobdir
 
 
-def test_an_error_comes_back_when_rank_0_is_killed_before_it_writes(slow_rank_0):
+def test_an_error_comes_back_when_rank_0_is_killed_before_it_writes(slow_rank_0, monkeypatch):
     # The CI failure: every rank fails on a damaged job, rank 1 exits first, mpiexec kills rank 0 before it has
-    # written error.json, and the user got "exited with code 1 and no result".
+    # written error.json, and the user got "exited with code 1 and no result". Rank 0's write waits 120 s here:
+    # on a loaded machine rank 1 reached its own error more than 3 s after rank 0 (seen in CI), and rank 0 must
+    # be killed by mpiexec, not outrun (the wait costs nothing: the kill comes as soon as rank 1 exits).
+    monkeypatch.setenv("YP_RANK0_DELAY", "120")
     from yieldphonon.dem.md import make_job
     from yieldphonon.dem.mpi import run_job
 
