@@ -17,7 +17,7 @@ strain is a signed number. Entries of G are exact expressions.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -78,6 +78,18 @@ def _eye(dim):
     return [["0"] * dim for _ in range(dim)]
 
 
+@lru_cache(maxsize=16)
+def _named(name, dim, sense) -> Loading:
+    """The built-in loading ``name`` (one shared, immutable object per dimension and sense: every model of a map
+    asks for it)."""
+    G = _eye(dim)
+    if name == "simple-shear":
+        G[0][1] = "1"
+    else:
+        G[0][0], G[1][1] = "1", "-1"
+    return Loading(name, tuple(tuple(parse(x) for x in r) for r in G), sense)
+
+
 def parse_loading(spec, dim, sense="positive", name="loading") -> Loading:
     """A :class:`Loading` from ``"simple-shear"``, ``"pure-shear"``, a G matrix or a Loading.
 
@@ -99,14 +111,8 @@ def parse_loading(spec, dim, sense="positive", name="loading") -> Loading:
         if spec.dim != dim:
             raise ParameterError(name, f"loading is {spec.dim}D but the lattice is {dim}D")
         return Loading(spec.name, spec.G_exact, s)
-    if spec is None or spec == "simple-shear":
-        G = _eye(dim)
-        G[0][1] = "1"
-        return Loading("simple-shear", tuple(tuple(parse(x) for x in r) for r in G), s)
-    if spec == "pure-shear":
-        G = _eye(dim)
-        G[0][0], G[1][1] = "1", "-1"
-        return Loading("pure-shear", tuple(tuple(parse(x) for x in r) for r in G), s)
+    if spec is None or (isinstance(spec, str) and spec in ("simple-shear", "pure-shear")):
+        return _named(spec or "simple-shear", dim, s)
     if isinstance(spec, str):
         raise ParameterError(name, f"must be simple-shear, pure-shear or a {dim} x {dim} matrix G, got {spec!r}")
     rows = [list(r) for r in spec]

@@ -26,6 +26,7 @@ from yieldphonon.model.orientation import Orientation, parse_orientation
 from yieldphonon.model.potentials import Potential, get_potential
 from yieldphonon.model.spacing import Spacing
 from yieldphonon.model.validity import check_potential
+from yieldphonon.model.values import key_hash
 
 __all__ = ["Model", "GAMMA_MAX", "H_MIN", "PAPER_H", "FCC_ORIENTATIONS", "paper_model", "check_model"]
 
@@ -211,7 +212,9 @@ class Model:
     def __hash__(self):
         h = self.__dict__.get("_hash")
         if h is None:  # the key is exact data of an immutable model: hash it once (the caches ask every call)
-            h = self.__dict__["_hash"] = hash(self.key)
+            k = self.key  # its exact parts (Fractions hash slowly) by the hash their shared objects keep: equal keys,
+            h = self.__dict__["_hash"] = hash((key_hash(self.lattice), k[1], k[2], k[3], k[4],  # equal hashes
+                                               key_hash(self.orientation), key_hash(self.loading), k[7]))
         return h
 
     def describe(self) -> dict:

@@ -275,7 +275,10 @@ def scan_strains(model, n_lin=41, gamma_max=None) -> np.ndarray:
     gmax = model.gamma_max if gamma_max is None else gamma_max
     parts = [_base_strains(gmax, n_lin)]
     ba = bond_arrays(model)
-    opening = {float(x) for x, b, opens in cutoff_crossings(ba, model.sense) if opens and ba.deficit - ba.a * ba.nm1[b] > 0}
+    # the crossings up to the model's range are the solver's too (one cached list); past it only when asked
+    upto = max(gmax, model.gamma_max)
+    opening = {float(x) for x, b, opens in cutoff_crossings(ba, model.sense, upto)
+               if opens and ba.deficit - ba.a * ba.nm1[b] > 0}
     for gb in sorted(opening):
         if gb <= gmax:
             parts.append(gb * _NEAR_OPENING)
