@@ -185,3 +185,22 @@ def test_frequencies_too_high_for_rays_and_strains_past_yield_are_refused():
     for rtol in (0.0, 1.0, math.nan):
         with pytest.raises(ParameterError):
             cumulative(m, 0.0, [1e-4], rtol=rtol)
+
+
+def test_frequencies_below_the_float64_floor_are_refused_and_near_it_say_their_error():
+    # At gamma_c the soft branch's eigenvalue omega^2 ~ k^4 sits under the hard branches' k^2: below about
+    # 6e-11 (this crystal) float64 does not resolve it. Such a frequency is refused at once (it used to run
+    # the quadrature's bisection for minutes), one near the floor states the error it reached.
+    m = Model("triangular", "hertz", h=0.05)
+    g = continuum_yield(m).gamma_c
+    for w in (1e-12, 1e-16, 1e-200):
+        with pytest.raises(ParameterError, match="float64 resolves") as exc:
+            cumulative(m, g, [w])
+        assert exc.value.name == "omega"
+    r = cumulative(m, g, [1e-10])
+    rel = float(r.N_error[0] / r.N[0])
+    assert 1e-6 < rel < 1e-2 and any("rtol" in w for w in r.warnings)
+    # within that error the count still follows the law's approach, ratio - 1 ~ 1.04 omega^0.505 (fitted above 1e-6)
+    assert abs(float(r.ratio[0]) - 1 - 1.04e-10 ** 0.505) <= rel
+    near = cumulative(m, g, [1e-8])  # rounding there is within the error it states
+    assert abs(float(near.ratio[0]) - 1 - 1.04e-8 ** 0.505) <= 3 * float(near.N_error[0] / near.N[0]) + 2e-6

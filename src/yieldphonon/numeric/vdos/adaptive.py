@@ -194,10 +194,20 @@ class _Rays:
         return np.stack([fN.mean(axis=1), fD.mean(axis=1), fN[:, ::2].mean(axis=1), fD[:, ::2].mean(axis=1)]) * w.T
 
 
-def _gauss_kronrod(f, breaks, rtol, max_rounds=40):
+MAX_INTERVALS = 4096
+"""Most intervals of one adaptive quadrature (a bound on the work where rounding caps the accuracy)."""
+
+
+def _gauss_kronrod(f, breaks, rtol, max_rounds=40, noise=lambda: 0.0):
     """(integrals (c,), error estimates (c,)) of the c components of f over the intervals ``breaks`` by adaptive
     G7-K15: every round evaluates the 15 nodes of every interval still too coarse in one batch and bisects
-    those (by the first two components: N and D)."""
+    those (by the first two components: N and D).
+
+    An interval is not bisected where its |K15 - G7| is within the integrand's own rounding (``noise()``: its
+    relative uncertainty so far, times 8 |K15|): there halving cannot lower the error, and the rounding enters
+    the caller's error estimate. At most :data:`MAX_INTERVALS` intervals; where that stops the bisection the
+    error estimate says what was reached (the caller compares it with rtol).
+    """
     ivals = [(a, b) for a, b in zip(breaks[:-1], breaks[1:])]
     done_I = done_E = 0.0
     for _ in range(max_rounds):
@@ -213,7 +223,10 @@ def _gauss_kronrod(f, breaks, rtol, max_rounds=40):
         total = done_I + K.sum(axis=1)
         # bisect the intervals whose share of the error is above the tolerance spread over all intervals
         budget = rtol * np.abs(total[:2]) / max(len(ivals), 1)
-        split = np.any(err[:2] > budget[:, None], axis=0) & (half > 1e-15 * np.abs(mid) + 1e-300)
+        floor = 8 * noise() * np.abs(K[:2])
+        split = np.any(err[:2] > np.maximum(budget[:, None], floor), axis=0) & (half > 1e-15 * np.abs(mid) + 1e-300)
+        if len(ivals) + int(split.sum()) > MAX_INTERVALS:
+            split[:] = False
         if not split.any() or np.all((err.sum(axis=1) + done_E)[:2] <= rtol * np.abs(total[:2])):
             return total, done_E + err.sum(axis=1)
         keep = ~split
@@ -279,25 +292,29 @@ def cumulative(model, gamma, omega, *, rtol=1e-6, law=True) -> Cumulative:
     k_max = inscribed_radius(model.reciprocal_vectors(gamma))
     V_BZ = (2 * np.pi) ** d / model.volume(gamma)
     norm = 2.0 / (d * V_BZ)  # the half space about u*, doubled
-    rows, rays = [], []
+    rows, rays, warnings = [], [], []
     for om in w:
         R = _Rays(st, sd.u, float(om), k_max, d)
+        noise = lambda: R.rel_round * d  # noqa: E731 (the relative rounding of k_j^d)
         if d == 2:
-            I, E = _gauss_kronrod(R.values, _breaks(2), rtol)
+            I, E = _gauss_kronrod(R.values, _breaks(2), rtol, noise=noise)
         else:
             n_phi = 32
             while True:  # the azimuth: trapezoid points doubled until n_phi and n_phi / 2 agree to rtol
-                I4, E4 = _gauss_kronrod(lambda x: R.values(x, n_phi), _breaks(3), rtol)
+                I4, E4 = _gauss_kronrod(lambda x: R.values(x, n_phi), _breaks(3), rtol, noise=noise)
                 I, E, gap = I4[:2], E4[:2], np.abs(I4[:2] - I4[2:])
                 if np.all(gap <= rtol * np.abs(I)) or n_phi >= 1024:
                     E = E + gap
                     break
                 n_phi *= 2
         E = E + np.abs(I) * d * R.rel_round
+        if E[0] > rtol * abs(I[0]):
+            warnings.append(f"omega = {om:g}: N is good to {E[0] / abs(I[0]):.1e} (relative), not the rtol "
+                            f"{rtol:g} asked: float64 rounding of the soft branch at this frequency")
         rows.append((norm * I[0], norm * E[0], norm * I[1], norm * E[1]))
         rays.append(R.rays)
     N, Ne, D, De = np.array(rows).T
-    law_C, law_N, ratio, corr, warnings = None, None, None, None, []
+    law_C, law_N, ratio, corr = None, None, None, None
     if law:
         from yieldphonon.numeric.asymptotics import near_yield
 

@@ -19,16 +19,22 @@ radii): otherwise omega is not low enough for a count along rays, and that is re
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from yieldphonon.errors import ConvergenceError, ParameterError
 from yieldphonon.numeric.dynmat import lam, lam2, lam4
 from yieldphonon.numeric.eigen import EPS, KERNEL_ULPS, eigh, eigvalsh
 
-__all__ = ["inscribed_radius", "branch_roots", "REENTRY_RADII"]
+__all__ = ["inscribed_radius", "branch_roots", "REENTRY_RADII", "MAX_ROUNDING"]
 
 REENTRY_RADII = 4
 """Radii from 2 k_j to the inscribed sphere (geometric) at which a branch is checked to stay above omega^2."""
+MAX_ROUNDING = 1e-3
+"""The largest relative rounding of lambda_j at its crossing (KERNEL_ULPS eps lambda_max / omega^2) a count takes:
+below that frequency float64 does not resolve the soft branch (near yield lambda_soft ~ k^4 sits under the hard
+branches' k^2, so the rounding grows like 1 / omega there) and the frequency is refused."""
 
 
 def inscribed_radius(reciprocal) -> float:
@@ -41,6 +47,18 @@ def inscribed_radius(reciprocal) -> float:
     n = np.stack(np.meshgrid(*[np.arange(-3, 4)] * d, indexing="ij"), -1).reshape(-1, d)
     n = n[np.any(n != 0, axis=1)]
     return 0.5 * float(np.min(np.linalg.norm(n @ B, axis=1)))
+
+
+def _check_rounding(omega, rounding, limit):
+    """Refuse omega where the relative rounding of lambda_j = omega^2 (``rounding``, per ray) exceeds ``limit``."""
+    worst = float(np.max(rounding))
+    if worst <= limit:
+        return
+    why = (f"at its crossing the eigenvalue omega^2 is within {worst:.1e} (relative) of the rounding of the "
+           f"largest one (at most {MAX_ROUNDING:g}); use omega >= about {omega * worst / limit:.1g}"
+           if math.isfinite(worst) else "omega^2 and the eigenvalues at its crossing underflow")
+    raise ParameterError("omega", f"omega = {omega:g} is below what float64 resolves for this crystal at this "
+                                    f"strain: {why}")
 
 
 def _branch(st, k, U, j, with_max=False):
@@ -74,7 +92,9 @@ def branch_roots(st, U, omega, k_max, *, rtol=1e-13, max_iter=200) -> tuple[np.n
     ------
     ParameterError
         A branch does not reach omega^2 inside k_max or comes back below it there (omega is not a low
-        frequency of this crystal for a count along rays, or the crystal is unstable along a ray).
+        frequency of this crystal for a count along rays, or the crystal is unstable along a ray), or
+        omega is so low that lambda_j at the crossing is within :data:`MAX_ROUNDING` of the rounding of the
+        largest eigenvalue (float64 does not resolve it).
     ConvergenceError
         The roots do not converge.
     """
@@ -91,7 +111,10 @@ def branch_roots(st, U, omega, k_max, *, rtol=1e-13, max_iter=200) -> tuple[np.n
                          np.where(mu > 0, omega / np.sqrt(np.where(mu > 0, mu, 1.0)), k_max))
     hi = np.minimum(1.25 * guess, k_max)
     lo = np.minimum(0.8 * guess, 0.5 * hi)
-    f_lo, f_hi = _branch(st, lo, Ur, j) - w2, _branch(st, hi, Ur, j) - w2
+    lam_hi, lmax = _branch(st, hi, Ur, j, with_max=True)
+    with np.errstate(divide="ignore", invalid="ignore"):  # at the long-wave guess (1.25 x the root, lambda_max
+        _check_rounding(omega, KERNEL_ULPS * EPS * lmax / w2 / 1.5625, 2 * MAX_ROUNDING)  # ~1.25^2 x): at once
+    f_lo, f_hi = _branch(st, lo, Ur, j) - w2, lam_hi - w2
     for _ in range(200):  # lo down until below omega^2, hi up until above (or at k_max: refused below)
         down, up = ~(f_lo < 0), ~(f_hi > 0) & (hi < k_max)
         if not (down.any() or up.any()):
@@ -139,6 +162,11 @@ def branch_roots(st, U, omega, k_max, *, rtol=1e-13, max_iter=200) -> tuple[np.n
     else:
         raise ConvergenceError("omega", f"the ray roots at omega = {omega:g} did not converge in {max_iter} steps")
     k = np.exp(0.5 * (a + b))
+    Kv = k[:, None] * Ur
+    W, V = eigh(lam(st, Kv))
+    rounding = KERNEL_ULPS * EPS * np.abs(W).max(axis=1) / w2  # relative, of lambda_j = omega^2 at the root
+    _check_rounding(omega, rounding, MAX_ROUNDING)  # checked first: rounding also fakes a re-entry below
+    unc = np.maximum(unc, rounding / 2)  # lambda_j grows at least like k^2 about its crossing
     # no re-entry: lambda_j stays above omega^2 from k_j out to k_max
     rad = (2 * k)[:, None] * (k_max / (2 * k))[:, None] ** (np.arange(REENTRY_RADII) / (REENTRY_RADII - 1))
     rad = np.minimum(rad, k_max)
@@ -149,8 +177,6 @@ def branch_roots(st, U, omega, k_max, *, rtol=1e-13, max_iter=200) -> tuple[np.n
                                         f"crossing and the zone's inscribed sphere: not a low frequency for a count "
                                         f"along rays (use method='histogram')")
     # dk/d omega = 2 omega / (d lambda_j / dk), d lambda_j / dk = v_j . (sum_R 2 sin(k R.u) (R.u) K_R) v_j
-    Kv = k[:, None] * Ur
-    _, V = eigh(lam(st, Kv))
     v = V[np.arange(len(k)), :, j]
     Ru = Ur @ st.R.T  # (n, nb)
     c = 2 * np.sin(k[:, None] * Ru) * Ru
