@@ -1,14 +1,21 @@
 """The model: what a computation is about (crystal, orientation, potential, spacing, loading).
 
 Pure data and NumPy: :class:`Model` resolves specs once, enumerates the bond
-set and carries the potential's kernels. See :mod:`.model`.
+set and carries the potential's kernels. See :mod:`.model`. Crystals with several particles per cell
+(hcp, binary crystals): :class:`BasisModel` (:mod:`.basis`, :mod:`.basis_model`).
 """
 
+from yieldphonon._lazy import lazy
 from yieldphonon.model.lattices import LATTICES, Lattice, get_lattice
 from yieldphonon.model.loading import Loading, parse_loading
 from yieldphonon.model.model import GAMMA_MAX, Model
 from yieldphonon.model.orientation import Orientation, parse_orientation
 from yieldphonon.model.potentials import BUILTIN, Potential, custom, from_toml, get_potential
 
-__all__ = ["GAMMA_MAX", "LATTICES", "BUILTIN", "Lattice", "Loading", "Model", "Orientation", "Potential", "custom",
-           "from_toml", "get_lattice", "get_potential", "parse_loading", "parse_orientation"]
+# crystals with a basis on first use: a Bravais model (every command today) does not import them
+__getattr__, __dir__ = lazy("yieldphonon.model", {"BASIS_LATTICES": "basis", "BasisLattice": "basis",
+                                                  "get_basis_lattice": "basis", "BasisModel": "basis_model"}, globals())
+
+__all__ = ["GAMMA_MAX", "LATTICES", "BASIS_LATTICES", "BUILTIN", "BasisLattice", "BasisModel", "Lattice", "Loading",
+           "Model", "Orientation", "Potential", "custom", "from_toml", "get_basis_lattice", "get_lattice",
+           "get_potential", "parse_loading", "parse_orientation"]

@@ -385,6 +385,9 @@ def get_lattice(spec) -> Lattice:
         return spec
     if isinstance(spec, str) and spec in LATTICES:
         return LATTICES[spec]
+    if isinstance(spec, str) and spec in ("hcp", "square-ab", "triangular-ab"):
+        raise ParameterError("lattice", f"{spec!r} has several particles per cell: use "
+                                        f"yieldphonon.model.BasisModel({spec!r}, ...) (Model is for Bravais lattices)")
     if isinstance(spec, str):
         raise ParameterError("lattice", f"unknown lattice {spec!r}; valid: {', '.join(LATTICES)}")
     return Lattice.custom(spec)
