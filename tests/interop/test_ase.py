@@ -1,6 +1,8 @@
 """The ASE bridge (yieldphonon.interop.ase_bridge): to_ase against ASE's own cells (volumes, neighbour
 distances, the lattice itself) at rest and sheared in both senses, model_from_ase of one-atom cells (fcc, bcc,
-sc, rotated and left-handed cells, 2D slabs), the frame convention, the DEM box, files, hostile input."""
+sc, rotated and left-handed cells, 2D slabs) and of cells with a basis (hcp against the built-in hcp, a cubic
+fcc cell against the folded fcc spectrum, a binary cell), the frame convention, the DEM box, files, hostile
+input."""
 
 import json
 import subprocess
@@ -314,8 +316,12 @@ def test_the_atom_limit_is_inclusive(monkeypatch):
 
 
 @pytest.mark.parametrize("atoms, match", [
-    (lambda: ase.build.bulk("NaCl", "rocksalt", a=5.6), "basis.*not supported yet"),
-    (lambda: ase.build.bulk("Cu", "fcc", a=3.6, cubic=True), "basis.*not supported yet"),
+    (lambda: ase.Atoms("Cu2", positions=[[0, 0, 0], [0, 0, 0]], cell=[3, 3, 3], pbc=True), "coincide|same position"),
+    (lambda: ase.Atoms("Cu2", positions=[[0, 0, 0], [3, 0, 0]], cell=[3, 3, 3], pbc=True), "coincide|same position"),
+    (lambda: ase.Atoms("Cu2", positions=[[0, 0, 0], [0.5, 0.5, 1.0]], cell=[[1, 0, 0], [0, 1, 0], [0, 0, 12]],
+                       pbc=(True, True, False)), "one plane"),
+    (lambda: ase.Atoms("Cu2", positions=[[0, 0, 0], [np.nan, 0, 0]], cell=[3, 3, 3], pbc=True), "finite"),
+    (lambda: ase.Atoms("Cu65", positions=np.zeros((65, 3)), cell=[3, 3, 3], pbc=True), "at most 64"),
     (lambda: ase.Atoms(), "no atoms"),
     (lambda: ase.Atoms("Cu", cell=[3, 3, 3], pbc=False), "not periodic"),
     (lambda: ase.Atoms("Cu", cell=[3, 3, 3], pbc=(True, False, False)), "pbc"),
@@ -358,3 +364,56 @@ def test_the_core_package_does_not_import_ase():
     code = ("import sys, yieldphonon as yp, yieldphonon.interop.ase_bridge; "
             "yp.Model('fcc', 'hertz', h=0.05).bonds; assert 'ase' not in sys.modules, 'ase imported'")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+# ----------------------------------------------------------------------------- cells with a basis
+def _folded_fcc(k, gamma):
+    """omega^2 at k of fcc's 4-atom cubic cell: the Bravais branches at k + G over the cubic cell's four cosets."""
+    a_c = np.sqrt(2) * NN
+    F = np.eye(3)
+    F[0, 1] = gamma
+    G = (2 * np.pi / a_c) * np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]) @ np.linalg.inv(F)
+    m = yp.Model("fcc", "hertz", h=H)
+    return np.sort(np.concatenate([np.asarray(yp.omega2(m, k + g, gamma)) for g in G], axis=-1), axis=-1)
+
+
+@pytest.mark.parametrize("gamma", [0.0, 0.05, -0.03])
+def test_a_cell_with_a_basis_is_the_same_crystal(gamma):
+    from yieldphonon.model import BasisModel
+    from yieldphonon.numeric.basis import omega2
+
+    k = np.random.default_rng(7).standard_normal((16, 3))
+    hcp = ase.build.bulk("Mg", "hcp", a=3.2, c=3.2 * np.sqrt(8 / 3))  # ASE's hcp cell is the built-in's
+    a = np.sort(np.asarray(omega2(model_from_ase(hcp, "hertz", h=H), k, gamma)), axis=-1)
+    b = np.sort(np.asarray(omega2(BasisModel("hcp", "hertz", h=H), k, gamma)), axis=-1)
+    assert np.max(np.abs(a - b)) <= 1e-13 * np.max(np.abs(b))
+    cubic = model_from_ase(ase.build.bulk("Cu", "fcc", a=3.6, cubic=True), "hertz", h=H)
+    c = np.sort(np.asarray(omega2(cubic, k, gamma)), axis=-1)
+    f = _folded_fcc(k, gamma)
+    assert c.shape == f.shape == (16, 12) and np.max(np.abs(c - f)) <= 1e-13 * np.max(np.abs(f))
+
+
+def test_a_binary_cell_has_its_species_masses_and_the_tightest_pair_touching():
+    nacl = ase.build.bulk("NaCl", "rocksalt", a=5.6)
+    lat = lattice_from_ase(nacl, radii={"Na": 0.4, "Cl": 0.6})
+    assert lat.n_sites == 2 and lat.n_species == 2 and lat.name == "ase:ClNa"
+    ratio = [float(x.node[1]) for x in lat.masses]
+    assert ratio[0] == 1.0 and abs(ratio[1] - 35.45 / 22.99) < 1e-2  # ASE's masses, relative to the first
+    A = lat.lattice.primitive
+    cart = np.array([[float(x) for x in p] for p in lat.positions]) @ A
+    n = np.stack(np.meshgrid(*[np.arange(-2, 3)] * 3, indexing="ij"), -1).reshape(-1, 3) @ A
+    na_cl = np.min(np.linalg.norm(cart[1] - cart[0] + n, axis=1))
+    same = np.min(np.linalg.norm(n[np.any(n != 0, axis=1)], axis=1))
+    assert abs(na_cl - 1.0) < 1e-12  # Na-Cl touch (0.4 + 0.6 = 1) at unit spacing; Na-Na at 2 * 0.4 would not
+    assert same > 0.8
+
+
+def test_bad_radii_are_refused_by_name():
+    nacl = ase.build.bulk("NaCl", "rocksalt", a=5.6)
+    for radii in ({"Na": 0.4}, {"Na": 0.4, "Cl": -1}, {"Na": 0.4, "Cl": float("nan")}, [0.4, 0.6], "Na=0.4"):
+        with pytest.raises(ParameterError) as e:
+            lattice_from_ase(nacl, radii=radii)
+        assert e.value.name == "radii"
+    with pytest.raises(ParameterError) as e:
+        lattice_from_ase(ase.build.bulk("Cu", "fcc", a=3.6), radii={"Cu": 0.5})
+    assert e.value.name == "radii"

@@ -1,10 +1,12 @@
-r"""The ASE bridge: the sheared crystal as an :class:`ase.Atoms`, and a model from a one-atom ASE cell.
+r"""The ASE bridge: the sheared crystal as an :class:`ase.Atoms`, and a model from an ASE cell.
 
 :func:`to_ase` writes a model's Bravais crystal at a strain as ``ase.Atoms`` (every particle of a block of
 primitive cells, periodic), for ASE's tools: viewers, ``ase.io.write`` to any format, neighbour lists,
 symmetry through spglib. :func:`lattice_from_ase` and :func:`model_from_ase` read a one-atom periodic cell
 (``ase.build.bulk("Cu", "fcc", a=3.6)``, a 2D slab from ``ase.build.fcc111("Cu", (1, 1, 1), vacuum=10)``)
-into a :class:`~yieldphonon.model.Lattice` and a :class:`~yieldphonon.model.Model`. ASE is an optional
+into a :class:`~yieldphonon.model.Lattice` and a :class:`~yieldphonon.model.Model`, and a cell of several
+atoms (``ase.build.bulk("Mg", "hcp", ...)``, a binary cell with ``radii``) into a
+:class:`~yieldphonon.model.BasisLattice` and :class:`~yieldphonon.model.BasisModel`. ASE is an optional
 dependency (``pip install 'yieldphonon[interop]'``), imported only when a bridge is used.
 
 Conventions
@@ -31,8 +33,9 @@ Frames (the one choice to know)
     :func:`lattice_from_ase` accepts exactly that: ``pbc = (True, True, False)``, the two periodic vectors in
     the xy plane (z components below :data:`PLANE_TOL` of their length), the third zero or along z.
 
-Not (yet) read: a cell of more than one atom (a crystal with a basis, or a supercell of a Bravais lattice:
-give its primitive cell), a cell periodic along fewer than two axes.
+A cell of several atoms keeps ASE's frame too (its cell reduced by integer operations), one species per
+chemical symbol, ASE's masses relative to the first species, and is rescaled so that its tightest pair
+touches at unit spacing. Not (yet): :func:`to_ase` of a basis model; a cell periodic along fewer than two axes.
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ import numpy as np
 
 from yieldphonon.errors import ParameterError, check_int, check_real
 from yieldphonon.interop.phonopy_bridge import SLAB_HEIGHT
+from yieldphonon.model.basis import MAX_SITES as MAX_BASIS_SITES
 
 __all__ = ["MAX_ASE_ATOMS", "PLANE_TOL", "lattice_from_ase", "model_from_ase", "to_ase"]
 
@@ -190,19 +194,18 @@ def to_ase(model, gamma=None, *, dgamma=None, cells=1):
 
 
 # ----------------------------------------------------------------------------- from ASE
-def _one_atom_cell(atoms) -> np.ndarray:
-    """The primitive vectors (rows, shape (dim, dim), ASE's frame, right-handed) of a one-atom periodic cell."""
+def _periodic_cell(atoms) -> np.ndarray:
+    """The cell vectors (rows, shape (dim, dim), ASE's frame, right-handed) of a periodic ASE cell with atoms."""
     import ase
 
     if not isinstance(atoms, ase.Atoms):
         raise ParameterError("atoms", f"must be an ase.Atoms, got {type(atoms).__name__}")
     n = len(atoms)
-    if n != 1:
-        what = ("has no atoms" if n == 0 else
-                f"has {n} atoms in its cell, and crystals with a basis are not supported yet (one atom per "
-                "primitive cell, a Bravais lattice); a supercell of a Bravais lattice must be given as its "
-                "one-atom primitive cell (ase.build.bulk without cubic=True or orthorhombic=True)")
-        raise ParameterError("atoms", what)
+    if n == 0:
+        raise ParameterError("atoms", "has no atoms")
+    if n > MAX_BASIS_SITES:
+        raise ParameterError("atoms", f"has {n} atoms in its cell; a basis has at most {MAX_BASIS_SITES} (give the "
+                                      "primitive cell)")
     pbc = tuple(bool(p) for p in atoms.pbc)
     cell = np.array(atoms.cell[:], dtype=float)
     if not np.all(np.isfinite(cell)):
@@ -242,8 +245,63 @@ def _slab(cell) -> np.ndarray:
     return cell[:2, :2].copy()
 
 
-def lattice_from_ase(atoms, name=None):
-    """The :class:`~yieldphonon.model.Lattice` of a one-atom periodic ASE cell.
+def _basis_from_ase(atoms, A, name, radii):
+    """The :class:`~yieldphonon.model.BasisLattice` of a periodic ASE cell ``A`` (rows) with several atoms."""
+    from yieldphonon.model.basis import BasisLattice
+    from yieldphonon.model.lattices import _reduce
+
+    d = len(A)
+    pos = np.array(atoms.positions, dtype=float)
+    if not np.all(np.isfinite(pos)):
+        raise ParameterError("atoms", "the atom positions must be finite")
+    if d == 2:
+        z = pos[:, 2]
+        if np.ptp(z) > PLANE_TOL * float(np.max(np.linalg.norm(A, axis=1))):
+            raise ParameterError("atoms", "the atoms of a 2D slab must lie in one plane z = const, got z from "
+                                          f"{z.min():.6g} to {z.max():.6g}")
+        pos = pos[:, :2]
+    U = np.array(_reduce((A @ A.T).tolist()), dtype=float)  # the reduced cell: nearest images within +-1 cell
+    A = U @ A
+    frac = np.linalg.solve(A.T, pos.T).T
+    frac -= np.floor(frac)
+    symbols = atoms.get_chemical_symbols()
+    order = list(dict.fromkeys(symbols))  # species in order of first appearance
+    species = [order.index(x) for x in symbols]
+    if radii is None:
+        rad = [0.5] * len(order)
+    else:
+        if not isinstance(radii, dict) or set(radii) != set(order):
+            raise ParameterError("radii", f"must map every chemical symbol of the cell ({', '.join(order)}) to a "
+                                          f"radius, got {radii!r:.80}")
+        rad = [check_real("radii", radii[x]) for x in order]
+        if not all(r > 0 and math.isfinite(r) for r in rad):
+            raise ParameterError("radii", f"must be finite and > 0, got {radii!r:.80}")
+    m = atoms.get_masses()
+    mass = [float(m[symbols.index(x)]) for x in order]
+    if not all(x > 0 and math.isfinite(x) for x in mass):
+        raise ParameterError("atoms", f"the atom masses must be finite and > 0, got {mass}")
+    # scale: the tightest pair touches at unit spacing (min over pairs and images of |r_ij| / (r_s + r_t) = 1)
+    imgs = np.stack(np.meshgrid(*[np.arange(-2, 3)] * d, indexing="ij"), -1).reshape(-1, d) @ A
+    sep = (pos[None, :, None, :] - pos[:, None, None, :] + imgs[None, None]).reshape(len(pos), len(pos), -1, d)
+    dist = np.linalg.norm(sep, axis=-1)
+    dist[dist <= 1e-9 * float(np.max(np.linalg.norm(A, axis=1)))] = np.inf  # an atom and itself
+    rs = np.array(rad)[species]
+    ratio = float(np.min(dist / (rs[:, None, None] + rs[None, :, None])))
+    if not math.isfinite(ratio) or ratio <= 0:
+        raise ParameterError("atoms", "two atoms of the cell coincide")
+    try:
+        return BasisLattice.build((A / ratio).tolist(), frac.tolist(), species=species,
+                                  radii=[repr(float(r)) for r in rad], masses=[repr(x / mass[0]) for x in mass],
+                                  name=name, hexagonal=False,
+                                  description=f"from ASE: {atoms.get_chemical_formula()}, masses relative to "
+                                              f"{order[0]}")
+    except ParameterError as exc:
+        raise exc.renamed("atoms") if exc.name in ("lattice", "positions") else exc from None
+
+
+def lattice_from_ase(atoms, name=None, *, radii=None):
+    """The lattice of a periodic ASE cell: a :class:`~yieldphonon.model.Lattice` (one atom) or a
+    :class:`~yieldphonon.model.BasisLattice` (several: a crystal with a basis).
 
     Parameters
     ----------
@@ -253,12 +311,19 @@ def lattice_from_ase(atoms, name=None):
         matter.
     name : str, optional
         The lattice's name (labels, provenance); default ``"ase:"`` and the chemical formula (``"ase:Cu"``).
+    radii : dict, optional
+        Several atoms: a radius per chemical symbol (default all equal: the monodisperse crystal).
 
     Returns
     -------
-    Lattice
-        :meth:`Lattice.custom` of the cell vectors: the basis reduced, rescaled so that the nearest-neighbour
-        distance is 1, in ASE's Cartesian frame (never rotated). :meth:`Lattice.custom` reads each float
+    Lattice or BasisLattice
+        One atom: :meth:`Lattice.custom` of the cell vectors: the basis reduced, rescaled so that the
+        nearest-neighbour distance is 1, in ASE's Cartesian frame (never rotated). Several atoms: the
+        reduced cell with the atoms' fractional positions, one species per chemical symbol (in order of first
+        appearance) with ASE's masses relative to the first, rescaled so that the tightest pair touches at unit
+        spacing (min over pairs of distance / (r_s + r_t) = 1: the nearest-neighbour distance is 1 for equal
+        radii), so that ``h`` is the overlap of the closest contacts; a cell that is a supercell of a Bravais
+        lattice (``cubic=True``) is that crystal with its spectrum folded. :meth:`Lattice.custom` reads each float
         as the nearest fraction of denominator at most 10^15 (1.8075 is 723/400), so
         ``ase.build.bulk("Cu", "fcc", a=3.615)`` gives the exact fcc Gram matrix (1, 1/2) and vectors
         sqrt(2)/2; an irrational shape written in floats (a triangular slab's sqrt(3)/2) is exact to the
@@ -267,9 +332,10 @@ def lattice_from_ase(atoms, name=None):
     Raises
     ------
     ParameterError
-        (named ``atoms``) not an ``ase.Atoms``; not exactly one atom (a basis is not supported yet); not
-        periodic, or periodic along one axis only; a 2D slab not in the xy plane; zero volume; non-finite
-        vectors.
+        (named ``atoms``) not an ``ase.Atoms``; no atoms or more than the basis limit; not periodic, or
+        periodic along one axis only; a 2D slab not in the xy plane (or its atoms not in one plane); zero
+        volume; non-finite vectors or positions; coinciding atoms. (``radii``) not one positive radius per
+        chemical symbol.
 
     Examples
     --------
@@ -280,19 +346,24 @@ def lattice_from_ase(atoms, name=None):
     """
     from yieldphonon.model.lattices import Lattice
 
-    A = _one_atom_cell(atoms)
+    A = _periodic_cell(atoms)
     if name is None:
         name = f"ase:{atoms.get_chemical_formula()}"
     elif not isinstance(name, str) or not name.strip() or len(name) > 200:
         raise ParameterError("name", f"must be a non-empty str of at most 200 characters, got {name!r:.80}")
+    if len(atoms) > 1:
+        return _basis_from_ase(atoms, A, name, radii)
+    if radii is not None:
+        raise ParameterError("radii", "is for a cell with several atoms (a basis); one atom has unit diameter")
     try:
         return Lattice.custom(A, name)
     except ParameterError as exc:
         raise exc.renamed("atoms") from None
 
 
-def model_from_ase(atoms, potential, *, h=None, spacing=None, orientation=None, **model_kwargs):
-    """A :class:`~yieldphonon.model.Model` of the crystal of a one-atom periodic ASE cell.
+def model_from_ase(atoms, potential, *, h=None, spacing=None, orientation=None, radii=None, **model_kwargs):
+    """A :class:`~yieldphonon.model.Model` of the crystal of a periodic ASE cell (a
+    :class:`~yieldphonon.model.BasisModel` for a cell with several atoms).
 
     Parameters
     ----------
@@ -326,4 +397,9 @@ def model_from_ase(atoms, potential, *, h=None, spacing=None, orientation=None, 
         raise ParameterError("lattice", "comes from atoms in model_from_ase; for another lattice use yp.Model")
     from yieldphonon.model.model import Model
 
-    return Model(lattice_from_ase(atoms), potential, h=h, spacing=spacing, orientation=orientation, **model_kwargs)
+    lat = lattice_from_ase(atoms, radii=radii)
+    if len(atoms) > 1:
+        from yieldphonon.model.basis_model import BasisModel
+
+        return BasisModel(lat, potential, h=h, spacing=spacing, orientation=orientation, **model_kwargs)
+    return Model(lat, potential, h=h, spacing=spacing, orientation=orientation, **model_kwargs)
