@@ -417,3 +417,29 @@ def test_bad_radii_are_refused_by_name():
     with pytest.raises(ParameterError) as e:
         lattice_from_ase(ase.build.bulk("Cu", "fcc", a=3.6), radii={"Cu": 0.5})
     assert e.value.name == "radii"
+
+
+@pytest.mark.parametrize("gamma", [0.0, 0.04, -0.06])
+def test_to_ase_of_a_basis_model_is_the_relaxed_crystal(gamma):
+    # the energy summed by ASE's own neighbour list over the written atoms equals the relaxed path's, per cell
+    from yieldphonon.model import BasisModel
+    from yieldphonon.numeric.basis import relaxed_state
+
+    m = BasisModel("hcp", "hertz", h=H, orientation="x=[2-1-10],y=[01-10]")  # prismatic: hcp relaxes at first order
+    atoms = to_ase(m, gamma, cells=3)
+    assert len(atoms) == 27 * 2 and atoms.info["relaxed"] and atoms.info["model_description"]["sites"] == 2
+    _, _, dist = neighbor_list("ijd", atoms, 1.0)
+    energy = 0.5 * np.sum(0.4 * (1 - dist) ** 2.5) / 27  # Hertz, unit diameters
+    st = relaxed_state(m, gamma)
+    assert abs(energy - st.energy) <= 1e-13 * st.energy
+    assert np.allclose(atoms.info["internal_shifts"], st.s, rtol=0, atol=0)
+    if gamma != 0:
+        assert np.max(np.abs(st.s)) > 1e-4  # the shift is there, not the affine crystal
+    binary = to_ase(BasisModel("triangular-ab", "hertz", h=H), 0.05, cells=(2, 3))
+    assert sorted(set(binary.numbers)) == [1, 2] and len(binary) == 12 and tuple(binary.pbc) == (True, True, False)
+    with pytest.raises(ParameterError) as e:
+        to_ase(m, dgamma=1e-3)
+    assert e.value.name == "dgamma"
+    with pytest.raises(ParameterError) as e:
+        to_ase(m, 0.05, cells=(1000, 1000, 1))
+    assert e.value.name == "cells"

@@ -35,7 +35,8 @@ Frames (the one choice to know)
 
 A cell of several atoms keeps ASE's frame too (its cell reduced by integer operations), one species per
 chemical symbol, ASE's masses relative to the first species, and is rescaled so that its tightest pair
-touches at unit spacing. Not (yet): :func:`to_ase` of a basis model; a cell periodic along fewer than two axes.
+touches at unit spacing; :func:`to_ase` of a basis model writes every site at its relaxed shift. Not (yet): a
+cell periodic along fewer than two axes.
 """
 
 from __future__ import annotations
@@ -73,8 +74,9 @@ def _strain(model, gamma, dgamma):
     return st.gamma, {"dgamma": st.dgamma, "gamma_c": st.gamma_c}
 
 
-def _cells(cells, dim) -> tuple:
-    """The repeats (N_1, ..., N_dim), their product at most :data:`MAX_ASE_ATOMS` (nothing allocated yet)."""
+def _cells(cells, dim, per_cell=1) -> tuple:
+    """The repeats (N_1, ..., N_dim), their product times ``per_cell`` atoms at most :data:`MAX_ASE_ATOMS` (nothing
+    allocated yet)."""
     forms = (f"must be a positive int or {dim} positive ints (repeats of the primitive cell along each primitive "
              f"vector; for an orthogonal or LAMMPS box see yieldphonon.dem.cell.build_cell)")
     if isinstance(cells, (str, bytes)):
@@ -89,7 +91,7 @@ def _cells(cells, dim) -> tuple:
         reps = tuple(check_int("cells", c, minimum=1, maximum=MAX_ASE_ATOMS) for c in cells)
     else:
         raise ParameterError("cells", f"{forms}, got {cells!r:.80}")
-    total = math.prod(reps)
+    total = math.prod(reps) * per_cell
     if total > MAX_ASE_ATOMS:
         raise ParameterError("cells", f"{' x '.join(map(str, reps))} = {total} atoms exceeds the limit {MAX_ASE_ATOMS}")
     return reps
@@ -129,13 +131,16 @@ def to_ase(model, gamma=None, *, dgamma=None, cells=1):
 
     Parameters
     ----------
-    model : Model
-        Any Bravais model, 2D (a slab in the xy plane) or 3D.
+    model : Model or BasisModel
+        Any Bravais model, 2D (a slab in the xy plane) or 3D; or a crystal with a basis, its sites at the
+        relaxed internal shifts of the strain (:func:`~yieldphonon.numeric.basis.relaxed_state`; species j is
+        element j + 1, masses the species' masses).
     gamma : float, optional
         The signed strain of F = I + gamma G (default 0, the crystal at rest).
     dgamma : float, optional
         Delta_gamma > 0 below the continuum yield strain instead, gamma = gamma_c - s Delta_gamma
-        (:func:`~yieldphonon.numeric.strain.resolve_strain`). At most one of ``gamma`` and ``dgamma``.
+        (:func:`~yieldphonon.numeric.strain.resolve_strain`). At most one of ``gamma`` and ``dgamma``
+        (Bravais models only).
     cells : int or sequence of dim ints
         Repeats N_i of the primitive cell along each primitive vector s_i (2D: in-plane). At most
         :data:`MAX_ASE_ATOMS` atoms in all, refused before anything is allocated.
@@ -165,17 +170,36 @@ def to_ase(model, gamma=None, *, dgamma=None, cells=1):
         ase.io.write("fcc.extxyz", atoms)
     """
     from yieldphonon import __version__
+    from yieldphonon.model.basis_model import BasisModel
     from yieldphonon.model.model import check_model
 
-    model = check_model(model)
-    g, extra = _strain(model, gamma, dgamma)
-    reps = _cells(cells, model.dim)
+    basis = isinstance(model, BasisModel)
+    if not basis:
+        model = check_model(model)
+        g, extra = _strain(model, gamma, dgamma)
+    else:
+        if dgamma is not None:
+            raise ParameterError("dgamma", "a crystal with a basis takes gamma (its yield strain is not resolved here)")
+        g, extra = float(check_real("gamma", 0.0 if gamma is None else gamma)), {}
+        model.check_gamma(g)
+    reps = _cells(cells, model.dim, model.n_sites if basis else 1)
+    shifts = None
+    if basis:  # the relaxed internal shifts (OpticalInstability past the zone-centre optical instability)
+        from yieldphonon.numeric.basis import relaxed_state
+
+        shifts = relaxed_state(model, g).s
     import ase  # after every check: nothing is built for refused input
 
     dim = model.dim
     P = model.primitive_vectors(g)
     n = np.indices(reps).reshape(dim, -1).T  # (N, dim) integer coordinates, the last index fastest
     pos = n @ P
+    numbers, masses = np.ones(len(pos), dtype=int), np.ones(len(pos))
+    if basis:  # every site of every cell, sites fastest; species j is element j + 1 (H, He, ...)
+        sites = model.site_positions(g, shifts)
+        pos = (pos[:, None, :] + sites[None]).reshape(-1, dim)
+        numbers = np.tile(np.asarray(model.lattice.species) + 1, len(n))
+        masses = np.tile(np.asarray(model.masses, dtype=float), len(n))
     H = np.asarray(reps, dtype=float)[:, None] * P
     if dim == 2:
         c = max(SLAB_HEIGHT, 2.0 * model.potential.cutoff_value)
@@ -184,12 +208,16 @@ def to_ase(model, gamma=None, *, dgamma=None, cells=1):
         pbc = (True, True, False)
     else:
         pbc = (True, True, True)
-    atoms = ase.Atoms(numbers=np.ones(len(pos), dtype=int), positions=pos, cell=H, pbc=pbc,
-                      masses=np.ones(len(pos)))
+    atoms = ase.Atoms(numbers=numbers, positions=pos, cell=H, pbc=pbc, masses=masses)
     atoms.info.update({"model": model.label, "gamma": float(g), **{k: float(v) for k, v in extra.items()},
-                       "cells": [int(r) for r in reps], "model_spec": _plain_spec(model),
+                       "cells": [int(r) for r in reps],
                        "units": "lengths in d (the particle diameter), masses m = 1",
                        "generator": f"yieldphonon {__version__}"})
+    if basis:
+        atoms.info.update({"model_description": model.describe(), "relaxed": True,
+                           "internal_shifts": np.asarray(shifts, dtype=float).tolist()})
+    else:
+        atoms.info["model_spec"] = _plain_spec(model)
     return atoms
 
 
