@@ -335,3 +335,51 @@ def test_band_paths_scene_passes_the_figure_checks():
     assert m["fcc_sign_change"] and m["triangular_sign_change"]
     assert abs(m["fcc_label_k"]["X"] * math.sqrt(2) * 0.95 - 2 * math.pi) < 1e-12
     assert m["fcc_tick_labels"][-2:] == ["X|GAMMA", "S_c"]
+
+
+# --------------------------------------------------------------------------- crystals with a basis
+@pytest.mark.parametrize("gamma", [0.0, 0.04])
+def test_hcp_bands_have_every_branch_and_the_hexagonal_points(gamma):
+    from yieldphonon.model import BasisModel
+    from yieldphonon.numeric.basis import omega2 as basis_omega2
+
+    m = BasisModel("hcp", "hertz", h=0.05)  # crystal axes = lab axes: a1 along x, c along z
+    bp = band_path(m, gamma=gamma, points=9)
+    assert "hP" in bp.source and bp.omega2.shape == (1, 9 * len(bp.segments), 6)
+    assert [s[0] for s in bp.segments[:4]] == ["GAMMA", "M", "K", "GAMMA"] and bp.segments[3][1] == "A"
+    a, c = m.spacing, m.spacing * math.sqrt(8 / 3)
+    k0 = {name: q @ m.reciprocal_vectors(0.0) for name, q in bp.points.items()}
+    assert abs(np.linalg.norm(k0["A"]) - math.pi / c) <= 1e-12 * math.pi / c  # A = (0, 0, pi / c)
+    assert abs(np.linalg.norm(k0["M"]) - 2 * math.pi / (math.sqrt(3) * a)) <= 1e-12
+    assert abs(np.linalg.norm(k0["K"]) - 4 * math.pi / (3 * a)) <= 1e-12
+    F = np.eye(3)
+    F[0, 1] = gamma
+    assert np.allclose(bp.k[0], (np.linalg.inv(F).T @ (bp.q @ m.reciprocal_vectors(0.0)).T).T, rtol=0, atol=1e-13)
+    w = bp.omega2[0]
+    direct = np.asarray(basis_omega2(m, bp.k[0], gamma))
+    off = np.any(bp.k[0] != 0, axis=1)
+    assert np.array_equal(w[off], direct[off])  # the relaxed crystal's branches, as numeric.basis gives them
+    assert np.all(w[~off][:, :3] == 0) and np.all(w[~off][:, 3:] > 0.5)  # acoustic zeros, optical at Gamma
+    assert np.all(w[off] > 0)  # stable along the whole path at these strains
+
+
+def test_cli_path_of_a_basis_crystal_and_what_it_refuses(tmp_path, capsys):
+    yaml = pytest.importorskip("yaml")
+    code, out, err = _cli(capsys, "dispersion", "path", "--lattice", "hcp", "--h", "0.05", "--orientation",
+                          "x=[2-1-10],y=[0001]", "--gamma", "0.05", "--points", "5", "--out", str(tmp_path / "h.yaml"))
+    assert code == 0, err
+    d = yaml.safe_load((tmp_path / "h.yaml").read_text())
+    assert d["natom"] == 2 and all(len(p["band"]) == 6 for p in d["phonon"])
+    code, out, err = _cli(capsys, "dispersion", "path", "--lattice", "square-ab", "--h", "0.05", "--json")
+    assert code == 0, err
+    import json
+
+    assert json.loads(out)["tick_labels"][:3] == ["GAMMA", "X", "M"]
+    for argv, flag in [(["dispersion", "path", "--lattice", "hcp", "--h", "0.05", "--dgamma", "1e-3"], "--dgamma"),
+                       (["crystal", "--lattice", "hcp", "--h", "0.05"], "--lattice"),
+                       (["dispersion", "mode", "--lattice", "hcp", "--h", "0.05", "--gamma", "0", "--cells", "2",
+                         "--k", "0,0,0.1"], "--lattice"),
+                       (["dispersion", "path", "--lattice", "hcp", "--h", "0.05", "--orientation",
+                         "x=[2-1-11],y=[0001]"], "--orientation")]:
+        code, out, err = _cli(capsys, *argv)
+        assert code == 2 and flag in err and len(err.strip().splitlines()) == 1, err

@@ -149,7 +149,8 @@ def add_model_args(p, default_h=None):
     """--lattice --potential --h/--overlap --spacing --orientation --loading --sense --gamma-max."""
     g = p.add_argument_group("model")
     g.add_argument("--lattice", default="triangular",
-                   help="triangular, square (2D), sc, bcc, fcc (3D)")
+                   help="triangular, square (2D), sc, bcc, fcc (3D); with a basis (dispersion path so far): hcp "
+                        "(orientation in Miller-Bravais indices 'x=[2-1-10],y=[0001]'), square-ab, triangular-ab (2D)")
     g.add_argument("--potential", default="hertz",
                    help="hertz, hooke, wca, powerlaw:ALPHA (1 <= ALPHA <= 6, a number or p/q), lj:RC (1 < RC <= 5), "
                         "or a TOML file with name, energy, cutoff[, spacing, exponent]")
@@ -198,9 +199,14 @@ def flags(extra=None):
         raise exc.renamed(table.get(exc.name, "--" + exc.name.replace("_", "-"))) from None
 
 
-def model_from_args(args, **overrides):
-    """The :class:`~yieldphonon.model.Model` of the model flags (user potentials compiled here)."""
-    from yieldphonon.model import Model
+BASIS_COMMANDS = "dispersion path"
+"""What takes a crystal with a basis (--lattice hcp, square-ab, triangular-ab) so far."""
+
+
+def model_from_args(args, basis=False, **overrides):
+    """The :class:`~yieldphonon.model.Model` of the model flags (user potentials compiled here); a
+    :class:`~yieldphonon.model.BasisModel` for a lattice with a basis where the command takes one (``basis``)."""
+    from yieldphonon.model import BASIS_LATTICES, BasisModel, Model
 
     kw = {"lattice": args.lattice, "potential": args.potential, "orientation": args.orientation,
           "loading": args.loading, "sense": args.sense, "gamma_max": args.gamma_max}
@@ -210,6 +216,12 @@ def model_from_args(args, **overrides):
         kw["h"] = args.h
     kw.update(overrides)
     with flags():
+        if isinstance(kw["lattice"], str) and kw["lattice"] in BASIS_LATTICES:
+            if not basis:
+                raise ParameterError("--lattice", f"{kw['lattice']} has a basis ({BASIS_LATTICES[kw['lattice']].n_sites}"
+                                                  f" particles per cell); crystals with a basis work in "
+                                                  f"`{BASIS_COMMANDS}` so far (and in Python: yp.model.BasisModel)")
+            return BasisModel(**kw)
         return Model(**kw)
 
 

@@ -88,7 +88,7 @@ def run(args):
             args.gamma = [0.0]
         if (args.gamma is None) == (args.dgamma is None):
             raise ParameterError("--gamma", "give exactly one of --gamma and --dgamma")
-        model = model_from_args(args)
+        model = model_from_args(args, basis=what == "path")
     kw = {"gamma": args.gamma} if args.gamma is not None else {"dgamma": args.dgamma}
     params = {k: getattr(args, k) for k in ("gamma", "dgamma", "reference", "k", "n", "hs", "dgammas")}
     if what in ("path", "mode"):

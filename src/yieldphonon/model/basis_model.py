@@ -25,7 +25,7 @@ from yieldphonon.model.basis import BasisLattice, get_basis_lattice
 from yieldphonon.model.basis_bonds import BasisBondSet, enumerate_basis_bonds
 from yieldphonon.model.loading import Loading, parse_loading
 from yieldphonon.model.miller_bravais import parse_hex_orientation
-from yieldphonon.model.model import GAMMA_MAX
+from yieldphonon.model.model import GAMMA_MAX, reciprocal_rows
 from yieldphonon.model.orientation import Orientation, parse_orientation
 from yieldphonon.model.potentials import Potential, get_potential
 from yieldphonon.model.spacing import Spacing
@@ -139,6 +139,10 @@ class BasisModel:
         """Lab-frame cell vectors a F(gamma) Q a_i (rows), shape (dim, dim), units d."""
         F = self.loading.F(self.check_gamma(gamma))
         return self.spacing * (self.lattice.primitive @ self.orientation.Q.T) @ F.T
+
+    def reciprocal_vectors(self, gamma=0.0) -> np.ndarray:
+        """b_i (rows) with b_i . s_j = 2 pi delta_ij of the cell vectors, shape (dim, dim), units 1/d."""
+        return reciprocal_rows(self.primitive_vectors(gamma))
 
     def site_positions(self, gamma=0.0, s=None) -> np.ndarray:
         """Lab-frame positions of the sites of cell 0, a F Q (f_s,i a_i) + s_s, shape (n_sites, dim), units d."""

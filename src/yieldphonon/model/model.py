@@ -165,7 +165,7 @@ class Model:
 
     def reciprocal_vectors(self, gamma=0.0) -> np.ndarray:
         """b_i (rows) with b_i . s_j = 2 pi delta_ij, shape (dim, dim), units 1/d."""
-        return 2 * np.pi * np.linalg.inv(self.primitive_vectors(gamma)).T
+        return reciprocal_rows(self.primitive_vectors(gamma))
 
     def check_gamma(self, gamma, name="gamma"):
         """``gamma`` (scalar or array) if finite and within the model's strain range, else ParameterError."""
@@ -266,3 +266,8 @@ def check_model(model, name="model") -> Model:
     if not isinstance(model, Model):
         raise ParameterError(name, f"must be a yieldphonon.Model, got {type(model).__name__} {model!r:.60}")
     return model
+
+
+def reciprocal_rows(P) -> np.ndarray:
+    """The reciprocal vectors b_i (rows) of the cell vectors ``P`` (rows s_j): b_i . s_j = 2 pi delta_ij."""
+    return 2 * np.pi * np.linalg.inv(P).T

@@ -91,15 +91,34 @@ def tex_label(label) -> str:
     return f"${head}_{{{sub}}}$" if sub else f"${head}$"
 
 
+def _is_basis(model) -> bool:
+    from yieldphonon.model.basis_model import BasisModel
+
+    return isinstance(model, BasisModel)
+
+
+def _spglib_cell(model) -> tuple:
+    """(lattice rows, fractional positions, species numbers) of the unsheared crystal for spglib / seekpath."""
+    if _is_basis(model):
+        lat = model.lattice
+        return (model.primitive_vectors(0.0).tolist(), [[float(x) for x in p] for p in lat.positions],
+                [int(x) + 1 for x in lat.species])
+    return model.primitive_vectors(0.0).tolist(), [[0.0, 0.0, 0.0]], [1]
+
+
 def _seekpath(model) -> PathSpec:
     try:  # optional (the interop extra); import_module: no stubs needed
         seekpath = importlib.import_module("seekpath")
     except ImportError:
         raise ParameterError("path", "3D standard paths need seekpath: pip install 'yieldphonon[interop]'") from None
-    cell = (model.primitive_vectors(0.0).tolist(), [[0.0, 0.0, 0.0]], [1])
+    cell = _spglib_cell(model)
     with _warnings.catch_warnings(record=True) as caught:
         _warnings.simplefilter("always")
-        orig = seekpath.get_path_orig_cell(cell, with_time_reversal=True)
+        try:
+            orig = seekpath.get_path_orig_cell(cell, with_time_reversal=True)
+        except Exception as exc:  # noqa: BLE001 - seekpath's own refusal (e.g. a cell that is not primitive)
+            raise ParameterError("path", f"seekpath finds no standard path for the cell of {model.label} ({exc}); "
+                                         "give path= and special= points") from None
         std = seekpath.get_path(cell, with_time_reversal=True)
     B0 = model.reciprocal_vectors(0.0)
     Bs = np.asarray(std["reciprocal_primitive_lattice"], dtype=float)
@@ -117,7 +136,7 @@ def _seekpath(model) -> PathSpec:
 
 def _fixed_2d(model) -> PathSpec:
     B = model.reciprocal_vectors(0.0)
-    g = model.lattice.gram_float
+    g = (model.lattice.lattice if _is_basis(model) else model.lattice).gram_float  # the cell's shape
     n1, n2 = math.sqrt(g[0, 0]), math.sqrt(g[1, 1])
     cosine = g[0, 1] / (n1 * n2)
     if abs(n1 - n2) <= 1e-9 * n1 and abs(abs(cosine) - 0.5) <= 1e-9:
@@ -349,7 +368,10 @@ def band_path(model, *, gamma=None, dgamma=None, path=None, points=51, special=N
 
     Parameters
     ----------
-    model : Model
+    model : Model or BasisModel
+        A crystal with a basis has every branch (n_sites d) of its relaxed crystal
+        (:func:`yieldphonon.numeric.basis.omega2`), its path from its own cell and species (seekpath: hcp's
+        GAMMA-M-K-GAMMA-A-L-H-A|L-M|H-K), strains by ``gamma`` only.
     gamma, dgamma : float or sequence of float, optional
         The strains (at most 100; :func:`~yieldphonon.numeric.strain.resolve_strain`); neither: gamma = 0.
     path : str or sequence of (str, str), optional
@@ -371,12 +393,14 @@ def band_path(model, *, gamma=None, dgamma=None, path=None, points=51, special=N
     from yieldphonon.model.model import check_model
     from yieldphonon.numeric.dispersion import strains as _strains
 
-    model = check_model(model)
+    basis = _is_basis(model)
+    if not basis:
+        model = check_model(model)
     points = check_int("points", points, minimum=2, maximum=MAX_POINTS)
     extra = _special(model, special)
     if gamma is None and dgamma is None:
         gamma = 0.0
-    sts = _strains(model, gamma, dgamma, reference, cells)
+    sts = _basis_strains(model, gamma, dgamma) if basis else _strains(model, gamma, dgamma, reference, cells)
     std = None if path is not None and _only_extra(path, extra) else standard_path(model)
     avail = {**(std.points if std else {}), **extra}
     segs = parse_path(path, [*avail, *([] if SOFT in avail else [SOFT])]) if path is not None else (
@@ -394,13 +418,44 @@ def band_path(model, *, gamma=None, dgamma=None, path=None, points=51, special=N
         return (start[:, None] + seg[:, None] * t[:, 0][None, :]).ravel()
 
     K = np.array([q @ model.reciprocal_vectors(st.gamma) for st in sts])
-    W = np.array([omega2(model, K[i], st.gamma) for i, st in enumerate(sts)])
+    if basis:  # every branch of the relaxed crystal (acoustic and optical)
+        from yieldphonon.numeric.basis import omega2 as basis_omega2
+
+        W = np.array([basis_omega2(model, K[i], st.gamma) for i, st in enumerate(sts)])
+        # at k = 0 the d acoustic eigenvalues vanish by translation invariance; an eigensolver leaves them at
+        # +-(rounding of the largest), which would read as unstable modes: zero them where they are that small
+        at0 = np.all(K == 0, axis=-1)
+        ac = W[..., :model.dim]
+        tiny = np.abs(ac) <= 64 * np.finfo(float).eps * np.abs(W).max(axis=-1, keepdims=True)
+        W[..., :model.dim] = np.where(at0[..., None] & tiny, 0.0, ac)
+    else:
+        W = np.array([omega2(model, K[i], st.gamma) for i, st in enumerate(sts)])
     return BandPath(q=q, k=K, distance=lengths(model.reciprocal_vectors(0.0)),
                     distance_strained=np.array([lengths(model.reciprocal_vectors(st.gamma)) for st in sts]),
                     omega2=W, segments=segs, segment_nqpoint=(points,) * len(segs),
                     points={k: avail[k] for k in dict.fromkeys(x for s in segs for x in s)}, strains=sts,
                     model=model, source=std.source if std else "given points",
                     warnings=tuple(std.warnings if std else ()) + tuple(w for st in sts for w in st.warnings))
+
+
+def _basis_strains(model, gamma, dgamma) -> list:
+    """The strains of a crystal with a basis: ``gamma`` only (its yield strain is not resolved by ``dgamma``)."""
+    from yieldphonon.numeric.strain import Strain
+
+    if dgamma is not None:
+        raise ParameterError("dgamma", f"{model.label} has a basis: give gamma (the distance below its yield strain "
+                                       "is not resolved for crystals with a basis yet)")
+    check_finite("gamma", gamma)
+    seq = np.atleast_1d(np.asarray(gamma, dtype=float))
+    if seq.size > 100:
+        raise ParameterError("gamma", "at most 100 strains per call")
+    out = []
+    for g in seq.tolist():
+        model.check_gamma(g)
+        warn = [f"gamma = {g:.6g} is against the loading sense ({model.loading.sense_name})"] if model.sense * g < 0 \
+            else []
+        out.append(Strain(g, None, None, None, float(np.finfo(float).eps) * abs(g), warn))
+    return out
 
 
 def _only_extra(path, extra):

@@ -126,7 +126,7 @@ def write_band_yaml(band_path, path, *, strain=None, parameters=None, name="path
              *[f"- [ {_ystr(tex_label(a))}, {_ystr(tex_label(b))} ]" for a, b in band_path.segments],
              "reciprocal_lattice:",
              *[f"- [ {', '.join(map(_yfloat, r))} ] # {ax}" for r, ax in zip(R, ("a*", "b*", "c*"))],
-             "natom: 1", "lattice:", *[f"- [ {', '.join(map(_yfloat, r))} ] # {ax}" for r, ax in zip(P, "abc")],
+             f"natom: {getattr(model, 'n_sites', 1)}", "lattice:", *[f"- [ {', '.join(map(_yfloat, r))} ] # {ax}" for r, ax in zip(P, "abc")],
              "", "phonon:"]
     for j in range(len(q)):
         lines += [f"- q-position: [ {', '.join(map(_yfloat, q[j]))} ]", f"  distance: {_yfloat(dist[j])}",
