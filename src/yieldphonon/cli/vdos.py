@@ -71,7 +71,9 @@ def run(args):
     from yieldphonon.outputs import provenance, write_arrays
 
     check_out(args, (".npz", ".nc"))
-    model = model_from_args(args)
+    model = model_from_args(args, basis=True)
+    if hasattr(model, "n_sites"):
+        return _run_basis(args, model)
     if args.method == "adaptive" or args.omega is not None:
         return _run_adaptive(args, model)
     if args.dgamma == 0:
@@ -131,6 +133,36 @@ def _run_adaptive(args, model):
     params = {"gamma": st.gamma, "dgamma": st.dgamma, "reference": args.reference, "method": "adaptive",
               "omega": list(args.omega), "rtol": args.rtol, "law": law}
     text = r.text()
+    if args.out:
+        for path in write_arrays(args.out, r.variables(), provenance(model, params)):
+            text += f"\n  wrote {path}"
+    emit(args, s, text, model=model, parameters=params)
+    return 0
+
+
+def _run_basis(args, model):
+    """A crystal with a basis: the histogram of every branch of the relaxed crystal at --gamma
+    (:func:`~yieldphonon.numeric.basis.vdos.basis_vdos`)."""
+    from yieldphonon.cli.args import cells_arg, emit, flags
+    from yieldphonon.errors import ParameterError
+    from yieldphonon.numeric.basis.vdos import basis_vdos
+    from yieldphonon.outputs import provenance, write_arrays
+
+    if args.gamma is None:
+        raise ParameterError("--dgamma", f"{model.lattice.name} has a basis: give --gamma (the distance below its "
+                                         "yield strain is not resolved for crystals with a basis yet)")
+    for flag, bad in (("--method", args.method != "histogram"), ("--omega", args.omega is not None),
+                      ("--backend", args.backend not in ("auto", "numpy")), ("--threads", args.threads is not None),
+                      ("--law", args.law == "near-yield")):
+        if bad:
+            raise ParameterError(flag, f"a crystal with a basis ({model.lattice.name}) has the histogram of every "
+                                       "branch only so far (--method histogram, NumPy)")
+    cells = cells_arg(args, model.dim)
+    with flags({"cells": "--N" if args.cells is None else "--cells", "N": "--N"}):
+        r = basis_vdos(model, args.gamma, cells=cells, bins=args.bins)
+    s = r.summary()
+    params = {"gamma": r.gamma, "cells": r.supercell, "method": r.method, "backend": r.backend, "bins": args.bins}
+    text = r.text(None)
     if args.out:
         for path in write_arrays(args.out, r.variables(), provenance(model, params)):
             text += f"\n  wrote {path}"
