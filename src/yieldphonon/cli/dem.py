@@ -110,7 +110,10 @@ def run(args):
                 raise ParameterError("--write-input", f"writes the deck and does not run it: drop {flag}")
     if args.dump_near_drop is not None:
         _check_dir(args.dump_near_drop, "--dump-near-drop")
-    model = model_from_args(args)
+    model = model_from_args(args, basis=True)
+    if hasattr(model, "n_sites") and args.dump_near_drop is not None:
+        raise ParameterError("--dump-near-drop", f"{model.lattice.name} has a basis: the soft-mode overlap of the "
+                                                 "near-drop dump is for Bravais crystals only so far")
     cells = cells_arg(args, model.dim)
     if args.write_input is not None:
         return _write_input(args, model, cells)

@@ -17,6 +17,13 @@ periodic box of its crystal (:mod:`.cell`) by one of two engines behind
     restarts and resume. Hertz and simple shear only. Needs
     ``pip install 'yieldphonon[dem]'``.
 
+A crystal with a basis (:class:`yieldphonon.model.basis_model.BasisModel`:
+hcp, binary crystals) runs in a :class:`~yieldphonon.dem.basis_cell.BasisCell`
+(n_sites particles per primitive cell, per-species radius, mass and pair law;
+hcp's orthohexagonal cell) from the relaxed crystal, with both engines (LAMMPS:
+one atom type per site); its drop is the relaxed path's supercell Hessian
+gamma_c (:func:`~yieldphonon.dem.basis_cell.supercell_yield`).
+
 Units d = m = kappa = 1; ``sigma_xy = -P_xy`` (positive under positive shear;
 the paper's eqmain:stress read literally has the opposite sign). Importing
 this package imports neither LAMMPS, SymPy, matplotlib nor tqdm.

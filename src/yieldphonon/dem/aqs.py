@@ -31,6 +31,19 @@ such step is bisected from the last stable state down to ``gamma_tol``.
 ``gamma_drop`` is the stable end of that bracket: the Hessian gamma_c of the
 same crystal (:func:`yieldphonon.numeric.lattice.lattice_yield` with the
 cell's S) up to ``gamma_tol`` and the eigenvalue threshold.
+
+Crystals with a basis (:class:`~yieldphonon.dem.basis_cell.BasisCell`)
+-----------------------------------------------------------------------
+The run starts from the relaxed crystal at gamma_start; the lattice branch is
+the relaxed path, on which the sublattices move by their internal shifts
+s(gamma) at each step. So a step leaves the branch when the displacement of
+some particle differs from its *sublattice's* mean by more than
+``branch_tol`` (the primitive cell's periodicity breaks); after each
+minimisation Newton steps on the gradient polish the state to its rounding
+floor (:func:`relax`, ``polish``). ``gamma_drop`` is then the strain where the
+lowest omega^2 of the relaxed crystal over the box's wave vectors reaches 0
+(:func:`~yieldphonon.dem.basis_cell.supercell_yield`). A zone-centre optical
+instability keeps that periodicity and is not marked as a departure here.
 """
 
 from __future__ import annotations
@@ -44,8 +57,8 @@ import scipy.linalg
 import scipy.sparse.linalg as spla
 from scipy.optimize import minimize
 
+from yieldphonon.dem.basis_cell import BasisCell
 from yieldphonon.dem.cell import wrap
-from yieldphonon.dem.pairs import PairSystem
 from yieldphonon.dem.result import DemResult
 
 __all__ = ["relax", "lowest_mode", "run_aqs", "DENSE_MAX"]
@@ -78,7 +91,8 @@ def lowest_mode(H, dense_max=DENSE_MAX):
     return float(w[k]), v[:, k] / np.linalg.norm(v[:, k])
 
 
-def relax(system, pos, *, gtol=1e-13, neg_tol=1e-12, push=1e-2, max_restarts=50, maxiter=5000, dense_max=DENSE_MAX):
+def relax(system, pos, *, gtol=1e-13, neg_tol=1e-12, push=1e-2, max_restarts=50, maxiter=5000, dense_max=DENSE_MAX,
+          polish=False):
     """Minimise the pair energy in a fixed box, escaping saddles along the unstable mode.
 
     Parameters
@@ -99,6 +113,12 @@ def relax(system, pos, *, gtol=1e-13, neg_tol=1e-12, push=1e-2, max_restarts=50,
         Iterations per minimisation.
     dense_max : int
         Dense linear algebra up to this many degrees of freedom, sparse beyond.
+    polish : bool
+        After each minimisation, Newton steps on the gradient (H dx = -g, the exact Hessian) while they
+        reduce its norm, at most 8. The trust-region minimiser judges its steps by energy differences, which
+        float64 resolves only to about eps E: started far from the minimum (a crystal with a basis, whose
+        internal shifts move by ds/dgamma dgamma per step) it stops with |g| ~ 1e-10 above gtol; the polish
+        reaches the gradient's rounding floor. (Off for Bravais crystals, which start at a stationary point.)
 
     Returns
     -------
@@ -153,6 +173,8 @@ def relax(system, pos, *, gtol=1e-13, neg_tol=1e-12, push=1e-2, max_restarts=50,
                                options={"gtol": gtol, "maxiter": maxiter})
         x = res.x
         iters += int(res.nit)
+        if polish:
+            x = _polish(x, jac, hess_sparse, gtol)
         Hs = hess_sparse(x)
         lam, v = lowest_mode(Hs, dense_max)
         scale = float(np.max(np.abs(Hs.diagonal()))) or 1.0
@@ -165,12 +187,42 @@ def relax(system, pos, *, gtol=1e-13, neg_tol=1e-12, push=1e-2, max_restarts=50,
                                      "gradient_norm": float(np.linalg.norm(jac(x)))}
 
 
-def _nonaffine(a, b, H):
-    """Largest displacement between two configurations, modulo box vectors and a common translation."""
+def _polish(x, jac, hess_sparse, gtol, max_steps=8):
+    """Newton steps ``H dx = -g`` while they reduce |g| (and |g| > gtol); ``x`` if none does."""
+    g = jac(x)
+    gn = float(np.linalg.norm(g))
+    for _ in range(max_steps):
+        if gn <= gtol:
+            break
+        try:
+            dx = spla.spsolve(hess_sparse(x).tocsc(), -g)
+        except RuntimeError:  # singular
+            break
+        if not np.all(np.isfinite(dx)):
+            break
+        g_new = jac(x + dx)
+        gn_new = float(np.linalg.norm(g_new))
+        if not gn_new < gn:
+            break
+        x, g, gn = x + dx, g_new, gn_new
+    return x
+
+
+def _nonaffine(a, b, H, groups=None):
+    """Largest displacement between two configurations, modulo box vectors and a common translation.
+
+    ``groups`` (n,) int: a crystal with a basis, whose sublattices move by their internal shifts; the mean
+    displacement of each group (sublattice) is removed instead of the overall one, so only a change that
+    breaks the primitive cell's periodicity counts.
+    """
     frac = np.linalg.solve(H.T, (a - b).T).T
     frac -= np.round(frac)
     dd = frac @ H
-    dd -= dd.mean(axis=0)
+    if groups is None:
+        dd -= dd.mean(axis=0)
+    else:
+        for g in np.unique(groups):
+            dd[groups == g] -= dd[groups == g].mean(axis=0)
     return float(np.max(np.linalg.norm(dd, axis=1)))
 
 
@@ -213,14 +265,18 @@ def run_aqs(model, cell, gamma_start, gamma_end, *, dgamma=1e-3, gamma_tol=1e-10
     DemResult
         ``step`` counts minimisations; ``meta`` has ``saddle_escapes``,
         ``lam_min_before_drop`` (lowest Hessian eigenvalue at gamma_drop, >= 0
-        and -> 0 with gamma_tol) and ``interrupted``.
+        and -> 0 with gamma_tol) and ``interrupted``; a crystal with a basis
+        (:class:`~yieldphonon.dem.basis_cell.BasisCell`) also ``shift_before_drop``,
+        the internal shifts (n_sites x dim, units d) read from the particle
+        positions at gamma_drop (:meth:`~yieldphonon.dem.basis_cell.BasisCell.read_shifts`; None without a drop).
     """
     t0 = time.perf_counter()
     direction = 1.0 if gamma_end > gamma_start else -1.0
     H = cell.box(gamma_start)
-    system = PairSystem(model, H)
+    system = cell.pair_system(H)
+    polish = isinstance(cell, BasisCell)  # a crystal with a basis: the shifts move each step (see relax)
     pos, info = relax(system, cell.positions(gamma_start, noise=noise, seed=seed), neg_tol=neg_tol,
-                      dense_max=dense_max)
+                      dense_max=dense_max, polish=polish)
     n_min, restarts = 1, info["restarts"]
     gam, sig, ene, con, stp = [], [], [], [], []
 
@@ -235,16 +291,18 @@ def run_aqs(model, cell, gamma_start, gamma_end, *, dgamma=1e-3, gamma_tol=1e-10
         """Affine map of ``p`` from box ``H_old`` to the box at ``g_new``, then relax: (H, system, trial, relaxed, info)."""
         nonlocal n_min, restarts
         H_new = cell.box(g_new)
-        s = PairSystem(model, H_new)
+        s = cell.pair_system(H_new)
         trial = _map(p, H_old, H_new)
-        relaxed, info = relax(s, trial, neg_tol=neg_tol, dense_max=dense_max)
+        relaxed, info = relax(s, trial, neg_tol=neg_tol, dense_max=dense_max, polish=polish)
         n_min += 1
         restarts += info["restarts"]
         return H_new, s, trial, relaxed, info
 
     record(gamma_start, pos, system)
-    on_branch = _nonaffine(pos, cell.positions(gamma_start), H) < branch_tol
+    groups = cell.site_index if isinstance(cell, BasisCell) else None  # a BasisCell: per-sublattice shifts are on the branch
+    on_branch = _nonaffine(pos, cell.positions(gamma_start), H, groups) < branch_tol
     gamma_drop = sigma_drop = lam_drop = math.nan
+    shift_drop = None
     total = max(1, math.ceil(abs(gamma_end - gamma_start) / dgamma - 1e-9))
     k_done = 0
     interrupted = False
@@ -257,19 +315,21 @@ def run_aqs(model, cell, gamma_start, gamma_end, *, dgamma=1e-3, gamma_tol=1e-10
         if direction * (g_next - gamma_end) > 0:
             g_next = gamma_end
         H_next, sys_next, trial, new, info = step_to(g_next, pos, H)
-        if on_branch and _nonaffine(new, trial, H_next) > branch_tol:
+        if on_branch and _nonaffine(new, trial, H_next, groups) > branch_tol:
             lo, pos_lo, H_lo, lam_lo = g, pos, H, math.nan
             hi, pos_hi, H_hi, sys_hi = g_next, new, H_next, sys_next
             while abs(hi - lo) > gamma_tol:
                 mid = 0.5 * (lo + hi)
                 H_mid, sys_mid, t_mid, r_mid, info = step_to(mid, pos_lo, H_lo)
-                if _nonaffine(r_mid, t_mid, H_mid) > branch_tol:
+                if _nonaffine(r_mid, t_mid, H_mid, groups) > branch_tol:
                     hi, pos_hi, H_hi, sys_hi = mid, r_mid, H_mid, sys_mid
                 else:
                     lo, pos_lo, H_lo, lam_lo = mid, r_mid, H_mid, info["lam_min"]
                     record(lo, pos_lo, sys_mid)
             gamma_drop, lam_drop = lo, lam_lo
-            sigma_drop = float(PairSystem(model, H_lo).stress(pos_lo)[0, 1])
+            sigma_drop = float(cell.pair_system(H_lo).stress(pos_lo)[0, 1])
+            if isinstance(cell, BasisCell):
+                shift_drop = cell.read_shifts(pos_lo, lo)[0].tolist()
             on_branch = False
             record(hi, pos_hi, sys_hi)
             g, pos, H = hi, pos_hi, H_hi
@@ -289,5 +349,6 @@ def run_aqs(model, cell, gamma_start, gamma_end, *, dgamma=1e-3, gamma_tol=1e-10
               "gamma_tol": float(gamma_tol), "noise": float(noise), "branch_tol": float(branch_tol),
               "neg_tol": float(neg_tol), "seed": int(seed), "saddle_escapes": int(restarts),
               "lam_min_before_drop": float(lam_drop), "interrupted": interrupted,
-              "minimiser": "trust-exact" if (cell.particles - 1) * cell.dim <= dense_max else "trust-ncg"},
+              "minimiser": "trust-exact" if (cell.particles - 1) * cell.dim <= dense_max else "trust-ncg",
+              **({"shift_before_drop": shift_drop} if isinstance(cell, BasisCell) else {})},
     )

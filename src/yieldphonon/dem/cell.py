@@ -166,6 +166,12 @@ class Cell:
             pos = wrap(pos + np.random.default_rng(seed).uniform(-noise, noise, size=pos.shape), H)
         return pos
 
+    def pair_system(self, H):
+        """The :class:`~yieldphonon.dem.pairs.PairSystem` of this crystal in the box ``H`` (one species)."""
+        from yieldphonon.dem.pairs import PairSystem
+
+        return PairSystem(self.model, H)
+
     def describe(self) -> dict:
         """JSON-ready description: box vectors at gamma = 0, S, the reduced basis, kind."""
         return {"kind": self.kind, "supercell": self.supercell.tolist(), "basis": self.basis.tolist(),
@@ -301,7 +307,9 @@ def build_cell(model, cells=None, name="cells", max_particles=MAX_PARTICLES, lim
 
     Parameters
     ----------
-    model : Model
+    model : Model or BasisModel
+        A BasisModel gives a :class:`~yieldphonon.dem.basis_cell.BasisCell` (n_sites particles per primitive
+        cell; hcp's orthogonal unit is the 4-particle orthohexagonal cell).
     cells : None, int, tuple of int, or integer matrix
         Repeats N_x, N_y (, N_z) of the paper's/orthogonal unit, N for all, or
         the supercell matrix S itself (shape (dim, dim), rows in the primitive
@@ -370,12 +378,19 @@ def build_cell(model, cells=None, name="cells", max_particles=MAX_PARTICLES, lim
         raise ParameterError(name, f"the supercell matrix {S.tolist()} is singular")
     if det < 0:
         raise ParameterError(name, f"the supercell matrix {S.tolist()} is left-handed (det < 0): reverse one row")
-    if det < 2:
+    n_sites = int(getattr(model, "n_sites", 1))  # a BasisModel: n_sites particles per primitive cell
+    if det * n_sites < 2:
         raise ParameterError(name, "the box needs at least 2 particles")
     limit = min(int(max_particles), MAX_PARTICLES)
-    if det > limit:
+    if det * n_sites > limit:
         reps = " x ".join(map(str, repeats)) + " repeats, " if repeats else ""
-        raise ParameterError(name, f"{det:.4g} particles ({reps}|det S| = {det}) exceeds max_particles = "
-                                   f"{limit}{limit_note}")
+        per = f" x {n_sites} sites" if n_sites > 1 else ""
+        raise ParameterError(name, f"{det * n_sites:.4g} particles ({reps}|det S| = {det}{per}) exceeds "
+                                   f"max_particles = {limit}{limit_note}")
     basis = _reduce(S, model.primitive_vectors(0.0), model.sense)
-    return Cell(model=model, supercell=S, basis=basis, kind=kind, repeats=tuple(int(r) for r in repeats), unit=unit)
+    cls: type[Cell] = Cell
+    if hasattr(model, "n_sites"):
+        from yieldphonon.dem.basis_cell import BasisCell
+
+        cls = BasisCell
+    return cls(model=model, supercell=S, basis=basis, kind=kind, repeats=tuple(int(r) for r in repeats), unit=unit)

@@ -13,7 +13,9 @@ deck and by :mod:`.neardrop` for a replay through the Python module.
     The start configuration: the affinely sheared crystal at gamma_start plus
     the seeded displacements (the exact floats the engine creates, to 17
     digits), ``atom_style sphere`` (id type diameter density x y z), the
-    periodic box with its tilt (``xy xz yz``).
+    periodic box with its tilt (``xy xz yz``). A crystal with a basis
+    (:class:`~yieldphonon.dem.basis_cell.BasisCell`) has one atom type per site,
+    each with its species' diameter and the density of its mass.
 ``DIR/in.shear``
     The engine's commands with ``read_data data.lmp`` in place of its
     ``region`` / ``create_box`` / library ``create_atoms``, then the sampling:
@@ -52,6 +54,7 @@ import re
 
 import numpy as np
 
+from yieldphonon.dem.basis_cell import BasisCell
 from yieldphonon.dem.cell import Cell, build_cell
 from yieldphonon.dem.contact import KN
 from yieldphonon.errors import ParameterError, check_finite, check_int
@@ -138,10 +141,19 @@ class Protocol:
         x[:, :dim] = self.positions
         title = (f"LAMMPS data file: yieldphonon dem --write-input, the start of the run at gamma = "
                  f"{self.job['gamma_start']:.17g} (atom_style sphere)")
-        lines = [title, "", f"{len(x)} atoms", "1 atom types", "",
+        cell = self.cell
+        types = cell.lammps_types() if isinstance(cell, BasisCell) else None
+        lines = [title, "", f"{len(x)} atoms", f"{1 if types is None else len(types)} atom types", "",
                  f"0 {box['lx']:.17g} xlo xhi", f"0 {box['ly']:.17g} ylo yhi", f"{zlo:.17g} {zhi:.17g} zlo zhi",
                  f"{box['xy']:.17g} {box['xz']:.17g} {box['yz']:.17g} xy xz yz", "", "Atoms # sphere", ""]
-        lines += [f"{i} 1 1 {DENSITY:.17g} {p[0]:.17g} {p[1]:.17g} {p[2]:.17g}" for i, p in enumerate(x, start=1)]
+        if not isinstance(cell, BasisCell) or types is None:
+            lines += [f"{i} 1 1 {DENSITY:.17g} {p[0]:.17g} {p[1]:.17g} {p[2]:.17g}" for i, p in enumerate(x, start=1)]
+        else:  # a crystal with a basis: type p + 1 for site p, its diameter, density = mass / (4 pi r^3 / 3)
+            site = cell.site_index
+            for i, p in enumerate(x, start=1):
+                dia, mass = types[site[i - 1]]
+                rho = mass / (math.pi * dia**3 / 6.0)
+                lines.append(f"{i} {site[i - 1] + 1} {dia:.17g} {rho:.17g} {p[0]:.17g} {p[1]:.17g} {p[2]:.17g}")
         return "\n".join(lines) + "\n"
 
     def output_lines(self) -> list:
@@ -186,13 +198,14 @@ def protocol(job, restitution=None, lammps_version=None) -> Protocol:
     if restitution is None:
         restitution, lammps_version = restitution_passed(dim, job["restitution"])
     box, box0 = cell.lammps_box(g0), cell.lammps_box(0.0)
-    physics = granular_lines(KN, restitution)
+    types = cell.lammps_types() if isinstance(cell, BasisCell) else None  # a crystal with a basis: type per site
+    physics = granular_lines(KN, restitution, types)
     if job["affine_velocity"]:
         physics += velocity_lines(sense * rate, float(cell.positions(g0)[:, 1].mean()))
     physics += shear_lines(dim, box, rate, dt, sense)
     return Protocol(job=job, cell=cell, restitution_passed=float(restitution), lammps_version=lammps_version,
                     positions=cell.positions(g0, noise=job["noise"], seed=job["seed"]), setup=setup_lines(dim),
-                    region=region_lines(box, dim), physics=physics, total=md_steps(g0, job["gamma_end"], rate, dt),
+                    region=region_lines(box, dim, 1 if types is None else len(types)), physics=physics, total=md_steps(g0, job["gamma_end"], rate, dt),
                     every=int(job["sample_every"]), xy0=float(box0["xy"]), ly=float(box0["ly"]),
                     shift=sense * rate * dt)
 
@@ -220,6 +233,8 @@ def plan(model, cells=None, gamma_start=None, gamma_end=None, rate=None, seed=0,
     limit = MAX_PARTICLES["lammps"] if max_particles is None else check_int("max_particles", max_particles, minimum=2)
     cell = build_cell(model, cells, max_particles=limit, limit_note=" (lammps engine)")
     check_lammps_box(cell)
+    if isinstance(cell, BasisCell):
+        cell.lammps_types()  # a crystal with a basis: refuses restricted contacts
     g0, g1, hess, _ = strain_window(model, cell, gamma_start, gamma_end)
     if hess is None:
         hess = _hessian(model, cell)[0]

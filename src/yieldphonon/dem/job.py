@@ -29,6 +29,17 @@ def model_spec(model) -> dict:
     """
     from yieldphonon.model import LATTICES
 
+    if hasattr(model, "n_sites"):  # a BasisModel: built-in basis lattices by name
+        from yieldphonon.errors import ParameterError
+        from yieldphonon.model.basis import BASIS_LATTICES
+
+        if BASIS_LATTICES.get(model.lattice.name) != model.lattice:
+            raise ParameterError("engine", "the lammps engine takes the built-in basis lattices "
+                                           f"({', '.join(BASIS_LATTICES)}); {model.lattice.name}: use engine='aqs'")
+        ori = model.orientation.label
+        return {"basis_lattice": model.lattice.name, "potential": model.potential.name,
+                **model.spacing_source.spec(), "orientation": None if ori == "default" else ori,
+                "sense": model.loading.sense_name, "gamma_max": model.gamma_max}
     lat = model.lattice
     lattice = lat.name if LATTICES.get(lat.name) == lat else {"name": lat.name,
                                                                "vectors": [[x.text for x in r] for r in lat.vectors]}
@@ -43,6 +54,12 @@ def model_from_spec(spec):
     """The Model of :func:`model_spec` (data only: names, numbers, exact texts)."""
     from yieldphonon.model import Lattice, Model
 
+    if "basis_lattice" in spec:
+        from yieldphonon.model.basis_model import BasisModel
+
+        sp = {k: spec[k] for k in ("h", "spacing") if k in spec}
+        return BasisModel(spec["basis_lattice"], spec["potential"], **sp, orientation=spec["orientation"],
+                          sense=spec["sense"], gamma_max=spec["gamma_max"])
     lat = spec["lattice"]
     if isinstance(lat, dict):
         lat = Lattice.custom(lat["vectors"], name=lat["name"])

@@ -138,12 +138,12 @@ def setup_lines(dim: int) -> list:
             "comm_modify vel yes"]
 
 
-def region_lines(box: dict, dim: int) -> list:
+def region_lines(box: dict, dim: int, ntypes: int = 1) -> list:
     """``region prism`` and ``create_box`` of the LAMMPS box ``box`` (:meth:`Cell.lammps_box`; 2D: z in [-0.5, 0.5])."""
     zlo, zhi = z_range(box, dim)
     region = (f"region box prism 0 {box['lx']:.17g} 0 {box['ly']:.17g} {zlo:.17g} {zhi:.17g} {box['xy']:.17g} "
               f"{box['xz']:.17g} {box['yz']:.17g} units box")
-    return [region, "create_box 1 box"]
+    return [region, f"create_box {int(ntypes)} box"]
 
 
 def z_range(box: dict, dim: int) -> tuple:
@@ -151,21 +151,41 @@ def z_range(box: dict, dim: int) -> tuple:
     return (-0.5, 0.5) if dim == 2 else (0.0, box["lz"])
 
 
-def box_commands(box: dict, dim: int) -> str:
-    """Commands up to ``create_box`` for the LAMMPS box ``box`` (:meth:`Cell.lammps_box`)."""
-    return "\n" + "\n".join(setup_lines(dim) + region_lines(box, dim)) + "\n"
+def box_commands(box: dict, dim: int, ntypes: int = 1) -> str:
+    """Commands up to ``create_box`` for the LAMMPS box ``box`` (:meth:`Cell.lammps_box`) with ``ntypes`` atom types."""
+    return "\n" + "\n".join(setup_lines(dim) + region_lines(box, dim, ntypes)) + "\n"
 
 
-def granular_lines(kn: float = KN, e: float = RESTITUTION) -> list:
-    """Particle properties, the granular pair style (eqmain:eom_dem) and the neighbour settings, one command each."""
-    return ["set type 1 diameter 1.0", "set type 1 mass 1.0", "pair_style granular",
-            f"pair_coeff * * hertz {kn:.17g} {e:.17g} damping tsuji tangential linear_nohistory 0.0 0.0",
-            "neighbor 0.3 bin", "neigh_modify every 1 delay 0 check yes"]
+def granular_lines(kn: float = KN, e: float = RESTITUTION, types=None) -> list:
+    """Particle properties, the granular pair style (eqmain:eom_dem) and the neighbour settings, one command each.
+
+    ``types`` (crystals with a basis, :meth:`~yieldphonon.dem.basis_cell.BasisCell.lammps_types`): one
+    ``(diameter, mass)`` per atom type (units d, m); each pair of types i <= j gets its own Hertz stiffness
+    ``k_n sqrt(d / (4 R_eff))``, R_eff = R_i R_j / (R_i + R_j), so that ``F = kappa delta^{3/2}`` for every pair,
+    as the model's potential shifted to the pair's contact diameter (Tsuji's m_eff = m_i m_j / (m_i + m_j) is
+    LAMMPS's). None: one type of diameter 1 and mass 1.
+    """
+    tail = ["neighbor 0.3 bin", "neigh_modify every 1 delay 0 check yes"]
+    if types is None:
+        return ["set type 1 diameter 1.0", "set type 1 mass 1.0", "pair_style granular",
+                f"pair_coeff * * hertz {kn:.17g} {e:.17g} damping tsuji tangential linear_nohistory 0.0 0.0", *tail]
+    out = []
+    for t, (dia, mass) in enumerate(types, start=1):
+        out += [f"set type {t} diameter {float(dia):.17g}", f"set type {t} mass {float(mass):.17g}"]
+    out.append("pair_style granular")
+    for i, (di, _) in enumerate(types, start=1):
+        for j, (dj, _) in enumerate(types, start=1):
+            if j >= i:
+                reff = 0.5 * di * 0.5 * dj / (0.5 * di + 0.5 * dj)
+                kij = kn * (0.25 / reff) ** 0.5
+                out.append(f"pair_coeff {i} {j} hertz {kij:.17g} {e:.17g} damping tsuji tangential linear_nohistory "
+                           "0.0 0.0")
+    return out + tail
 
 
-def granular_commands(kn: float = KN, e: float = RESTITUTION) -> str:
+def granular_commands(kn: float = KN, e: float = RESTITUTION, types=None) -> str:
     """:func:`granular_lines` as one string for ``commands_string``."""
-    return "\n" + "\n".join(granular_lines(kn, e)) + "\n"
+    return "\n" + "\n".join(granular_lines(kn, e, types)) + "\n"
 
 
 def velocity_lines(vx_rate: float, ybar: float) -> list:
@@ -186,12 +206,16 @@ def shear_lines(dim: int, box: dict, rate: float, dt: float, sense: int) -> list
                "thermo_style custom step pxy xy", "thermo 0"])
 
 
-def create_atoms(lmp, pos) -> None:
-    """Create one type-1 atom per row of ``pos`` (n, 2 or 3) with IDs 1..n on every rank (collective)."""
+def create_atoms(lmp, pos, types=None) -> None:
+    """Create one atom per row of ``pos`` (n, 2 or 3) with IDs 1..n on every rank (collective).
+
+    ``types``: the atom type of each (n,), default all 1.
+    """
     n, dim = pos.shape
     x = np.zeros((n, 3))
     x[:, :dim] = pos
-    made = lmp.create_atoms(n, list(range(1, n + 1)), [1] * n, x.ravel().tolist())
+    kinds = [1] * n if types is None else [int(t) for t in types]
+    made = lmp.create_atoms(n, list(range(1, n + 1)), kinds, x.ravel().tolist())
     total = int(lmp.get_natoms())
     if total != n:
         raise RuntimeError(f"LAMMPS created {total} of {n} atoms (create_atoms returned {made})")

@@ -57,13 +57,13 @@ import time
 import numpy as np
 
 from yieldphonon._io import atomic_write, shown
+from yieldphonon.dem.basis_cell import BasisCell
 from yieldphonon.dem.cell import build_cell
 from yieldphonon.dem.contact import KN, restitution_for, version_factor
 from yieldphonon.dem.job import JOB_VERSION, job_key, make_job, md_steps, model_from_spec, model_sense, model_spec, \
     physics
 from yieldphonon.dem.lammps import box_commands, create_atoms, gather, granular_commands, new_instance, \
     probe_contact_law, quoted, restore, shear_lines, snapshot, velocity_lines
-from yieldphonon.dem.pairs import PairSystem
 from yieldphonon.dem.result import CSV_COLUMNS, DROP_REL, read_curve
 from yieldphonon.errors import ParameterError
 
@@ -204,9 +204,11 @@ def drive(job, monitor=None, stop_file=None, workdir=None):
         writer = RestartWriter(rdir, job, previous=state)
     try:
         if state is None:
-            lmp.commands_string(box_commands(cell.lammps_box(g0), dim))
-            create_atoms(lmp, cell.positions(g0, noise=job["noise"], seed=job["seed"]))
-            lmp.commands_string(granular_commands(KN, e_used))
+            types = cell.lammps_types() if isinstance(cell, BasisCell) else None  # a crystal with a basis
+            lmp.commands_string(box_commands(cell.lammps_box(g0), dim, 1 if types is None else len(types)))
+            create_atoms(lmp, cell.positions(g0, noise=job["noise"], seed=job["seed"]),
+                         None if types is None else cell.site_index + 1)
+            lmp.commands_string(granular_commands(KN, e_used, types))
             if job["affine_velocity"]:
                 ybar = float(cell.positions(g0)[:, 1].mean())
                 lmp.commands_string("\n".join(velocity_lines(sense * rate, ybar)) + "\n")
@@ -229,7 +231,7 @@ def drive(job, monitor=None, stop_file=None, workdir=None):
             g = (xy - xy0) / ly - shift
             p = gather(lmp, "x", dim)
             if me == 0:
-                ps = PairSystem(model, cell.box(g))
+                ps = cell.pair_system(cell.box(g))
                 curve["energy"].append(float(ps.energy(p)))
                 curve["contacts"].append(int(ps.contacts(p)))
             else:

@@ -69,7 +69,8 @@ def replay(proto, steps) -> dict:
     lmp = new_instance()
     try:
         lmp.commands_string("\n".join(proto.setup + proto.region) + "\n")
-        create_atoms(lmp, proto.positions)
+        site = getattr(proto.cell, "site_index", None)  # a crystal with a basis: one atom type per site
+        create_atoms(lmp, proto.positions, None if site is None else site + 1)
         lmp.commands_string("\n".join(proto.physics) + "\n")
         lmp.command("run 0")
         step = 0

@@ -118,6 +118,15 @@ class PairSystem:
         Box edges (rows).
     skin : float
         Verlet skin; the list holds pairs closer than ``r_c + skin``.
+    kinds : ndarray of int, shape (n,), optional
+        Crystals with a basis (:mod:`yieldphonon.dem.basis_cell`): the species
+        of each particle. With it, a pair of species (s, t) interacts with the
+        potential shifted to its contact diameter d_st (units d), at the gap
+        ``xi = r_c + offsets[s, t] - r`` (``offsets = d_st - d``), and only if
+        ``active[s, t]`` (as :mod:`yieldphonon.model.basis`). None: one
+        species, ``xi = r_c - r`` (the Bravais code path, unchanged).
+    offsets : ndarray, shape (n_species, n_species), optional
+    active : ndarray of bool, shape (n_species, n_species), optional
 
     Notes
     -----
@@ -125,11 +134,15 @@ class PairSystem:
     and evaluates at those positions; the pair list is rebuilt automatically.
     """
 
-    def __init__(self, model, H, skin=SKIN):
+    def __init__(self, model, H, skin=SKIN, *, kinds=None, offsets=None, active=None):
         self.model = model
         self.H = np.array(H, dtype=float)
         self.dim = self.H.shape[0]
         self.cutoff = float(model.potential.cutoff_value)
+        self.kinds = None if kinds is None else np.asarray(kinds, dtype=np.int64)
+        self.offsets = np.zeros((1, 1)) if offsets is None else np.asarray(offsets, dtype=float)
+        self.active = np.ones((1, 1), dtype=bool) if active is None else np.asarray(active, dtype=bool)
+        self.reach = self.cutoff if self.kinds is None else self.cutoff + max(0.0, float(self.offsets.max()))
         self.skin = float(skin)
         self.volume = float(abs(np.linalg.det(self.H)))
         self._ref = None
@@ -143,7 +156,7 @@ class PairSystem:
             d = np.max(np.abs(pos - self._ref)) if pos.size else 0.0
             if d * np.sqrt(self.dim) < 0.5 * self.skin:
                 return self._pairs
-        self._pairs = find_pairs(pos, self.H, self.cutoff + self.skin)
+        self._pairs = find_pairs(pos, self.H, self.reach + self.skin)
         self._ref = np.array(pos, dtype=float)
         self.rebuilds += 1
         return self._pairs
@@ -157,11 +170,18 @@ class PairSystem:
         i, j, img = self.pairs(pos)
         rij = pos[i] - pos[j] - img @ self.H
         r = np.sqrt(np.einsum("pa,pa->p", rij, rij))
-        sel = r < self.cutoff
+        if self.kinds is None:
+            rc = self.cutoff
+            sel = r < rc
+        else:
+            ki, kj = self.kinds[i], self.kinds[j]
+            rc = self.cutoff + self.offsets[ki, kj]
+            sel = (r < rc) & self.active[ki, kj]
+            rc = rc[sel]
         i, j, rij, r = i[sel], j[sel], rij[sel], r[sel]
         with np.errstate(all="ignore"):
             phi, dphi, ddphi, _ = (np.broadcast_to(np.asarray(x, dtype=float), r.shape)
-                                   for x in self.model.kernel.pair(self.cutoff - r))
+                                   for x in self.model.kernel.pair(rc - r))
         ok = np.isfinite(phi) & np.isfinite(dphi) & np.isfinite(ddphi)
         if not np.all(ok):
             b = int(np.flatnonzero(~ok)[0])

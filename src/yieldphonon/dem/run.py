@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 from yieldphonon._timing import logged
+from yieldphonon.dem.basis_cell import BasisCell
 from yieldphonon.dem.cell import build_cell
 from yieldphonon.dem.mpi import max_ranks
 from yieldphonon.dem.progress import Monitor
@@ -44,9 +45,10 @@ AUTO_RESTART_WORK = 3 * 10**9
 
 def _model(model):
     from yieldphonon.model import Model
+    from yieldphonon.model.basis_model import BasisModel
 
-    if not isinstance(model, Model):
-        raise ParameterError("model", f"must be a yieldphonon.model.Model, got {type(model).__name__}")
+    if not isinstance(model, (Model, BasisModel)):
+        raise ParameterError("model", f"must be a yieldphonon.model.Model or BasisModel, got {type(model).__name__}")
     return model
 
 
@@ -55,6 +57,13 @@ def _opt_float(name, value, default):
 
 
 def _hessian(model, cell):
+    if isinstance(cell, BasisCell):  # a crystal with a basis: the relaxed path's supercell Hessian
+        from yieldphonon.dem.basis_cell import supercell_yield
+
+        try:
+            return supercell_yield(cell), None
+        except NoYieldError as exc:
+            return None, str(exc)
     from yieldphonon.numeric.lattice import lattice_yield
 
     try:
@@ -139,7 +148,9 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
 
     Parameters
     ----------
-    model : Model
+    model : Model or BasisModel
+        A BasisModel (a crystal with a basis) runs in a :class:`~yieldphonon.dem.basis_cell.BasisCell`, from the
+        relaxed crystal at gamma_start; the lammps engine gives each site its own atom type.
         Crystal, orientation, potential, spacing, loading and sense.
     engine : {"aqs", "lammps"}
         ``"aqs"``: quasistatic minimisation, any model (:mod:`.aqs`);
@@ -195,7 +206,8 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
     Returns
     -------
     DemResult
-        With ``gamma_c_hessian``: ``lattice_yield(model, S)`` of the same box.
+        With ``gamma_c_hessian``: ``lattice_yield(model, S)`` of the same box (a BasisModel:
+        :func:`~yieldphonon.dem.basis_cell.supercell_yield`, the relaxed path's supercell Hessian).
 
     Raises
     ------
@@ -240,6 +252,11 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
     cell = build_cell(model, cells, max_particles=limit, limit_note=f" ({engine} engine)")  # sites: built when used
     if lmp:
         check_lammps_box(cell)
+        if isinstance(cell, BasisCell):  # a crystal with a basis: no restarts yet (the restart checks are one-species)
+            if resume or restart_dir is not None:
+                raise ParameterError("resume" if resume else "restart_dir",
+                                     "restarts are not yet available for crystals with a basis")
+            cell.lammps_types()  # refuses restricted contacts
     from yieldphonon._io import check_writable
 
     if out is not None:
@@ -286,7 +303,8 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
     job = make_job(model, cell, gamma_start=g0, gamma_end=g1, rate=rate, dt=dt, restitution=restitution, noise=noise,
                    seed=seed, sample_dgamma=sample_dgamma, stop_after_drop=stop_after_drop,
                    affine_velocity=affine_velocity, restart_every=restart_every, resume=resume)
-    default_dir = restart_dir is None and (resume or steps * cell.particles > AUTO_RESTART_WORK)
+    default_dir = (restart_dir is None and not isinstance(cell, BasisCell)
+                   and (resume or steps * cell.particles > AUTO_RESTART_WORK))
     if default_dir:
         from yieldphonon._cache import writable_cache_dir
 
