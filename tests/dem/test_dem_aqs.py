@@ -16,7 +16,7 @@ from reference import crystal
 
 from yieldphonon.dem import DemResult, run_dem
 from yieldphonon.dem.aqs import relax
-from yieldphonon.dem.cell import build_cell
+from yieldphonon.dem.boxes import build_cell
 from yieldphonon.dem.pairs import PairSystem
 from yieldphonon.model import Model
 from yieldphonon.errors import ParameterError

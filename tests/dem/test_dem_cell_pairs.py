@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 from reference import crystal
 
-from yieldphonon.dem.cell import build_cell, orthogonal_supercell
+from yieldphonon.dem.boxes import build_cell
+from yieldphonon.dem.cell import orthogonal_supercell
 from yieldphonon.dem.pairs import PairSystem, find_pairs
 from yieldphonon.errors import ParameterError
 from yieldphonon.model import Model

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from yieldphonon.dem import run_dem
-from yieldphonon.dem.cell import build_cell
+from yieldphonon.dem.boxes import build_cell
 from yieldphonon.errors import ParameterError
 from yieldphonon.model import Model
 from yieldphonon.numeric.lattice import lattice_yield

@@ -31,7 +31,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from yieldphonon.dem import DemInterrupted, read_curve, run_dem
-from yieldphonon.dem.cell import build_cell, orthogonal_supercell
+from yieldphonon.dem.boxes import build_cell
+from yieldphonon.dem.cell import orthogonal_supercell
 from yieldphonon.dem.job import job_key, make_job
 from yieldphonon.dem.restart import claim, sha256_file, state_digest, verify
 from yieldphonon.errors import ParameterError

@@ -215,7 +215,7 @@ def test_supercell_atoms_cell_and_neighbours(make, cells):
 def test_sites_are_the_dem_box_sites():
     """to_ase's block of N_x x N_y primitive cells and build_cell's paper box hold the same sites (the DEM box
     shifts them by a quarter of s_1 + s_2 and folds its tilt)."""
-    from yieldphonon.dem.cell import build_cell
+    from yieldphonon.dem.boxes import build_cell
 
     m = paper()
     g = 0.07

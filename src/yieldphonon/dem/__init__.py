@@ -36,7 +36,7 @@ from yieldphonon._lazy import lazy
 __all__ = ["run_dem", "DemResult", "DemInterrupted", "Cell", "build_cell", "ENGINES", "read_curve"]
 
 _EXPORTS = {"run_dem": "run", "ENGINES": "run", "DemResult": "result", "DemInterrupted": "result",
-            "read_curve": "result", "Cell": "cell", "build_cell": "cell"}
+            "read_curve": "result", "Cell": "cell", "build_cell": "boxes"}
 
 
 __getattr__, __dir__ = lazy("yieldphonon.dem", _EXPORTS, globals())

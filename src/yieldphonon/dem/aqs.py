@@ -58,7 +58,7 @@ import scipy.sparse.linalg as spla
 from scipy.optimize import minimize
 
 from yieldphonon.dem.basis_cell import BasisCell
-from yieldphonon.dem.cell import wrap
+from yieldphonon.dem.periodic import wrap
 from yieldphonon.dem.result import DemResult
 
 __all__ = ["relax", "lowest_mode", "run_aqs", "DENSE_MAX"]

@@ -3,7 +3,7 @@ r"""The periodic DEM box of a crystal with a basis (hcp, binary crystals): parti
 A :class:`BasisCell` is the :class:`~yieldphonon.dem.cell.Cell` of a
 :class:`~yieldphonon.model.basis_model.BasisModel`: the same supercell matrix S
 (rows: box vectors in the basis of the primitive cell vectors a_i, built by
-:func:`~yieldphonon.dem.cell.build_cell`, which dispatches here), the same box
+:func:`~yieldphonon.dem.boxes.build_cell`, which dispatches here), the same box
 H(gamma) = S P(gamma) = H(0) F(gamma)^T, and n_sites particles in every one of
 its |det S| primitive cells. Particle ``n_sites c + p`` is site p of cell c
 (cell-major, site-minor), at
@@ -41,7 +41,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from yieldphonon.dem.cell import Cell, _sites, wrap
+from yieldphonon.dem.cell import Cell, _sites
+from yieldphonon.dem.periodic import wrap
 
 if TYPE_CHECKING:
     from yieldphonon.model.basis_model import BasisModel

@@ -11,7 +11,7 @@ box holds |det S| particles, one per lattice site, and its phonon k-set is
 exactly the one :func:`~yieldphonon.numeric.lattice.lattice_yield` uses for the
 same S: the Hessian yield strain of *this* crystal is ``lattice_yield(model, S)``.
 
-Which S (:func:`build_cell`)
+Which S (:func:`~yieldphonon.dem.boxes.build_cell`)
 ----------------------------
 * 2D, the crystal's first primitive vector along the lab x axis (the paper's
   triangular crystal): the paper's box ``N_x s_1, N_y s_2``, S = diag(N_x, N_y),
@@ -45,15 +45,16 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from yieldphonon.dem.periodic import wrap  # noqa: F401  (re-exported: the box's wrap)
 from yieldphonon.errors import ParameterError, check_int
 
 if TYPE_CHECKING:
     from yieldphonon.model.model import Model
 
-__all__ = ["Cell", "build_cell", "orthogonal_supercell", "MAX_PARTICLES", "DEFAULT_CELLS_2D", "DEFAULT_EDGE"]
+__all__ = ["Cell", "box_spec", "orthogonal_supercell", "MAX_PARTICLES", "DEFAULT_CELLS_2D", "DEFAULT_EDGE"]
 
 MAX_PARTICLES = 10_000_000
-"""Largest box :func:`build_cell` builds (the engines have their own, lower limits)."""
+"""Largest box :func:`~yieldphonon.dem.boxes.build_cell` builds (the engines have their own, lower limits)."""
 DEFAULT_CELLS_2D = 6
 """The paper's N_x = N_y = 6."""
 DEFAULT_EDGE = 4.0
@@ -181,14 +182,6 @@ class Cell:
                                   "box(gamma) = basis @ primitive_vectors(gamma)"}
 
 
-def wrap(pos, H) -> np.ndarray:
-    """Wrap positions (n, dim) into the box with edge rows ``H``: fractional coordinates in [0, 1)."""
-    frac = np.linalg.solve(H.T, pos.T).T
-    frac -= np.floor(frac)
-    frac[frac >= 1.0] = 0.0
-    return frac @ H
-
-
 def _direction(w):
     """The smallest integer vector parallel to the float vector ``w`` (None if not rational, modest)."""
     w = np.asarray(w, dtype=float)
@@ -302,33 +295,10 @@ def _sites(S):
     return m[order]
 
 
-def build_cell(model, cells=None, name="cells", max_particles=MAX_PARTICLES, limit_note="") -> Cell:
-    """The periodic box of ``model`` for a DEM run (module docstring).
-
-    Parameters
-    ----------
-    model : Model or BasisModel
-        A BasisModel gives a :class:`~yieldphonon.dem.basis_cell.BasisCell` (n_sites particles per primitive
-        cell; hcp's orthogonal unit is the 4-particle orthohexagonal cell).
-    cells : None, int, tuple of int, or integer matrix
-        Repeats N_x, N_y (, N_z) of the paper's/orthogonal unit, N for all, or
-        the supercell matrix S itself (shape (dim, dim), rows in the primitive
-        basis). None: the paper's 6 x 6 box; an orthogonal box (2D or 3D)
-        with the fewest repeats that make every edge at least
-        :data:`DEFAULT_EDGE` long; 6 x 6 or 3 x 3 x 3 primitive cells for the
-        triclinic fallback.
-    name : str
-        Public name of ``cells`` in error messages.
-    max_particles : int
-        Refuse a box of more particles (at most :data:`MAX_PARTICLES`); the
-        count is |det S|, known before anything is built.
-    limit_note : str
-        Appended to the refusal (e.g. which engine's limit it is).
-
-    Returns
-    -------
-    Cell
-        Its sites are enumerated when first used.
+def box_spec(model, cells=None, name="cells", max_particles=MAX_PARTICLES, limit_note="") -> dict:
+    """The keywords of the :class:`Cell` (or :class:`~yieldphonon.dem.basis_cell.BasisCell`) of ``model``'s box:
+    model, supercell S, reduced basis, kind, repeats, unit (:func:`yieldphonon.dem.boxes.build_cell` documents
+    ``cells`` and the limits).
 
     Raises
     ------
@@ -388,9 +358,5 @@ def build_cell(model, cells=None, name="cells", max_particles=MAX_PARTICLES, lim
         raise ParameterError(name, f"{det * n_sites:.4g} particles ({reps}|det S| = {det}{per}) exceeds "
                                    f"max_particles = {limit}{limit_note}")
     basis = _reduce(S, model.primitive_vectors(0.0), model.sense)
-    cls: type[Cell] = Cell
-    if hasattr(model, "n_sites"):
-        from yieldphonon.dem.basis_cell import BasisCell
-
-        cls = BasisCell
-    return cls(model=model, supercell=S, basis=basis, kind=kind, repeats=tuple(int(r) for r in repeats), unit=unit)
+    return {"model": model, "supercell": S, "basis": basis, "kind": kind, "repeats": tuple(int(r) for r in repeats),
+            "unit": unit}

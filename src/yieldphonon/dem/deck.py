@@ -55,7 +55,8 @@ import re
 import numpy as np
 
 from yieldphonon.dem.basis_cell import BasisCell
-from yieldphonon.dem.cell import Cell, build_cell
+from yieldphonon.dem.boxes import build_cell
+from yieldphonon.dem.cell import Cell
 from yieldphonon.dem.contact import KN
 from yieldphonon.errors import ParameterError, check_finite, check_int
 

@@ -58,7 +58,7 @@ import numpy as np
 
 from yieldphonon._io import atomic_write, shown
 from yieldphonon.dem.basis_cell import BasisCell
-from yieldphonon.dem.cell import build_cell
+from yieldphonon.dem.boxes import build_cell
 from yieldphonon.dem.contact import KN, restitution_for, version_factor
 from yieldphonon.dem.job import JOB_VERSION, job_key, make_job, md_steps, model_from_spec, model_sense, model_spec, \
     physics

@@ -47,7 +47,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
-from yieldphonon.dem.cell import wrap
+from yieldphonon.dem.periodic import wrap
 from yieldphonon.errors import ConvergenceError, ParameterError
 
 __all__ = ["find_pairs", "PairSystem", "SKIN"]

@@ -370,7 +370,7 @@ def verify(rdir, job, model=None):
     ParameterError
         Named ``resume``: another run's set, or any part missing, damaged, edited or inconsistent.
     """
-    from yieldphonon.dem.cell import build_cell
+    from yieldphonon.dem.boxes import build_cell
 
     from yieldphonon.dem.job import job_key, md_steps, model_from_spec
 

@@ -13,7 +13,7 @@ import math
 
 from yieldphonon._timing import logged
 from yieldphonon.dem.basis_cell import BasisCell
-from yieldphonon.dem.cell import build_cell
+from yieldphonon.dem.boxes import build_cell
 from yieldphonon.dem.mpi import max_ranks
 from yieldphonon.dem.progress import Monitor
 from yieldphonon.dem.result import DemInterrupted, DemResult
@@ -156,7 +156,7 @@ def run_dem(model, engine="aqs", cells=None, gamma_start=None, gamma_end=None, r
         ``"aqs"``: quasistatic minimisation, any model (:mod:`.aqs`);
         ``"lammps"``: the paper's MD protocol, Hertz and simple shear only (:mod:`.md`).
     cells : None, int, tuple of int or integer matrix
-        The box (:func:`yieldphonon.dem.cell.build_cell`; 2D default the paper's 6 x 6).
+        The box (:func:`yieldphonon.dem.boxes.build_cell`; 2D default the paper's 6 x 6).
     gamma_start : float, optional
         Initial strain (default 0): the affinely sheared perfect crystal there.
     gamma_end : float, optional

@@ -78,7 +78,7 @@ def _cells(cells, dim, per_cell=1) -> tuple:
     """The repeats (N_1, ..., N_dim), their product times ``per_cell`` atoms at most :data:`MAX_ASE_ATOMS` (nothing
     allocated yet)."""
     forms = (f"must be a positive int or {dim} positive ints (repeats of the primitive cell along each primitive "
-             f"vector; for an orthogonal or LAMMPS box see yieldphonon.dem.cell.build_cell)")
+             f"vector; for an orthogonal or LAMMPS box see yieldphonon.dem.boxes.build_cell)")
     if isinstance(cells, (str, bytes)):
         raise ParameterError("cells", f"{forms}, got {cells!r}")
     try:
