@@ -51,7 +51,9 @@ def run(args):
 
     from yieldphonon.cli.args import emit, flags, model_from_args, say
 
-    model = model_from_args(args)
+    model = model_from_args(args, basis=True)
+    if hasattr(model, "n_sites"):
+        return _run_basis(args, model)
     cells = args.N if args.N is not None else (parse_cells_flag(args.cells, model.dim) if args.cells is not None
                                                else None)
     with flags({"N": "--N" if args.N is not None else "--cells"}):
@@ -89,4 +91,34 @@ def run(args):
     if not r.stable_at_rest or r.gamma_c is None:
         out["warnings"].append(text)
     emit(args, out, text, model=model)
+    return 0
+
+
+def _run_basis(args, model):
+    """A crystal with a basis: gamma_c = the first of its relaxed criteria (long-wave, optical-gamma, finite-k;
+    Born is reported by `crystal`), the soft mode, and with --N the N x N (x N) crystal's yield."""
+    from yieldphonon.cli.args import emit, flags
+    from yieldphonon.errors import ParameterError
+
+    if args.cells is not None:
+        raise ParameterError("--cells", f"{model.lattice.name} has a basis: give --N (an N x N (x N) crystal)")
+    with flags():
+        from yieldphonon.numeric.basis.criteria import basis_stability
+
+        r = basis_stability(model, N=args.N if args.N is not None else 6)
+    s = r.summary()
+    dyn = {k: v for k, v in s["criteria"].items() if k in ("long-wave", "optical-gamma", "finite-k")}
+    if args.N is not None:
+        out = {"gamma_c": s["lattice"].get("gamma"), "stable_at_rest": s["stable_at_rest"],
+               "crystal": "relaxed", "N": args.N, "lattice": s["lattice"], "warnings": []}
+        g = out["gamma_c"]
+        text = (f"{model.label}: the {args.N}^{model.dim} crystal (relaxed) yields at gamma_c = {g:.12g}"
+                if g is not None else f"{model.label}: the {args.N}^{model.dim} crystal does not yield on the path")
+    else:
+        out = {"gamma_c": s["gamma_c"], "stable_at_rest": s["stable_at_rest"], "instability": s["instability"],
+               "crystal": "relaxed", "criteria": dyn, "first_mode": s["first_mode"], "warnings": []}
+        text = r.text()
+    if not s["stable_at_rest"] or out["gamma_c"] is None:
+        out["warnings"].append(text.splitlines()[0])
+    emit(args, out, text, model=model, parameters={"N": args.N})
     return 0

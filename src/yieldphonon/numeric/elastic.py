@@ -26,7 +26,8 @@ import numpy as np
 
 from yieldphonon.numeric.geometry import bond_arrays
 
-__all__ = ["stress", "elastic_constants", "born_matrix", "born_min_eigenvalue", "mandel_pairs"]
+__all__ = ["stress", "elastic_constants", "born_matrix", "born_matrix_from", "born_min_eigenvalue", "born_min_from",
+           "mandel_pairs"]
 
 
 def stress(model, gamma) -> np.ndarray:
@@ -74,9 +75,13 @@ def mandel_pairs(d) -> tuple[list[tuple[int, int]], np.ndarray]:
 
 def born_matrix(model, gamma) -> np.ndarray:
     """The symmetrised stress-strain coefficients B in Mandel notation, shape (..., 3, 3) in 2D, (..., 6, 6) in 3D."""
-    d = model.dim
-    C = elastic_constants(model, gamma)
-    s = stress(model, gamma)
+    return born_matrix_from(elastic_constants(model, gamma), stress(model, gamma))
+
+
+def born_matrix_from(C, s) -> np.ndarray:
+    """B in Mandel notation from elastic constants C (..., d, d, d, d) and the Cauchy stress s (..., d, d) (any
+    crystal: a crystal with a basis passes its relaxed C), shape (..., 3, 3) in 2D, (..., 6, 6) in 3D."""
+    d = C.shape[-1]
     I = np.eye(d)
     B = C + 0.5 * (np.einsum("ik,...jl->...ijkl", I, s) + np.einsum("jk,...il->...ijkl", I, s)
                    + np.einsum("il,...jk->...ijkl", I, s) + np.einsum("jl,...ik->...ijkl", I, s)
@@ -92,10 +97,14 @@ def born_min_eigenvalue(model, gamma) -> tuple[Any, np.ndarray]:  # (float or nd
 
     ``gamma`` may be an array: then arrays of shape (...) and (..., d, d).
     """
-    M = born_matrix(model, gamma)
+    return born_min_from(born_matrix(model, gamma), model.dim)
+
+
+def born_min_from(M, d) -> tuple[Any, np.ndarray]:
+    """(smallest eigenvalue, its eigen-strain (..., d, d)) of Born matrices M (..., 3, 3) or (..., 6, 6)."""
     w, V = np.linalg.eigh(M)
-    pairs, wt = mandel_pairs(model.dim)
-    eps = np.zeros(np.shape(w)[:-1] + (model.dim, model.dim))
+    pairs, wt = mandel_pairs(d)
+    eps = np.zeros(np.shape(w)[:-1] + (d, d))
     for a, (i, j) in enumerate(pairs):
         eps[..., i, j] = eps[..., j, i] = V[..., a, 0] / wt[a]
     if np.ndim(w) == 1:

@@ -129,9 +129,10 @@ def affine_tensor(st: BasisState) -> np.ndarray:
     return lam2_tensor(st.R, st.K)
 
 
-def relaxed_tensor(st: BasisState) -> np.ndarray:
+def relaxed_tensor(st: BasisState, symmetric=True) -> np.ndarray:
     """The relaxed T_jl (i, k) = affine T minus the inner-elasticity term sum Y_j^T H_ss^{-1} Y_l, symmetrised in
-    (j, l), shape (d, d, d, d) [j, l, i, k], per cell (Lambda_2(u) = u_j u_l T_jl / M)."""
+    (j, l) (unless ``symmetric=False``: then T[j, l, i, k] / V is the relaxed A_ijkl = d2(E/V)/dH_ij dH_kl, as
+    Born's criterion needs it), shape (d, d, d, d) [j, l, i, k], per cell (Lambda_2(u) = u_j u_l T_jl / M)."""
     T = affine_tensor(st)
     ns, d = st.n_sites, st.dim
     if ns == 1:
@@ -142,7 +143,8 @@ def relaxed_tensor(st: BasisState) -> np.ndarray:
     Yf = Y.reshape(m, d, d)  # [(s x), k, l]
     Z = np.linalg.solve(st.reduced_hessian(), Yf.reshape(m, d * d)).reshape(m, d, d)
     C = np.einsum("aij,akl->jlik", Yf, Z)  # sum over (s x): Y[(sx), i, j] Hinv Y[(sx), k, l] -> [j, l, i, k]
-    C = 0.5 * (C + np.swapaxes(C, 0, 1))
+    if symmetric:
+        C = 0.5 * (C + np.swapaxes(C, 0, 1))
     return T - C
 
 

@@ -20,7 +20,19 @@ Newton step is below 4 eps a. A step that does not converge is halved. When the
 converged Hessian is not positive definite (its lowest eigenvalue <= 0: the
 zone-centre optical instability, a shuffle), the strain where it happens is
 bracketed by bisection and :class:`OpticalInstability` is raised; the path is
-never continued past it silently.
+never continued past it silently. A step whose Newton solution leaves the branch
+(the change of s departs from the trapezoid rule of the tangents at its ends by
+more than 5 % of itself: past a symmetric branch point, a supercritical
+pitchfork where H_ss's lowest eigenvalue passes through 0 and Newton lands on a
+broken-symmetry branch) is halved too. Where the halving reaches its floor, or
+a converged state has H_ss singular to 1e-9 of its value at rest, the branch is
+probed just past it (1e-9, 1e-8, 1e-7 relative) by Newton restricted to the
+complement of the soft mode (the symmetric subspace at a symmetric branch point):
+if that continuation is a saddle (H_ss not positive definite), the branch point
+is bisected to 1e-12 and :class:`OpticalInstability` is raised; otherwise the
+step is a kink (a bond crossing its cutoff) and is taken. A Hertz contact at
+zero overlap (its stiffness ~ sqrt(overlap)) makes H_ss singular at one strain
+only, positive on both sides: not an instability, and not probed.
 
 The path's results (energy, stress, internal strain) are in :mod:`.path`. Units d = m = kappa = 1.
 """
@@ -170,6 +182,78 @@ def _good(arrays, gamma, s0, skin, a):
     return ((st, w, v), None, "") if w > 0 else (None, "indefinite", f"lowest eigenvalue {w:.3g} at gamma = {gamma:.12g}")
 
 
+def _jumped(cur, new, dg) -> bool:
+    """Whether the state ``new`` (at cur.gamma + dg) is not on ``cur``'s branch: the change of the shifts departs
+    from the trapezoid rule of the tangents at both ends by more than 5 % of itself. On a smooth branch the
+    departure is O(dg^3) (exact for s quadratic in gamma); where Newton lands on another branch (past a symmetric
+    branch point, the new branch's amplitude grows like sqrt(gamma - gamma_b)) it is of the order of the change."""
+    if cur.n_sites == 1:
+        return False
+    ds = new.s - cur.s
+    err = ds - 0.5 * (tangent(cur) + tangent(new)) * dg
+    size = float(np.max(np.abs(ds)))
+    return bool(float(np.max(np.abs(err))) > 0.05 * size + 1e3 * EPS * (1.0 + size))
+
+
+def _saddle_past(arrays, cur, gn, skin):
+    """(gamma_stable, gamma_unstable, soft mode) if cur's branch continued a little past ``gn`` is a saddle (H_ss not
+    positive definite), the branch point bisected to 1e-12; else None.
+
+    Newton from the tangent predictor restricted to the complement of cur's soft mode v (the symmetric subspace
+    at a symmetric branch point, where the gradient has no v component), so that it cannot slide onto a
+    broken-symmetry branch; the result counts only if the whole gradient vanishes there (to 1e-10 of the bond
+    forces) and the step was smooth.
+    """
+    sg, scale = np.sign(gn - cur.gamma), max(1.0, abs(gn))
+    lo = gn
+    for rel in (1e-9, 1e-8, 1e-7):  # just past gn, then further
+        gp = gn + sg * rel * scale
+        out = _saddle_at(arrays, cur, gp, skin)
+        if out is not None:
+            for _ in range(30):  # bisect the branch point between the last strain without a saddle and gp
+                if abs(out[0] - lo) <= 1e-12 * scale:
+                    break
+                mid = 0.5 * (lo + out[0])
+                m_out = _saddle_at(arrays, cur, mid, skin)
+                if m_out is None:
+                    lo = mid
+                else:
+                    out = m_out
+            return lo, out[0], out[1]
+        lo = gp
+    return None
+
+
+def _saddle_at(arrays, cur, gp, skin):
+    ns, d = arrays.n_sites, arrays.dim
+    _, v = _lowest(cur.reduced_hessian())
+    Pv = np.eye(len(v)) - np.outer(v, v)
+    t = tangent(cur)
+    t[1:] = (Pv @ t[1:].reshape(-1)).reshape(ns - 1, d)
+    st = BasisState(arrays, gp, cur.s + t * (gp - cur.gamma))
+    for _ in range(MAX_NEWTON):
+        g = Pv @ st.reduced_gradient()
+        if np.max(np.abs(g)) <= 8 * EPS * float(np.sum(np.abs(st.bond_forces))) + 1e-300:
+            break
+        try:
+            step = np.linalg.solve(Pv @ st.reduced_hessian() @ Pv + np.outer(v, v), g)
+        except np.linalg.LinAlgError:
+            return None
+        s = st.s.copy()
+        s[1:] -= step.reshape(ns - 1, d)
+        if np.max(np.linalg.norm(s[arrays.q] - s[arrays.p], axis=1), initial=0.0) >= skin:
+            return None
+        st = BasisState(arrays, gp, s)
+        if np.max(np.abs(step)) <= 4 * EPS * arrays.ba.a:
+            break
+    else:
+        return None
+    if np.max(np.abs(st.reduced_gradient())) > 1e-10 * float(np.sum(np.abs(st.bond_forces))):
+        return None
+    w, vv = _lowest(st.reduced_hessian())
+    return (gp, vv) if w < 0 else None
+
+
 def _branch(model, targets, max_step):
     """Relaxed states at the strains ``targets`` (all of one sign, ascending in |gamma|), by continuation from 0."""
     arrays = basis_arrays(model)
@@ -190,6 +274,22 @@ def _branch(model, targets, max_step):
                 gn = gt if abs(gt - cur_g) <= abs(step) else cur_g + step
                 pred = cur.s + tangent(cur) * (gn - cur_g)
                 res, why, msg = _good(arrays, gn, pred, skin, a)
+                tiny_step = abs(step) <= 1e-13 * max(1.0, abs(cur_g))
+                if res is not None and ns > 1:
+                    jump = _jumped(cur, res[0], gn - cur_g)
+                    if jump and not tiny_step:
+                        res, why, msg = None, "jump", (f"the relaxed shifts leave the branch between gamma = "
+                                                       f"{cur_g:.12g} and {gn:.12g}")
+                    elif jump or res[1] <= 1e-9 * h_rest:
+                        # a kink (a bond crossing its cutoff), a touch (a Hertz contact at zero overlap: H_ss
+                        # singular at one strain only) or a branch point: only at the last does the continuation
+                        # of cur's branch past it become a saddle
+                        touch = float(np.min(np.abs(cur.xi))) <= 1e-6 * float(np.max(np.abs(cur.xi)))
+                        probe = None if touch else _saddle_past(arrays, cur, gn, skin)
+                        if probe is not None:
+                            raise OpticalInstability(probe[0], probe[1], _lowest(cur.reduced_hessian())[0],
+                                                     _mode(probe[2], ns, d), "a branch point of the relaxed path "
+                                                     "(its continuation is a saddle)")
                 if res is not None:
                     cur, cur_g = res[0], gn
                     break
