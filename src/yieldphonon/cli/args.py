@@ -149,7 +149,7 @@ def add_model_args(p, default_h=None):
     """--lattice --potential --h/--overlap --spacing --orientation --loading --sense --gamma-max."""
     g = p.add_argument_group("model")
     g.add_argument("--lattice", default="triangular",
-                   help="triangular, square (2D), sc, bcc, fcc (3D); with a basis (crystal, yield, dispersion path, vdos, dem): hcp "
+                   help="triangular, square (2D), sc, bcc, fcc (3D); with a basis (crystal, yield, dispersion path, vdos, dem, sweep): hcp "
                         "(orientation in Miller-Bravais indices 'x=[2-1-10],y=[0001]'), square-ab, triangular-ab (2D)")
     g.add_argument("--potential", default="hertz",
                    help="hertz, hooke, wca, powerlaw:ALPHA (1 <= ALPHA <= 6, a number or p/q), lj:RC (1 < RC <= 5), "
@@ -199,7 +199,7 @@ def flags(extra=None):
         raise exc.renamed(table.get(exc.name, "--" + exc.name.replace("_", "-"))) from None
 
 
-BASIS_COMMANDS = "crystal, yield, dispersion path, vdos, dem"
+BASIS_COMMANDS = "crystal, yield, dispersion path, vdos, dem, sweep"
 """What takes a crystal with a basis (--lattice hcp, square-ab, triangular-ab) so far."""
 
 

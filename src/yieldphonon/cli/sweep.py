@@ -25,6 +25,15 @@ instability), continuum (--rtol), lattice (--N or --cells),
 vdos_exponent (--N or --cells, --dgamma, --method). Dataset: dims = the axes (+ xyz);
 variables with units and long names; seconds, error, done; attrs: the base model (JSON), version.
 
+Crystals with a basis (--lattice hcp, square-ab, triangular-ab; hcp orientations in
+Miller-Bravais form 'x=[2-1-10],y=[0001]'): each point is on the relaxed path (the internal
+shifts minimise the energy at every strain). stability gives gamma_c (the first dynamical
+instability of the relaxed crystal), gamma_long_wave (relaxed), gamma_long_wave_unrelaxed
+(affine, for contrast), gamma_optical, gamma_finite_k, gamma_born, gamma_lattice (the N^d
+crystal, --N, default 6), first, instability, stable_at_rest, u_c, k_soft; lattice gives the
+periodic crystal's yield (--N). continuum, vdos_exponent, --path and the map of shear systems
+are for Bravais lattices. About 1-5 s per hcp point.
+
 Limits: at most 1e6 points, 1000 values per list flag or file, 10000 normals, --shear-angles
 STEP in [0.1, 360] degrees, --workers at most 4 x the cores (0: in this process, no cluster).
 Time (one core, medians): about 5 ms per 2D and 0.1 s per fcc stability point.
@@ -40,6 +49,8 @@ examples:
   yieldphonon sweep --lattice fcc --h 0.05 --normals 150 --shear-angles 5 --out fcc_map.zarr --netcdf fcc_map.nc
   yieldphonon sweep --quantity continuum --potentials hertz,hooke,wca,lj:2.5 --h 0.05
   yieldphonon sweep --h 0.05,0.1 --scheduler tcp://127.0.0.1:8786 --out map.zarr
+  yieldphonon sweep --lattice hcp --h 0.05 --orientation 'x=[2-1-10],y=[0001]' \\
+      --orientation 'x=[01-10],y=[0001]' --senses positive,negative --out hcp.zarr
 """
 
 MAX_LIST = 1000
@@ -173,7 +184,7 @@ def run(args):
         if vals is None:
             continue
         (axes if len(vals) > 1 else base)[name] = vals if len(vals) > 1 else vals[0]
-    if args.lattice in ("triangular", "square") and "orientation" in axes:
+    if args.lattice in ("triangular", "square", "square-ab", "triangular-ab") and "orientation" in axes:
         axes["orientation"] = [_angle(v) for v in axes["orientation"]]
     if (args.normals is None) != (args.shear_angles is None):
         raise ParameterError("--normals" if args.normals is None else "--shear-angles",
@@ -181,10 +192,20 @@ def run(args):
     if args.normals is not None and oris:
         raise ParameterError("--normals", "give orientations or the map of shear systems (--normals), not both")
     opts = {}
+    from yieldphonon.model import BASIS_LATTICES
+
+    basis = args.lattice in BASIS_LATTICES
+    if basis and args.cells is not None:
+        raise ParameterError("--cells", f"{args.lattice} has a basis: give --N (an N x N (x N) crystal)")
+    if basis and args.quantity not in ("stability", "lattice"):
+        raise ParameterError("--quantity", f"{args.quantity} is for Bravais lattices; {args.lattice} has a basis: "
+                                           "--quantity stability or lattice (gamma_long_wave, u_c: the relaxed "
+                                           "long-wave yield)")
     if args.N is not None or args.cells is not None:
-        if args.quantity not in ("lattice", "vdos_exponent"):
+        if args.quantity not in (("stability", "lattice") if basis else ("lattice", "vdos_exponent")):
             raise ParameterError("--N" if args.N is not None else "--cells",
-                                 "is for --quantity lattice or vdos_exponent")
+                                 "is for --quantity stability or lattice (a crystal with a basis)" if basis
+                                 else "is for --quantity lattice or vdos_exponent")
     for flag, key, value, quantities in (("--rtol", "rtol", args.rtol, ("continuum",)),
                                          ("--dgamma", "dgamma", args.dgamma, ("vdos_exponent",)),
                                          ("--method", "method", args.method, ("vdos_exponent",)),
@@ -210,6 +231,9 @@ def run(args):
         from yieldphonon.cli.yielding import parse_cells_flag
 
         opts["cells"] = args.N if args.N is not None else parse_cells_flag(args.cells, model.dim)
+    if basis and args.normals is not None:
+        raise ParameterError("--normals", f"the map of shear systems is for cubic Bravais lattices; {args.lattice} "
+                                          "has a basis (give --orientation)")
     if args.normals is not None:
         if model.dim != 3:
             raise ParameterError("--normals", f"the map of shear systems is for 3D lattices, not {args.lattice}")
@@ -243,12 +267,12 @@ def _base_model(args, model_from_args):
     """The base model; with an --h list, the first h that makes a model (the others are checked per point)."""
     hs = args.h
     if hs is None:
-        return model_from_args(args)
+        return model_from_args(args, basis=True)
     first = None
     for h in hs:
         args.h = h
         try:
-            return model_from_args(args)
+            return model_from_args(args, basis=True)
         except Exception as exc:  # noqa: BLE001 - the first error is the one reported
             first = first or exc
     raise first

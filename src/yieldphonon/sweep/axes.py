@@ -89,13 +89,46 @@ def _text(name, v):
     return v
 
 
+def is_basis(model) -> bool:
+    """``model`` is a crystal with a basis (:class:`~yieldphonon.model.BasisModel`)."""
+    import sys
+
+    mod = sys.modules.get("yieldphonon.model.basis_model")  # not imported: no model can be one
+    return mod is not None and isinstance(model, mod.BasisModel)
+
+
+def _orientation_parser(base):
+    """parse(value, dim): the base model's own orientation parser (Miller-Bravais for a hexagonal basis)."""
+    from yieldphonon.model.orientation import parse_orientation
+
+    if is_basis(base) and base.lattice.hexagonal:
+        from yieldphonon.model.miller_bravais import parse_hex_orientation
+
+        cell = base.lattice.lattice
+        return lambda v, dim: parse_hex_orientation(v, cell)
+    return parse_orientation
+
+
+def _lattice_name(name, t, base):
+    """Check a value of the ``lattice`` axis: a Bravais lattice, or a built-in basis lattice for a basis."""
+    if is_basis(base):
+        from yieldphonon.model.basis import BASIS_LATTICES
+
+        if t not in BASIS_LATTICES:
+            raise ParameterError(name, f"a crystal with a basis sweeps the built-in basis lattices "
+                                       f"{', '.join(BASIS_LATTICES)}, got {t!r:.80}")
+        return BASIS_LATTICES[t]
+    from yieldphonon.model.lattices import get_lattice
+
+    return get_lattice(t)
+
+
 def _plain_axis(name, values, base, lattice_swept):
     """An axis of model parameter ``name``: (coordinate, [changes], [definition values])."""
-    from yieldphonon.model.lattices import get_lattice
     from yieldphonon.model.loading import parse_loading
-    from yieldphonon.model.orientation import parse_orientation
     from yieldphonon.model.potentials import Potential, get_potential
 
+    parse_orientation = _orientation_parser(base)
     vals = _values(name, values)
     dim = base.dim
     if name in NUMERIC:
@@ -148,7 +181,7 @@ def _plain_axis(name, values, base, lattice_swept):
         elif name == "loading":
             parse_loading(t, dim) if not lattice_swept else parse_loading(t, 2)
         elif name == "lattice":
-            get_lattice(t)
+            _lattice_name(name, t, base)
     return np.array(texts, dtype=object), [{name: t} for t in texts], texts
 
 
@@ -156,6 +189,9 @@ def _map_axes(normals, angles, base):
     """The two dims of the map form: (normal Axis, shear_angle Axis, change function)."""
     from yieldphonon.sweep.systems import normal_label, parse_normal, reference_direction, stereographic
 
+    if is_basis(base):
+        raise ParameterError("normal", f"shear systems (normal, shear_angle) are for cubic Bravais lattices; "
+                                       f"{base.lattice.name} has a basis (sweep its orientation)")
     if base.dim != 3:
         raise ParameterError("normal", f"shear systems (normal, shear_angle) are for 3D lattices; {base.lattice.name} "
                                        "is 2D (sweep its orientation in degrees)")

@@ -38,8 +38,15 @@ def sweep(model, quantity="stability", *, client=None, store=None, resume=True, 
 
     Parameters
     ----------
-    model : Model
-        The base model; every point is ``model.with_(**changes)`` for its values on the axes.
+    model : Model or BasisModel
+        The base model; every point is ``model.with_(**changes)`` for its values on the axes. A
+        crystal with a basis (:class:`~yieldphonon.model.BasisModel` of a built-in basis lattice:
+        hcp, square-ab, triangular-ab; a custom one is refused) is computed on its relaxed path:
+        ``stability`` is :func:`~yieldphonon.numeric.basis.criteria.basis_stability` (option
+        ``cells``, default 6: the periodic N^d crystal's ``gamma_lattice``), ``lattice`` its
+        ``.lattice``; ``continuum`` and ``vdos_exponent`` are refused (the relaxed long-wave
+        gamma_c and u_c are ``gamma_long_wave`` and ``u_c`` of ``stability``), as are the map form
+        and the option ``path``.
     quantity : {"stability", "continuum", "lattice", "vdos_exponent"}
         ``stability``: :func:`yieldphonon.stability`; ``continuum``:
         :func:`yieldphonon.continuum_yield` (option ``rtol``); ``lattice``:
@@ -81,7 +88,13 @@ def sweep(model, quantity="stability", *, client=None, store=None, resume=True, 
         quantity (:data:`yieldphonon.sweep.variables.QUANTITIES`), each with ``units`` and
         ``long_name``, and ``seconds``, ``error`` ("Type: message" where a point failed, ""
         else) and ``done``. Attrs: ``model`` (the base model's description, JSON text),
-        ``version``, ``quantity``, ``options`` and ``sweep_definition`` (JSON text).
+        ``version``, ``quantity``, ``options`` and ``sweep_definition`` (JSON text); for a
+        crystal with a basis also ``crystal`` (what "relaxed" means; the definition holds
+        ``"crystal": "relaxed"``). A basis ``stability`` sweep holds
+        :data:`~yieldphonon.sweep.variables.BASIS_QUANTITIES` ``["stability"]``: gamma_c (the
+        first dynamical instability of the relaxed crystal), gamma_long_wave (relaxed),
+        gamma_long_wave_unrelaxed (affine), gamma_optical, gamma_finite_k, gamma_born,
+        gamma_lattice, first, instability, simultaneous, stable_at_rest, u_c, k_soft.
 
     Raises
     ------
@@ -100,18 +113,20 @@ def sweep(model, quantity="stability", *, client=None, store=None, resume=True, 
         ds.gamma_c.sel(h=0.05, sense="positive").item()      # 0.111406732611..., yp.stability's own float
     """
     from yieldphonon.model.model import Model
-    from yieldphonon.sweep.axes import AXES, Grid
-    from yieldphonon.sweep.points import OPTIONS, check_options
+    from yieldphonon.sweep.axes import AXES, Grid, is_basis
+    from yieldphonon.sweep.points import OPTIONS, basis_spec, check_options
     from yieldphonon.sweep.schedule import open_client, run_points, run_serial
     from yieldphonon.sweep.store import Results
 
-    if not isinstance(model, Model):
-        raise ParameterError("model", f"must be a yieldphonon Model, got {type(model).__name__}")
+    basis = is_basis(model)
+    if not (basis or isinstance(model, Model)):
+        raise ParameterError("model", f"must be a yieldphonon Model or BasisModel, got {type(model).__name__}")
     if quantity not in OPTIONS:
         raise ParameterError("quantity", f"must be one of {', '.join(OPTIONS)}, got {quantity!r:.80}")
+    spec = basis_spec(model) if basis else model.spec()
     options = {k: v for k, v in axes.items() if k not in AXES}
     axes = {k: v for k, v in axes.items() if k in AXES}
-    options = check_options(quantity, options, model.dim)
+    options = check_options(quantity, options, model.dim, basis)
     if netcdf is not None:
         from yieldphonon._io import check_writable
 
@@ -121,18 +136,23 @@ def sweep(model, quantity="stability", *, client=None, store=None, resume=True, 
     grid = Grid(model, axes)
     n_xyz = model.dim
     if "lattice" in axes:
-        from yieldphonon.model.lattices import get_lattice
+        if basis:
+            from yieldphonon.model.basis import get_basis_lattice
 
-        n_xyz = max(get_lattice(v).dim for v in axes["lattice"])
-    results = Results(grid, quantity, options, n_xyz, store=store, resume=resume)
+            n_xyz = max(get_basis_lattice(v).dim for v in axes["lattice"])
+        else:
+            from yieldphonon.model.lattices import get_lattice
+
+            n_xyz = max(get_lattice(v).dim for v in axes["lattice"])
+    results = Results(grid, quantity, options, n_xyz, store=store, resume=resume, basis=basis)
     if results.todo():
         update, close = _bar(progress, grid.size, results.n_done)
         try:
             if workers == 0 and client is None and scheduler is None:
-                run_serial(results, model.spec(), quantity, options, progress=update)
+                run_serial(results, spec, quantity, options, progress=update)
             else:
                 with open_client(client, scheduler, workers) as c:
-                    run_points(c, results, model.spec(), quantity, options, progress=update)
+                    run_points(c, results, spec, quantity, options, progress=update)
         finally:
             close()
     if netcdf is not None:

@@ -26,7 +26,7 @@ import numpy as np
 
 from yieldphonon.errors import ParameterError
 from yieldphonon.sweep.axes import canonical
-from yieldphonon.sweep.variables import UNITS_SYSTEM, VARIABLES, empty, variables_of
+from yieldphonon.sweep.variables import RELAXED, UNITS_SYSTEM, attrs_of, empty, table_of, variables_of
 
 __all__ = ["Results", "check_store_path", "deferred_interrupt", "FORMAT"]
 
@@ -93,12 +93,20 @@ class Results:
         A ``.zarr`` directory: created, or resumed if it holds the same sweep.
     resume : bool
         False: an existing store is overwritten.
+    basis : bool
+        A crystal with a basis (the variables of :data:`~yieldphonon.sweep.variables.BASIS_QUANTITIES`, on the
+        relaxed crystal: the definition and the attributes say so).
     """
 
-    def __init__(self, grid, quantity, options, n_xyz, store=None, resume=True):
+    def __init__(self, grid, quantity, options, n_xyz, store=None, resume=True, basis=False):
         self.grid, self.quantity, self.options, self.n_xyz = grid, quantity, options, n_xyz
-        self.arrays = empty(quantity, grid.shape, n_xyz)
+        self.basis = bool(basis)
+        self.variables = table_of(self.basis)
+        self.names = variables_of(quantity, self.basis)
+        self.arrays = empty(quantity, grid.shape, n_xyz, self.basis)
         self.definition = {"format": FORMAT, "quantity": quantity, "options": options, **grid.definition()}
+        if self.basis:
+            self.definition["crystal"] = "relaxed"
         self.store = None if store is None else check_store_path(store)
         self._dirty = set()
         self.resumed = 0
@@ -115,7 +123,8 @@ class Results:
         return {"title": f"yieldphonon sweep: {self.quantity}", "format": FORMAT, "quantity": self.quantity,
                 "version": __version__, "model": json.dumps(self.grid.base.describe(), sort_keys=True),
                 "options": json.dumps(self.options, sort_keys=True), "dims": ",".join(self.grid.dims),
-                "sweep_definition": canonical(self.definition), "units_system": UNITS_SYSTEM}
+                "sweep_definition": canonical(self.definition), "units_system": UNITS_SYSTEM,
+                **({"crystal": RELAXED} if self.basis else {})}
 
     def dataset(self, arrays=None):
         """The :class:`xarray.Dataset`: dims = the sweep axes (+ ``xyz``), attrs as :meth:`attrs`."""
@@ -124,11 +133,11 @@ class Results:
         arrays = self.arrays if arrays is None else arrays
         dims = self.grid.dims
         data = {}
-        for name in variables_of(self.quantity):
-            v = VARIABLES[name]
-            data[name] = xr.Variable(dims + v.dims, arrays[name], attrs=v.attrs(self.quantity))
+        for name in self.names:
+            v = self.variables[name]
+            data[name] = xr.Variable(dims + v.dims, arrays[name], attrs=attrs_of(name, self.quantity, self.basis))
         coords = {k: xr.Variable(d, a, attrs=at) for k, (d, a, at) in self.grid.coords().items()}
-        if any(VARIABLES[n].dims for n in variables_of(self.quantity)):
+        if any(self.variables[n].dims for n in self.names):
             coords["xyz"] = xr.Variable(("xyz",), np.array(["x", "y", "z"][: self.n_xyz], dtype=object),
                                         attrs={"long_name": "lab axes"})
         return xr.Dataset(data, coords=coords, attrs=self.attrs())
@@ -139,8 +148,8 @@ class Results:
         rest = int(np.prod(shape[1:], dtype=np.int64)) if len(shape) > 1 else 1
         c0 = max(1, min(shape[0], math.ceil(CHUNK_POINTS / max(rest, 1))))
         self._c0 = c0
-        return {name: {"chunks": (c0,) + tuple(shape[1:]) + ((self.n_xyz,) if VARIABLES[name].dims else ())}
-                for name in variables_of(self.quantity)}
+        return {name: {"chunks": (c0,) + tuple(shape[1:]) + ((self.n_xyz,) if self.variables[name].dims else ())}
+                for name in self.names}
 
     def _create(self, overwrite):
         ds = self.dataset()
@@ -167,12 +176,12 @@ class Results:
         if held != new:
             raise ParameterError("store", f"{self.store!r} holds another sweep ({_diff(held, new)}); give another "
                                           "store, or resume=False (--no-resume) to overwrite it")
-        for name in variables_of(self.quantity):
+        for name in self.names:
             a = old[name].values
             if a.shape != self.arrays[name].shape:
                 raise ParameterError("store", f"{self.store!r}: variable {name} has shape {a.shape}, expected "
                                               f"{self.arrays[name].shape}")
-            self.arrays[name] = a.astype(object) if VARIABLES[name].kind == "str" else a.astype(VARIABLES[name].dtype)
+            self.arrays[name] = a.astype(object) if self.variables[name].kind == "str" else a.astype(self.variables[name].dtype)
         self._chunks()
         self.resumed = int(self.arrays["done"].sum())
 
@@ -182,7 +191,7 @@ class Results:
         for name, arr in self.arrays.items():
             if name == "done":
                 continue
-            v = VARIABLES[name]
+            v = self.variables[name]
             if v.dims:
                 arr[idx] = np.asarray(values.get(name, np.full(self.n_xyz, v.fill)))
             else:
@@ -224,7 +233,7 @@ class Results:
         for name in ds.data_vars:
             if ds[name].dtype == bool:
                 ds[name] = ds[name].astype(np.int8)
-                ds[name].attrs = {**VARIABLES[name].attrs(self.quantity), "flag_values": "0 1",
+                ds[name].attrs = {**attrs_of(name, self.quantity, self.basis), "flag_values": "0 1",
                                   "flag_meanings": "false true"}
         with atomic_output(path, suffix=".nc") as tmp:
             ds.to_netcdf(tmp, engine="scipy")

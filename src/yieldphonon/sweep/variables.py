@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Var", "VARIABLES", "QUANTITIES", "COMMON", "variables_of", "empty", "UNITS_SYSTEM"]
+__all__ = ["Var", "VARIABLES", "BASIS_VARIABLES", "QUANTITIES", "BASIS_QUANTITIES", "COMMON", "variables_of",
+           "table_of", "empty", "UNITS_SYSTEM", "RELAXED"]
 
 UNITS_SYSTEM = "d = m = kappa = 1 (lengths in d, the particle diameter); k includes 2 pi"
 
@@ -89,16 +90,74 @@ QUANTITIES = {
 """Quantity -> its variables (besides :data:`COMMON`)."""
 
 
-def variables_of(quantity) -> tuple:
-    """The variable names of ``quantity``, :data:`COMMON` last."""
-    return QUANTITIES[quantity] + COMMON
+RELAXED = ("relaxed: at every strain the internal shifts of the sublattices minimise the energy, and every "
+           "criterion but gamma_long_wave_unrelaxed (the affine crystal, sublattices clamped, for contrast) is on "
+           "that relaxed crystal")
+"""What a sweep of a crystal with a basis is computed on (its ``crystal`` attribute)."""
+
+BASIS_VARIABLES = {
+    **VARIABLES,
+    "gamma_c": Var((), "float", "1", "yield strain: the first dynamical instability of the relaxed crystal "
+                                     "(optical-gamma, long-wave or finite-k), signed; NaN: none on the relaxed path"),
+    "gamma_long_wave": Var((), "float", "1", "strain where strong ellipticity of the relaxed acoustic tensor (the "
+                                              "Schur complement of the optical block) fails, signed; NaN: not on "
+                                              "the path"),
+    "gamma_long_wave_unrelaxed": Var((), "float", "1", "strain where strong ellipticity of the affine (unrelaxed) "
+                                                        "crystal fails, signed, for contrast (never 'first'); NaN: "
+                                                        "not on the path"),
+    "gamma_optical": Var((), "float", "1", "strain where the zone-centre Hessian of the internal shifts stops being "
+                                            "positive definite (a soft optical mode), signed; NaN: not on the path"),
+    "gamma_finite_k": Var((), "float", "1", "strain where a zone phonon of any branch of the relaxed crystal away "
+                                             "from k = 0 goes soft, signed; NaN: not on the path"),
+    "gamma_born": Var((), "float", "1", "strain where Born's criterion (relaxed elastic constants, stressed) fails, "
+                                         "signed; NaN: not on the path"),
+    "gamma_lattice": Var((), "float", "1", "yield strain of the periodic N^d crystal (relaxed, every branch at its "
+                                            "commensurate k), signed; NaN: none on the path"),
+    "first": Var((), "str", None, "the first relaxed criterion to fail, Born's included ('' where none)"),
+    "instability": Var((), "str", None, "the first dynamical instability of the relaxed crystal ('' where none)"),
+    "stable_at_rest": Var((), "bool", None, "the relaxed crystal is stable at gamma = 0 (all four criteria)"),
+    "u_c": Var(("xyz",), "float", "1", "soft direction u_c of the relaxed long waves at their yield (unit vector, "
+                                       "lab frame)"),
+    "k_soft": Var(("xyz",), "float", "1/d", "the soft wave vector of the finite-k criterion on the relaxed crystal "
+                                            "(lab frame, 2 pi included)"),
+}
+"""The variables of a sweep of a crystal with a basis (:class:`~yieldphonon.model.BasisModel`), by name."""
+
+BASIS_QUANTITIES = {
+    "stability": ("gamma_c", "gamma_long_wave", "gamma_long_wave_unrelaxed", "gamma_optical", "gamma_finite_k",
+                  "gamma_born", "gamma_lattice", "first", "instability", "simultaneous", "stable_at_rest", "u_c",
+                  "k_soft"),
+    "lattice": ("gamma_c", "k_soft", "n_soft"),
+}
+"""Quantity -> its variables (besides :data:`COMMON`) for a crystal with a basis."""
+
+_BASIS_LATTICE = {"gamma_c": LONG_NAMES[("lattice", "gamma_c")] + " (relaxed, every branch)",
+                  "k_soft": LONG_NAMES[("lattice", "k_soft")] + " ((0, ..): the zone-centre optical mode)"}
 
 
-def empty(quantity, shape, dim) -> dict:
+def table_of(basis=False) -> dict:
+    """{name: :class:`Var`}: :data:`VARIABLES`, or :data:`BASIS_VARIABLES` for a crystal with a basis."""
+    return BASIS_VARIABLES if basis else VARIABLES
+
+
+def variables_of(quantity, basis=False) -> tuple:
+    """The variable names of ``quantity`` (of a crystal with a basis: ``basis``), :data:`COMMON` last."""
+    return (BASIS_QUANTITIES if basis else QUANTITIES)[quantity] + COMMON
+
+
+def attrs_of(name, quantity, basis=False) -> dict:
+    """``long_name`` and ``units`` of variable ``name`` in a sweep of ``quantity``."""
+    if basis and quantity == "lattice" and name in _BASIS_LATTICE:
+        return {"long_name": _BASIS_LATTICE[name], "units": VARIABLES[name].units}
+    return table_of(basis)[name].attrs(quantity if not basis else "basis:" + quantity)
+
+
+def empty(quantity, shape, dim, basis=False) -> dict:
     """{name: array filled with the variable's fill value}, shape ``shape`` (+ ``(dim,)`` for an ``xyz`` variable)."""
     out = {}
-    for name in variables_of(quantity):
-        v = VARIABLES[name]
+    table = table_of(basis)
+    for name in variables_of(quantity, basis):
+        v = table[name]
         full = tuple(shape) + tuple(dim for _ in v.dims)
         out[name] = np.full(full, v.fill, dtype=v.dtype)
     return out
