@@ -51,6 +51,8 @@ _ALL = (
     Figure("fcc_surface", "fcc_surface", "fcc: the yield surface, weakest shear system per plane (pole figure)"),
     Figure("band_paths", "bands", "Every branch along the high-symmetry paths: fcc and the paper's crystal, at rest, "
                                   "near and past yield"),
+    Figure("hcp", "hcp", "hcp: the criteria on the relaxed path, the internal shift, the stress and every branch "
+                         "(prismatic shear)"),
 )
 FIGURES = {f.name: f for f in _ALL}
 """Figure name -> :class:`Figure`, in figure order."""

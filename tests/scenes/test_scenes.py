@@ -24,7 +24,7 @@ pytest.importorskip("matplotlib")
 
 NO_LEGEND = {"fig2a", "fig3a"}  # like the paper: one curve and annotations; colour maps
 NAMES = ["fig2a", "fig2b", "fig3a", "fig3b", "fig3c", "fig3d", "fig4", "fig5",
-         "fcc_criteria", "fcc_angular", "fcc_line", "fcc_vdos", "fcc_collapse", "fcc_surface", "band_paths"]
+         "fcc_criteria", "fcc_angular", "fcc_line", "fcc_vdos", "fcc_collapse", "fcc_surface", "band_paths", "hcp"]
 
 
 def test_registry_lists_every_panel_and_the_3d_scenes():
@@ -619,3 +619,38 @@ def test_figure_anatomy(results, name):
             if ov is not None and ov.width > 1 and ov.height > 1:
                 bad.append(f"{a.get_text()[:30]!r} overlaps {b.get_text()[:30]!r} ({ov.width:.0f} x {ov.height:.0f} px)")
     assert not bad, "\n".join(bad)
+
+
+@pytest.mark.slow
+def test_hcp_metrics_are_basis_stability_and_the_curves_cross_there(results):
+    """The hcp scene quotes basis_stability's strains (its quick zone grid), marks each where its curve changes
+    sign, and quotes the relaxed path's shift and stresses at the first instability."""
+    from yieldphonon.numeric.basis import basis_stability, relaxed_path
+
+    r = results["hcp"]
+    m = r.metrics
+    rep = basis_stability(r.model, M=r.parameters["M"])
+    assert (m["gamma_long_wave"], m["gamma_long_wave_unrelaxed"], m["gamma_born"], m["gamma_optical"],
+            m["gamma_finite_k"], m["gamma_lattice"]) == (rep.long_wave.gamma, rep.long_wave_unrelaxed.gamma,
+                                                         rep.born.gamma, rep.optical.gamma, rep.finite_k.gamma,
+                                                         rep.lattice.gamma)
+    assert m["first"] == rep.first == "long-wave" and m["gamma_first"] == rep.gamma_first
+    assert m["gamma_first"] < m["gamma_born"] < m["gamma_long_wave_unrelaxed"]  # relaxed first, affine later
+    p = relaxed_path(r.model, [rep.gamma_first])
+    assert m["shift_at_first"] == float(np.linalg.norm(p.s[0, 1:], axis=-1).max()) > 0
+    assert m["sigma_xy_at_first"] == float(p.stress[0, 0, 1]) < m["sigma_xy_affine_at_first"]
+    g = np.abs(r.data["gamma"].data)
+    marked = {l.get_gid(): l.get_xdata()[0] for ax in r.figure.axes for l in ax.lines
+              if (l.get_gid() or "").startswith("criterion-")}
+    assert set(marked) == {"criterion-long_wave", "criterion-long_wave_unrelaxed", "criterion-born"}
+    for key in ("long_wave", "long_wave_unrelaxed", "born"):
+        v, gc = r.data[key].data, abs(m[f"gamma_{key}"])
+        assert marked[f"criterion-{key}"] == gc
+        i = int(np.searchsorted(g, gc))  # the curve is > 0 on the grid below the strain and < 0 above it
+        assert np.all(v[:i] > 0) and v[i] < 0, key
+    assert np.all(r.data["h_ss_min_ratio"].data > 0)  # optical-Gamma holds on the path
+    w = r.data["omega_bands"].data
+    assert w.shape[0] == 2 and w.shape[-1] == 6 and np.all(w >= 0)  # stable at rest and at 0.98 gamma_first
+    rest = w[0, :, 0]
+    assert 0 < m["min_acoustic_near"] < float(np.min(rest[rest > 0]))  # the soft branch softens towards yield
+    assert 0 < m["lowest_branch_ratio_min"] < 1

@@ -9,7 +9,9 @@ with its data and provenance into DIR, and update DIR/manifest.json and DIR/repo
 number with its run time and the paper's equation numbers).
 
 Scenes: fig2a fig2b fig3a fig3b fig3c fig3d fig4 fig5 (the paper) and fcc_criteria fcc_angular
-fcc_line fcc_vdos fcc_collapse (fcc Hertz, h = 0.05, x || [1-10], y || [111]); default all.
+fcc_line fcc_vdos fcc_collapse (fcc Hertz, h = 0.05, x || [1-10], y || [111]), fcc_surface (the fcc
+yield surface), band_paths (bands of fcc and the paper's crystal), hcp (hcp Hertz, h = 0.05, prismatic
+shear: the four criteria on the relaxed path, the internal shift, every branch); default all.
 --quick runs every one at reduced size ({quoted("reproduce --quick")} in all; every figure and the report
 say so; without it {quoted("reproduce")}). A run into a directory with results of the other size marks those stale in the manifest
 and the report; a run of some scenes updates their sections of an existing report.

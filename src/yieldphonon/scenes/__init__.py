@@ -13,7 +13,11 @@ several, saves them and keeps ``report.md`` and the run's ``manifest.json``
     ``fig2a`` ``fig2b`` ``fig3a`` ``fig3b`` ``fig3c`` ``fig3d`` ``fig4`` ``fig5``
 3D, fcc Hertz, h = 0.05, x || [1-10], y || [111]
     ``fcc_criteria`` (the three stability criteria against gamma), ``fcc_angular``
-    (Fig. 3b's analogue), ``fcc_line`` (3c), ``fcc_vdos`` (3d), ``fcc_collapse`` (4)
+    (Fig. 3b's analogue), ``fcc_line`` (3c), ``fcc_vdos`` (3d), ``fcc_collapse`` (4), ``fcc_surface``
+    (the yield surface), ``band_paths`` (bands of fcc and the paper's crystal)
+Crystals with a basis
+    ``hcp`` (hcp Hertz, h = 0.05, prismatic shear: the four criteria on the relaxed path, the internal
+    shift and the relaxed and affine stress, every branch along the band path)
 
 Usage::
 
