@@ -11,11 +11,8 @@ from yieldphonon.symbolic import cache as C
 
 
 @pytest.fixture
-def fresh(tmp_path, monkeypatch):
-    monkeypatch.setenv("YIELDPHONON_CACHE", str(tmp_path))
-    C._memo.cache_clear()
-    yield tmp_path
-    C._memo.cache_clear()
+def fresh(fresh_cache):
+    return fresh_cache
 
 
 def _entry(tmp_path):

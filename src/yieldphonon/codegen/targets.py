@@ -10,7 +10,9 @@ Built-in targets (committed under ``yieldphonon/numeric/_generated``):
 - ``vdos_law.py``: the prefactor C of D(omega) ~ C omega^{d-3/2} at the
   yield point in 2D and 3D (:mod:`yieldphonon.symbolic.vdos_law`);
 - ``series_hertz.py``: the exact h-series of the paper's yield point (exact
-  strings and floats), so numeric code needs no SymPy.
+  strings and floats), so numeric code needs no SymPy;
+- ``series3d_fcc.py``: the exact 3D h-series (order 1) of fcc Hertz in the README's four cases
+  (:mod:`yieldphonon.symbolic.series3d`), for the reports.
 
 :func:`check` regenerates every target in memory and compares the text with
 the committed file, so *any* change that alters a generated module (a
@@ -109,6 +111,39 @@ def series_module(name: str, order: int):
     return (f"series_{name}.py", header("series", GENERATOR_VERSION, sp.__version__, key, body) + body)
 
 
+def series3d_module(order: int = 1):
+    """The 3D h-series of fcc Hertz as data: SERIES3D[case][name] = [(p, q, exact coefficient, float), ...]."""
+    from yieldphonon.model import Model
+    from yieldphonon.numeric.series import SERIES3D_CASES
+    from yieldphonon.symbolic.cache import cached_yield_series, derivation_key
+    from yieldphonon.symbolic.report import tidy
+    from yieldphonon.symbolic.series3d_derived import SERIES3D_NAMES
+    from yieldphonon.symbolic.potential import sym
+
+    data, keys = {}, []
+    for label, (ori, sense) in SERIES3D_CASES.items():
+        model = Model("fcc", "hertz", h=0.01, orientation=ori, sense=sense)
+        ys = cached_yield_series("hertz", order, model=model)
+        data[label] = {name: [(int(sp.Rational(t.power).p), int(sp.Rational(t.power).q), sp.sstr(tidy(t.coefficient)),
+                               float(sp.N(tidy(t.coefficient), 20))) for t in ys.series[name]]
+                       for name in SERIES3D_NAMES}
+        keys.append(derivation_key(sym("hertz"), order, model))
+    body = (
+        f'"""Exact 3D h-series at the continuum yield point of fcc Hertz (order {order}); m = d = kappa = 1.\n\n'
+        "SERIES3D[case][name] = [(p, q, exact coefficient (SymPy syntax), float), ...] for terms c h^(p/q);\n"
+        "cases: orientation and loading sense (yieldphonon.numeric.series.SERIES3D_CASES).\n"
+        '"""\n\n'
+        f"ORDER = {order}\n"
+        "SERIES3D = {\n" + "".join(
+            f"    {label!r}: {{\n" + "".join(f"        {k!r}: {v!r},\n" for k, v in rows.items()) + "    },\n"
+            for label, rows in data.items()) + "}\n"
+    )
+    import hashlib
+
+    key = f"series3d-fcc-{order}-{hashlib.sha256('|'.join(keys).encode()).hexdigest()[:16]}"
+    return ("series3d_fcc.py", header("series", GENERATOR_VERSION, sp.__version__, key, body) + body)
+
+
 def all_targets():
     """[(filename, text)] of every built-in target (runs the derivations; the series from the cache)."""
     out = []
@@ -118,6 +153,7 @@ def all_targets():
     out.append(vdos_law_module())
     for name, order in SERIES_POTENTIALS.items():
         out.append(series_module(name, order))
+    out.append(series3d_module())
     out.append(("__init__.py", '"""Generated kernels (see yieldphonon.codegen). Do not edit."""\n'))
     return out
 

@@ -19,7 +19,7 @@ from typing import Any
 
 from yieldphonon.errors import ParameterError
 
-__all__ = ["table", "evaluate", "leading", "collapse_powers", "for_model"]
+__all__ = ["SERIES3D_CASES", "table", "table3d", "evaluate", "leading", "collapse_powers", "for_model"]
 
 
 @lru_cache(maxsize=None)
@@ -29,6 +29,23 @@ def table(potential="hertz") -> Any:  # dict[str, list[tuple[int, int, str, floa
         return None
     try:
         return importlib.import_module(f"yieldphonon.numeric._generated.series_{potential}").SERIES
+    except ImportError:
+        return None
+
+
+SERIES3D_CASES = {"x=[1-10],y=[111] +": ("x=[1-10],y=[111]", "positive"),
+                  "x=[11-2],y=[111] +": ("x=[11-2],y=[111]", "positive"),
+                  "x=[11-2],y=[111] -": ("x=[11-2],y=[111]", "negative"),
+                  "cube axes +": ("x=[100],y=[010]", "positive")}
+"""The fcc cases of the committed 3D series: label -> (orientation, sense) (the README's table)."""
+
+
+@lru_cache(maxsize=None)
+def table3d() -> Any:  # dict[str, dict[str, list[tuple[int, int, str, float]]]] or None
+    """``{case: {name: [(p, q, exact, value), ...]}}`` of the committed 3D series of fcc Hertz (order 1; the
+    cases of :data:`SERIES3D_CASES`), or None if none is committed."""
+    try:
+        return importlib.import_module("yieldphonon.numeric._generated.series3d_fcc").SERIES3D
     except ImportError:
         return None
 

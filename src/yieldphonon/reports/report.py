@@ -278,9 +278,46 @@ def _band_paths(e):
     return lines
 
 
+def _hcp(e):
+    m = e["metrics"]
+
+    def g(v):
+        return md.fmt(v, 10) if v is not None else "does not fail on the relaxed path"
+
+    rows = [["long-wave, relaxed (strong ellipticity of the Schur complement)", g(m["gamma_long_wave"]),
+             _sec(e, "gamma_long_wave")],
+            ["long-wave, affine (sublattices clamped; contrast, never first)", g(m["gamma_long_wave_unrelaxed"]), ""],
+            ["optical-Gamma (H_ss of the internal shifts)", g(m["gamma_optical"]), ""],
+            ["finite-k (every branch over the zone)", g(m["gamma_finite_k"]), ""],
+            ["Born (relaxed elastic constants, stress terms)", g(m["gamma_born"]), ""],
+            [f"periodic {' x '.join(map(str, m['cells']))} crystal (every branch)", g(m["gamma_lattice"]), ""]]
+    lines = md.table(["criterion", "fails at gamma", "seconds"], rows, "lll") + [""]
+    u = m.get("u_c")
+    lines += [f"First to fail: **{m['first']}** at gamma = {md.fmt(m['gamma_first'], 10)}"
+              + (f", u_c = ({', '.join(md.fmt(x, 6) for x in u)}) (lab frame, {m['orientation']})" if u else "")
+              + (f"; affine / relaxed long-wave strain {md.fmt(m['unrelaxed_over_relaxed'], 5)}"
+                 if m.get("unrelaxed_over_relaxed") is not None else "") + ".", ""]
+    if m.get("gamma_first") is not None:
+        rows = [["largest internal shift |s| at gamma_first (d)", md.fmt(m["shift_at_first"], 6),
+                 _sec(e, "shift_at_first")],
+                ["sigma_xy at gamma_first: relaxed, affine", f"{md.fmt(m['sigma_xy_at_first'], 8)}, "
+                 f"{md.fmt(m['sigma_xy_affine_at_first'], 8)}", ""],
+                [f"lowest branch's minimum on the path (k != 0) at gamma = {md.fmt(m['gamma_near'], 6)}",
+                 md.fmt(m["min_acoustic_near"], 5), _sec(e, "bands")],
+                ["min over the path (k != 0) of the lowest branch near / at rest", md.fmt(m["lowest_branch_ratio_min"], 5),
+                 ""],
+                ["lowest optical omega at Gamma: at rest, near", ", ".join(md.fmt(x, 6)
+                                                                           for x in m["optical_gamma_point"]), ""]]
+        lines += md.table(["quantity", "value", "seconds"], rows, "lll") + [""]
+    lines += [f"The curves ({md.fmt_seconds(e['timings'].get('curves'))}) are each divided by their value at gamma "
+              f"= 0; the strains are those of `basis_stability` ({_sec(e, 'stability')}).", ""]
+    return lines
+
+
 _RENDER = {"band_paths": _band_paths, "fig2a": _fig2a, "fig2b": _fig2b, "fig3a": _fig3a, "fig3b": _fig3b, "fig3c": _fig3c, "fig3d": _fig3d,
            "fig4": _fig4, "fig5": _fig5, "fcc_criteria": _fcc_criteria, "fcc_angular": _fcc_angular,
-           "fcc_line": _fcc_line, "fcc_vdos": _fcc_vdos, "fcc_collapse": _fcc_collapse, "fcc_surface": _fcc_surface}
+           "fcc_line": _fcc_line, "fcc_vdos": _fcc_vdos, "fcc_collapse": _fcc_collapse, "fcc_surface": _fcc_surface,
+           "hcp": _hcp}
 SECTIONS = {name: (TITLES[name], _RENDER[name]) for name in TITLES}
 """Scene name -> (heading: the figure's one title, renderer of its section), in figure order."""
 
@@ -300,6 +337,28 @@ def _series_section():
              md.code(r["printed"]) if r["printed"] else "", r["status"]] for r in rows]
     lines += md.table(["name", "Eq.", "power of h", "derived (exact)", "float", "paper (printed)", "status"], body,
                       "lllllll") + [""]
+    return lines
+
+
+def _series3d_section():
+    from yieldphonon.numeric import series
+
+    table = series.table3d()
+    if not table:
+        return []
+    names = ("gamma_c", "dgamma_Omega2", "kappa_1", "kappa_2", "Omega4", "vdos_prefactor")
+    lines = ["### The exact 3D h-series (fcc Hertz)", "",
+             "Terms c h^power at the continuum yield point of fcc, order 1 (gamma_c to h^4, the leading term of the "
+             "rest), from the committed data (`numeric/_generated/series3d_fcc.py`, derived by `symbolic/series3d*.py`); "
+             "`tests/symbolic/test_series3d.py` confirms each against the 30-digit root (gamma_c truncated at h^n "
+             "misses it by O(h^{n+1})) and the leading terms against the numbers exact at h. `kappa_1`, `kappa_2`: the "
+             "principal curvatures of Omega_2 at u_c; `vdos_prefactor`: C of D = C omega^{3/2}.", ""]
+    body = []
+    for case, rows in table.items():
+        for name in names:
+            for p, q, exact, value in rows[name]:
+                body.append([case, name, f"{p}/{q}" if q != 1 else str(p), md.code(exact), md.fmt(value, 12)])
+    lines += md.table(["case", "name", "power of h", "exact", "float"], body, "lllll") + [""]
     return lines
 
 
@@ -353,8 +412,9 @@ def render(manifest) -> str:
             in_3d = True
             L += ["## 3D: fcc Hertz crystal, h = 0.05, x || [1-10], y || [111]", "",
                   "The paper's analysis carried to 3D with the same numeric layer: the long-wave yield, the soft "
-                  "direction u_c, the near-yield coefficients A, B and the VDOS law D ~ C omega^{3/2} (exact at h; no "
-                  "h-series for fcc).", ""]
+                  "direction u_c, the near-yield coefficients A, B and the VDOS law D ~ C omega^{3/2} (exact at h; their "
+                  "exact h-series below).", ""]
+            L += _series3d_section()
         heading, fn = SECTIONS[n]
         e = sc[n]
         L += _head(n, e, heading, 3 if n.startswith("fcc") else 2)

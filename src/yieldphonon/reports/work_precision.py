@@ -14,6 +14,8 @@ r"""Work-precision report: error against a stated reference versus run time, on 
     The exact h-series truncated at order 1 (the paper's print), 2 (the
     committed data) and, on request, 3 (the symbolic cache; SymPy, imported
     then only), at h = 0.01 and h, relative to the 40-digit root.
+``gamma_c series 3D``, ``gamma_c continuum 3D``
+    The exact fcc h-series (full report only): :mod:`yieldphonon.reports.series3d_rows`.
 ``omega2_minus``
     omega_-^2 along theta_c at small k near yield, several Delta_gamma: the
     float64 kernel against mpmath at the same rounded inputs (the kernel's own
@@ -57,7 +59,7 @@ KEYS = ("quantity", "method", "parameters", "error", "reference", "seconds")
 QUANTITIES = ("gamma_c lattice", "gamma_c continuum", "theta_c continuum", "gamma_c series", "theta_c series",
               "omega2_minus", "vdos exponent", "vdos prefactor_ratio", "vdos cumulative", "vdos3d exponent",
               "vdos3d prefactor_ratio", "vdos3d cumulative", "dispersion scaled")
-SECTIONS = ("reference roots", "gamma_c", "series", "omega2", "vdos", "vdos3d", "dispersion")
+SECTIONS = ("reference roots", "gamma_c", "series", "series3d", "omega2", "vdos", "vdos3d", "dispersion")
 REF_DIGITS = 40
 K_MAX = 0.2
 """Largest wave number of the scaled-dispersion rows (beyond it the deviation measures the zone)."""
@@ -330,6 +332,11 @@ def work_precision(quick=False, h=0.05, progress=None, series_orders=None):
         rows += _gamma_c_rows(model, (6, 12, 24, 48) if quick else (6, 12, 24, 48, 96), roots[h])
     say("series")
     rows += _series_rows(hs, tuple(series_orders or (1, 2)), roots)
+    if not quick:  # the exact 3D series (fcc): SymPy derives them once per user (reports/series3d_rows.py)
+        from yieldphonon.reports.series3d_rows import series3d_rows
+
+        say("series3d")
+        rows += series3d_rows()
     say("omega2")
     rows += _omega2_rows(model, (1e-2, 1e-6, 1e-10, 1e-12) if quick else (1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12),
                          n_k=8 if quick else 24)

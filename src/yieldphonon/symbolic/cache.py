@@ -42,16 +42,27 @@ log = logging.getLogger("yieldphonon")
 FORMAT = 3
 _SOURCES = ("yielding.py", "yielding_alpha.py", "series.py", "asymptotics.py", "lattice.py", "contact.py",
             "potential.py", "expr.py", "tidy.py", "dynmat.py", "small_k.py")
+_SOURCES_3D = ("series3d.py", "series3d_geometry.py", "series3d_derived.py", "series3d_result.py", "vdos_law.py")
+"""The 3D derivation's own modules: in the key of 3D entries only (a 3D change leaves the 2D keys alone)."""
+
+
+def _hash_files(names):
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for name in names:
+        h.update(name.encode())
+        h.update((root / name).read_bytes())
+    return h.hexdigest()
+
+
+@lru_cache(maxsize=1)
+def _source_hash_3d():
+    return _hash_files(_SOURCES_3D)
 
 
 @lru_cache(maxsize=1)
 def _source_hash():
-    root = Path(__file__).resolve().parent
-    h = hashlib.sha256()
-    for name in _SOURCES:
-        h.update(name.encode())
-        h.update((root / name).read_bytes())
-    return h.hexdigest()
+    return _hash_files(_SOURCES)
 
 
 def _model_key(model):
@@ -64,8 +75,10 @@ def derivation_key(potential, order, model=None) -> str:
     from yieldphonon.symbolic.potential import sym
 
     pot = sym(potential).model
-    mk = _model_key(model or paper_model())
-    raw = f"{FORMAT}|{yieldphonon.__version__}|{sp.__version__}|{pot.definition()}|{order}|{mk}|{_source_hash()}"
+    model = model or paper_model()
+    mk = _model_key(model)
+    raw = (f"{FORMAT}|{yieldphonon.__version__}|{sp.__version__}|{pot.definition()}|{order}|{mk}|"
+           f"{_source_hash()}" + (f"|{_source_hash_3d()}" if model.dim == 3 else ""))
     return hashlib.sha256(raw.encode()).hexdigest()
 
 
@@ -74,6 +87,8 @@ def _payload(ys, key):
               for name, terms in ys.series.items()}
     body = {"format": FORMAT, "key": key, "potential": ys.potential, "alpha": str(ys.alpha), "order": ys.order,
             "series": series}
+    if getattr(ys, "dim", 2) == 3:
+        body["dim"] = 3
     text = json.dumps(body, sort_keys=True)
     return {**body, "checksum": hashlib.sha256(text.encode()).hexdigest()}
 
@@ -89,7 +104,14 @@ def _decode(data, key):
     if not isinstance(check, str) or hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest() != check:
         return None
     series = data.get("series")
-    if not isinstance(series, dict) or set(series) != set(SERIES_NAMES):
+    dim = data.get("dim", 2)
+    if dim not in (2, 3):
+        return None
+    if dim == 3:
+        from yieldphonon.symbolic.series3d_derived import SERIES3D_NAMES as names
+    else:
+        names = SERIES_NAMES
+    if not isinstance(series, dict) or set(series) != set(names):
         return None
     out = {}
     for name, rows in series.items():
@@ -105,19 +127,28 @@ def _decode(data, key):
     if not isinstance(data.get("order"), int) or not isinstance(data.get("potential"), str):
         return None
     alpha = parse_number(data["alpha"], "alpha")
+    if dim == 3:
+        from yieldphonon.symbolic.series3d_result import YieldSeries3D
+
+        u0 = tuple(out[k][0].coefficient if out[k][0].power == 0 else sp.Integer(0) for k in ("u_c_x", "u_c_y", "u_c_z"))
+        return YieldSeries3D(potential=data["potential"], alpha=sp.Rational(alpha.numerator, alpha.denominator),
+                             order=data["order"], series=out, u0=u0)
     return YieldSeries(potential=data["potential"], alpha=sp.Rational(alpha.numerator, alpha.denominator),
                        order=data["order"], series=out)
 
 
 def numeric_check(ys, model, order=None) -> bool:
-    """Every coefficient of every quantity agrees with an independent mpmath measurement to 1e-30.
+    """Every coefficient of every quantity agrees with an independent mpmath measurement to 1e-30 (3D: 1e-25).
 
     See :func:`yieldphonon.symbolic.series_check.verify_series` (the yield point
     solved at 50+ digits at a dozen tiny h and each order read off the
     interpolating polynomial); any error counts as a failed check.
     """
+    from yieldphonon.symbolic.series3d_check import verify_series_3d
     from yieldphonon.symbolic.series_check import verify_series
 
+    if model.dim == 3:  # the same rule in 3D: every coefficient re-measured in mpmath (series3d_check)
+        verify_series = verify_series_3d
     try:
         return verify_series(ys, model, order)
     except (ValueError, TypeError, ArithmeticError, AttributeError, KeyError, ParameterError) as exc:

@@ -25,10 +25,10 @@ def _render(expr):
     return sp.powsimp(sp.sympify(expr, strict=True).subs(UNITS))
 
 
-def series_json(ys) -> dict:
-    """The documented JSON object of ``yieldphonon series --json`` (m = d = kappa = 1)."""
+def series_json(ys, names=SERIES_NAMES) -> dict:
+    """The documented JSON object of ``yieldphonon series --json`` (m = d = kappa = 1): the series ``names``."""
     out = {}
-    for name in SERIES_NAMES:
+    for name in names:
         terms = []
         for t in ys.series[name]:
             c = _render(t.coefficient)
@@ -37,28 +37,29 @@ def series_json(ys) -> dict:
     return {"potential": ys.potential, "order": ys.order, "series": out}
 
 
-def series_table(ys) -> str:
-    """A readable table, one block per series."""
-    lines = [f"h-series at the continuum yield point: potential {ys.potential} (alpha = {ys.alpha}), "
-             f"order {ys.order}; units m = d = kappa = 1"]
-    for name in SERIES_NAMES:
+def series_table(ys, names=SERIES_NAMES, labels=None, title="h-series at the continuum yield point") -> str:
+    """A readable table, one block per series (``labels``: name -> heading, default the 2D ones)."""
+    labels = _LABELS if labels is None else labels
+    lines = [f"{title}: potential {ys.potential} (alpha = {ys.alpha}), order {ys.order}; units m = d = kappa = 1"]
+    for name in names:
         lines.append("")
-        lines.append(_LABELS[name])
+        lines.append(labels[name])
         for t in ys.series[name]:
             c = _render(t.coefficient)
             lines.append(f"  h^{str(sp.Rational(t.power)):<6} {float(sp.N(c, 20)):+.12e}   {sp.sstr(c)}")
     return "\n".join(lines)
 
 
-def series_variables(ys) -> dict:
+def series_variables(ys, names=SERIES_NAMES, labels=None) -> dict:
     """``{name}_power`` and ``{name}_coefficient`` (m = d = kappa = 1, float64) along ``{name}_term`` per series."""
     from yieldphonon.outputs import Variable
 
+    labels = _LABELS if labels is None else labels
     out = {}
-    for name in SERIES_NAMES:
+    for name in names:
         terms = ys.series[name]
         out[f"{name}_power"] = Variable([float(sp.Rational(t.power)) for t in terms], (f"{name}_term",), "1",
                                         f"powers of h in the series of {name}")
         out[f"{name}_coefficient"] = Variable([float(sp.N(_render(t.coefficient), 20)) for t in terms],
-                                              (f"{name}_term",), "1", f"{_LABELS[name]}: coefficients, reduced units")
+                                              (f"{name}_term",), "1", f"{labels[name]}: coefficients, reduced units")
     return out

@@ -42,6 +42,7 @@ import sympy as sp
 
 from yieldphonon._timing import logged
 from yieldphonon.errors import ParameterError, check_int
+from yieldphonon.symbolic.opening import check_power_law
 from yieldphonon.symbolic.potential import sym
 from yieldphonon.symbolic.series import HSeries, RingDomain, Term, TSeries
 from yieldphonon.symbolic.symbols import d, kappa, m, r
@@ -102,26 +103,6 @@ class YieldSeries(Described):
         return series_variables(self)
 
 
-def _check_alpha(potential):
-    a = potential.exponent
-    if a is None:
-        raise ParameterError(
-            "potential", f"h-series need a power-law contact (hertz, powerlaw:ALPHA), got {potential.name!r}"
-        )
-    if a.is_number and not a > 1:
-        raise ParameterError("potential", f"h-series need a contact exponent alpha > 1 (softening at contact), got {a}")
-    if not a.is_Rational:
-        raise ParameterError("potential", f"h-series need a rational exponent alpha, got {a}")
-    # the perturbation is written for phi = kappa xi^(alpha+1)/(alpha+1) exactly (stiffness alpha xi^(alpha-1)):
-    # prove the user's energy is that, or refuse (a correction term would change every coefficient)
-    pure = kappa * (d - r) ** (a + 1) / (a + 1)
-    if sp.simplify(potential.energy - pure) != 0 or sp.simplify(potential.cutoff - d) != 0:
-        raise ParameterError("potential", f"h-series are derived for the pure power-law contact phi = kappa (d - r)^"
-                                          f"(alpha+1)/(alpha+1) with cutoff d; {potential.name!r} is not that "
-                                          "(use `yieldphonon yield` or `crystal`: the 30-digit root at each h)")
-    return sp.Rational(a)
-
-
 def series_bonds(model):
     """The nearest-neighbour bonds of a paper-family model as exact data, the opening bond first.
 
@@ -141,18 +122,9 @@ def series_bonds(model):
     if not model.is_paper_family:
         raise ParameterError("model", "h-series apply to the paper's family: a triangular crystal with a bond along "
                                       f"the lab x axis, a power-law contact and simple shear (got {model.label})")
-    from yieldphonon.symbolic.lattice import exact_matrices, unit_bond_vectors
+    from yieldphonon.symbolic.opening import loaded_unit_bonds
 
-    _, _, G = exact_matrices(model)
-    G = G * model.sense
-    out = []
-    for e in unit_bond_vectors(model):
-        if sp.nsimplify(e.dot(e)) != 1:
-            continue
-        Ge = (G * e).applyfunc(sp.radsimp)
-        out.append((e, Ge, sp.radsimp(2 * e.dot(Ge)), sp.radsimp(Ge.dot(Ge))))
-    out.sort(key=lambda b: -float(b[2]))
-    return out
+    return sorted(loaded_unit_bonds(model), key=lambda b: -float(b[2]))
 
 
 def _geometry(alpha, D, N, u: TSeries, xi2: TSeries, tau: TSeries, bonds):
@@ -164,24 +136,18 @@ def _geometry(alpha, D, N, u: TSeries, xi2: TSeries, tau: TSeries, bonds):
     exactly from the opening bond's length, |R|/a = sqrt(1 + lin gamma + quad gamma^2)
     = (1 - xi_2)/a.
     """
+    from yieldphonon.symbolic.opening import bond_stiffness, opening_strain
+
     dom = u.dom
     hh = TSeries.monomial(D, N, dom=dom)
     a = 1 - hh
-    ainv = a.inv()
     _, _, lin_o, quad_o = bonds[0]
-    X = ((1 - xi2) * ainv) * ((1 - xi2) * ainv) - 1
-    gam = ((lin_o**2 + 4 * quad_o * X).sqrt() - lin_o) / (2 * quad_o)
+    gam = opening_strain(a, xi2, lin_o, quad_o)
     blocks, R = [], []
     for q, (e, Ge, lin, quad) in enumerate(bonds):
         Rx, Ry = a * (e[0] + gam * Ge[0]), a * (e[1] + gam * Ge[1])
-        if q == 0:  # xi_2 = h^{1+beta} u^beta, stiffness alpha xi_2^{alpha-1} = alpha h^alpha u
-            Lq = 1 - xi2
-            kp, kq = alpha * u.shift(D), -(xi2 * u.shift(D)) / Lq
-        else:
-            Lq = a * (1 + lin * gam + quad * gam * gam).sqrt()
-            xiq = 1 - Lq
-            spow = xiq.shift(-D).pow(alpha - 1)  # (xi/h)^{alpha-1}
-            kp, kq = alpha * spow, -(xiq * spow) / Lq
+        # the opening bond (q = 0): xi_2 = h^{1+beta} u^beta, stiffness alpha xi_2^{alpha-1} = alpha h^alpha u
+        Lq, kp, kq = bond_stiffness(alpha, D, a, gam, lin, quad, q == 0, u, xi2)
         nx, ny = Rx / Lq, Ry / Lq
         pxx, pxy, pyy = nx * nx, nx * ny, ny * ny
         blocks.append((kp * pxx + kq * (1 - pxx), (kp - kq) * pxy, kp * pyy + kq * (1 - pyy)))
@@ -292,10 +258,16 @@ def yield_series(potential="hertz", order: int = 2, model=None) -> YieldSeries:
     Returns
     -------
     YieldSeries
+        (a :class:`~yieldphonon.symbolic.series3d_result.YieldSeries3D` for a 3D model:
+        :func:`~yieldphonon.symbolic.series3d_result.yield_series_3d`)
     """
+    if model is not None and model.dim == 3:
+        from yieldphonon.symbolic.series3d_result import yield_series_3d
+
+        return yield_series_3d(potential, order, model=model)
     order = check_int("order", order, minimum=1, maximum=MAX_ORDER)
     pot = sym(potential)
-    alpha = _check_alpha(pot)
+    alpha = check_power_law(pot)
     from yieldphonon.symbolic.dynmat import paper_model
 
     model = paper_model().with_(potential=pot.model) if model is None else model
