@@ -25,7 +25,7 @@ from yieldphonon.model.basis import BasisLattice, get_basis_lattice
 from yieldphonon.model.basis_bonds import BasisBondSet, enumerate_basis_bonds
 from yieldphonon.model.loading import Loading, parse_loading
 from yieldphonon.model.miller_bravais import parse_hex_orientation
-from yieldphonon.model.model import GAMMA_MAX, reciprocal_rows
+from yieldphonon.model.model import GAMMA_MAX, CrystalPath
 from yieldphonon.model.orientation import Orientation, parse_orientation
 from yieldphonon.model.potentials import Potential, get_potential
 from yieldphonon.model.spacing import Spacing
@@ -33,7 +33,7 @@ from yieldphonon.model.spacing import Spacing
 __all__ = ["BasisModel", "check_basis_model"]
 
 
-class BasisModel:
+class BasisModel(CrystalPath):
     """A crystal with a basis and a pair potential, under a loading path.
 
     Parameters
@@ -93,26 +93,8 @@ class BasisModel:
 
     # ----------------------------------------------------------------- derived
     @property
-    def dim(self) -> int:
-        return self.lattice.dim
-
-    @property
     def n_sites(self) -> int:
         return self.lattice.n_sites
-
-    @property
-    def sense(self) -> int:
-        return self.loading.sense
-
-    @cached_property
-    def kernel(self):
-        """The pair kernels of the potential (generated; user potentials compiled once and checked)."""
-        from yieldphonon.model.kernels import pair_kernel
-        from yieldphonon.model.validity import check_kernel
-
-        kernel = pair_kernel(self.potential)
-        check_kernel(self.potential, kernel)
-        return kernel
 
     @cached_property
     def one_minus_a(self) -> float:
@@ -124,57 +106,11 @@ class BasisModel:
         """Site masses, shape (n_sites,), units m."""
         return self.lattice.site_masses
 
-    @cached_property
-    def cell_volume(self) -> float:
-        """Volume (area in 2D) of the cell at gamma = 0, units d^dim (n_sites particles)."""
-        return float(abs(np.linalg.det(self.lattice.primitive)) * self.spacing**self.dim)
-
-    def volume(self, gamma=0.0):
-        """V(gamma) = V(0) |det F(gamma)| of the cell, units d^dim."""
-        g = np.asarray(self.check_gamma(gamma), dtype=float)
-        v = self.cell_volume * np.abs(np.linalg.det(self.loading.F(g)))
-        return float(v) if v.ndim == 0 else v
-
-    def primitive_vectors(self, gamma=0.0) -> np.ndarray:
-        """Lab-frame cell vectors a F(gamma) Q a_i (rows), shape (dim, dim), units d."""
-        F = self.loading.F(self.check_gamma(gamma))
-        return self.spacing * (self.lattice.primitive @ self.orientation.Q.T) @ F.T
-
-    def reciprocal_vectors(self, gamma=0.0) -> np.ndarray:
-        """b_i (rows) with b_i . s_j = 2 pi delta_ij of the cell vectors, shape (dim, dim), units 1/d."""
-        return reciprocal_rows(self.primitive_vectors(gamma))
-
     def site_positions(self, gamma=0.0, s=None) -> np.ndarray:
         """Lab-frame positions of the sites of cell 0, a F Q (f_s,i a_i) + s_s, shape (n_sites, dim), units d."""
         F = self.loading.F(self.check_gamma(gamma))
         x = self.spacing * (self.lattice.cartesian @ self.orientation.Q.T) @ F.T
         return x if s is None else x + np.asarray(s, dtype=float)
-
-    def check_gamma(self, gamma, name="gamma"):
-        """``gamma`` if finite and within the model's strain range, else ParameterError."""
-        check_finite(name, gamma)
-        g = np.asarray(gamma, dtype=float)
-        if np.any(np.abs(g) > self.gamma_max * (1 + 1e-12)):
-            raise ParameterError(name, f"must satisfy |gamma| <= {self.gamma_max:g} (the model's strain range; "
-                                       f"raise gamma_max), got {gamma!r}")
-        return gamma
-
-    def spec(self) -> dict:
-        """The keyword arguments that rebuild this model."""
-        out = {"lattice": self.lattice, "potential": self.potential, "orientation": self.orientation,
-               "loading": self.loading, "sense": self.loading.sense_name, "gamma_max": self.gamma_max}
-        out.update(self.spacing_source.spec())
-        return out
-
-    def with_(self, **changes) -> BasisModel:
-        """A copy with some specs changed."""
-        spec = self.spec()
-        if "spacing" in changes:
-            spec.pop("h", None)
-        if "h" in changes:
-            spec.pop("spacing", None)
-        spec.update(changes)
-        return type(self)(**spec)
 
     @cached_property
     def key(self) -> tuple:
@@ -195,27 +131,11 @@ class BasisModel:
     def describe(self) -> dict:
         """JSON-ready description (provenance)."""
         lat = self.lattice
-        return {
-            "lattice": lat.name, "dimension": self.dim, "sites": lat.n_sites,
-            "primitive_vectors": [[x.text for x in r] for r in lat.lattice.vectors],
-            "positions": [[str(x) for x in p] for p in lat.positions], "species": list(lat.species),
-            "radii": [r.text for r in lat.radii], "masses": [m.text for m in lat.masses],
-            "potential": self.potential.describe(),
-            "h": self.h if self.potential.is_contact else None, "spacing": self.spacing,
-            "orientation": self.orientation.label,
-            "loading": {"name": self.loading.name, "G": [[x.text for x in r] for r in self.loading.G_exact],
-                        "sense": self.loading.sense_name},
-            "bonds": len(self.bonds), "gamma_max": self.gamma_max,
-            "units": "d = m = kappa = 1; k includes 2 pi",
-        }
-
-    @property
-    def label(self) -> str:
-        hs = f"h = {self.h:g}" if self.potential.is_contact else f"spacing {self.spacing:.6g}"
-        ori = "" if self.orientation.label == "default" else f", {self.orientation.label}"
-        sense = "" if self.loading.sense > 0 else ", negative sense"
-        load = "" if self.loading.name == "simple-shear" else f", {self.loading.name}"
-        return f"{self.lattice.name} {self.potential.name} ({hs}{ori}{load}{sense})"
+        return {"lattice": lat.name, "dimension": self.dim, "sites": lat.n_sites,
+                "primitive_vectors": [[x.text for x in r] for r in lat.lattice.vectors],
+                "positions": [[str(x) for x in p] for p in lat.positions], "species": list(lat.species),
+                "radii": [r.text for r in lat.radii], "masses": [m.text for m in lat.masses],
+                **self.describe_path(), "bonds": len(self.bonds)}
 
     def __repr__(self):
         return f"BasisModel({self.label}; {self.n_sites} sites, {len(self.bonds)} bonds)"

@@ -15,6 +15,7 @@ otherwise (WCA and lj: 2^{1/6} d - d/10), or ``spacing=`` given.
 from __future__ import annotations
 
 from functools import cached_property, lru_cache
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -28,7 +29,7 @@ from yieldphonon.model.spacing import Spacing
 from yieldphonon.model.validity import check_potential
 from yieldphonon.model.values import key_hash
 
-__all__ = ["Model", "GAMMA_MAX", "H_MIN", "PAPER_H", "FCC_ORIENTATIONS", "paper_model", "check_model"]
+__all__ = ["CrystalPath", "Model", "GAMMA_MAX", "H_MIN", "PAPER_H", "FCC_ORIENTATIONS", "paper_model", "check_model"]
 
 GAMMA_MAX = 0.6
 """Default |gamma| range of a model (bonds are enumerated over it; strains beyond are refused)."""
@@ -39,7 +40,118 @@ FCC_ORIENTATIONS = ("x=[1-10],y=[111]", "x=[11-2],y=[111]", "x=[1-10],y=[11-2]",
 axes."""
 
 
-class Model:
+_P = TypeVar("_P", bound="CrystalPath")
+
+
+class CrystalPath:
+    """What a crystal on a loading path has, with one particle per cell (:class:`Model`) or several
+    (:class:`~yieldphonon.model.BasisModel`): its cell, the strain range, copies with changed specs, the label.
+
+    Subclasses set ``lattice`` (with ``dim``, ``name`` and ``primitive``), ``potential``, ``orientation``,
+    ``loading``, ``spacing_source``, ``h``, ``spacing`` and ``gamma_max``.
+    """
+
+    lattice: Any
+    potential: Potential
+    orientation: Orientation
+    loading: Loading
+    spacing_source: Spacing
+    h: Any
+    spacing: float
+    gamma_max: float
+
+    @property
+    def dim(self) -> int:
+        return self.lattice.dim
+
+    @property
+    def sense(self) -> int:
+        return self.loading.sense
+
+    @cached_property
+    def kernel(self):
+        """The pair kernels of the potential (a generated module; user potentials must be compiled, and are checked)."""
+        from yieldphonon.model.kernels import pair_kernel
+        from yieldphonon.model.validity import check_kernel
+
+        kernel = pair_kernel(self.potential)
+        check_kernel(self.potential, kernel)  # finite where the energy was proved finite
+        return kernel
+
+    @cached_property
+    def cell_volume(self) -> float:
+        """Volume (area in 2D) of the primitive cell at gamma = 0 (per particle for a Bravais lattice), units d^dim;
+        under load use :meth:`volume`."""
+        return float(abs(np.linalg.det(self.lattice.primitive)) * self.spacing**self.dim)
+
+    def volume(self, gamma=0.0):
+        """Volume (area in 2D) of the deformed primitive cell, V(gamma) = V(0) |det F(gamma)|, units d^dim.
+
+        The one place every volume-dependent quantity (stress, elastic constants,
+        the VDOS prefactor) takes its volume from. With the affine loadings
+        F = I + gamma G, det F = 1 for simple shear and 1 - gamma^2 for the
+        package's (linear) pure shear. A float for a scalar ``gamma``, else an
+        array of its shape.
+        """
+        g = np.asarray(self.check_gamma(gamma), dtype=float)
+        v = self.cell_volume * np.abs(np.linalg.det(self.loading.F(g)))
+        return float(v) if v.ndim == 0 else v
+
+    def primitive_vectors(self, gamma=0.0) -> np.ndarray:
+        """Lab-frame primitive vectors s_i = a F(gamma) Q a_i (rows), shape (dim, dim), units d."""
+        F = self.loading.F(self.check_gamma(gamma))
+        return self.spacing * (self.lattice.primitive @ self.orientation.Q.T) @ F.T
+
+    def reciprocal_vectors(self, gamma=0.0) -> np.ndarray:
+        """b_i (rows) with b_i . s_j = 2 pi delta_ij, shape (dim, dim), units 1/d."""
+        return reciprocal_rows(self.primitive_vectors(gamma))
+
+    def check_gamma(self, gamma, name="gamma"):
+        """``gamma`` (scalar or array) if finite and within the model's strain range, else ParameterError."""
+        check_finite(name, gamma)
+        g = np.asarray(gamma, dtype=float)
+        if np.any(np.abs(g) > self.gamma_max * (1 + 1e-12)):
+            raise ParameterError(name, f"must satisfy |gamma| <= {self.gamma_max:g} (the model's strain range; "
+                                       f"raise gamma_max), got {gamma!r}")
+        return gamma
+
+    def with_(self: _P, **changes) -> _P:
+        """A copy with some specs changed (``h=``, ``sense=``, ``orientation=`` ...)."""
+        spec = self.spec()
+        if "spacing" in changes:
+            spec.pop("h", None)
+        if "h" in changes:
+            spec.pop("spacing", None)
+        spec.update(changes)
+        return type(self)(**spec)
+
+    def spec(self) -> dict:
+        """The keyword arguments that rebuild this model."""
+        out = {"lattice": self.lattice, "potential": self.potential, "orientation": self.orientation,
+               "loading": self.loading, "sense": self.loading.sense_name, "gamma_max": self.gamma_max}
+        out.update(self.spacing_source.spec())  # as given (a decimal string stays one)
+        return out
+
+    @property
+    def label(self) -> str:
+        """Short human-readable description."""
+        hs = f"h = {self.h:g}" if self.potential.is_contact else f"spacing {self.spacing:.6g}"
+        ori = "" if self.orientation.label == "default" else f", {self.orientation.label}"
+        sense = "" if self.loading.sense > 0 else ", negative sense"
+        load = "" if self.loading.name == "simple-shear" else f", {self.loading.name}"
+        return f"{self.lattice.name} {self.potential.name} ({hs}{ori}{load}{sense})"
+
+    def describe_path(self) -> dict:
+        """The potential, spacing, orientation, loading and strain range as JSON-ready data (provenance)."""
+        return {"potential": self.potential.describe(),
+                "h": self.h if self.potential.is_contact else None, "spacing": self.spacing,
+                "orientation": self.orientation.label,
+                "loading": {"name": self.loading.name, "G": [[x.text for x in r] for r in self.loading.G_exact],
+                            "sense": self.loading.sense_name},
+                "gamma_max": self.gamma_max, "units": "d = m = kappa = 1; k includes 2 pi"}
+
+
+class Model(CrystalPath):
     """A crystal of identical particles with a pair potential, under a loading path.
 
     Parameters
@@ -122,77 +234,6 @@ class Model:
         object.__delattr__(self, name)
 
     # ----------------------------------------------------------------- derived
-    @property
-    def dim(self) -> int:
-        return self.lattice.dim
-
-    @property
-    def sense(self) -> int:
-        return self.loading.sense
-
-    @cached_property
-    def kernel(self):
-        """The pair kernels of the potential (a generated module; user potentials must be compiled, and are checked)."""
-        from yieldphonon.model.kernels import pair_kernel
-        from yieldphonon.model.validity import check_kernel
-
-        kernel = pair_kernel(self.potential)
-        check_kernel(self.potential, kernel)  # finite where the energy was proved finite
-        return kernel
-
-    @cached_property
-    def cell_volume(self) -> float:
-        """Volume (area in 2D) per particle at gamma = 0, units d^dim; under load use :meth:`volume`."""
-        return float(abs(np.linalg.det(self.lattice.primitive)) * self.spacing**self.dim)
-
-    def volume(self, gamma=0.0):
-        """Volume (area in 2D) per particle of the deformed cell, V(gamma) = V(0) |det F(gamma)|, units d^dim.
-
-        The one place every volume-dependent quantity (stress, elastic constants,
-        the VDOS prefactor) takes its volume from. With the affine loadings
-        F = I + gamma G, det F = 1 for simple shear and 1 - gamma^2 for the
-        package's (linear) pure shear. A float for a scalar ``gamma``, else an
-        array of its shape.
-        """
-        g = np.asarray(self.check_gamma(gamma), dtype=float)
-        v = self.cell_volume * np.abs(np.linalg.det(self.loading.F(g)))
-        return float(v) if v.ndim == 0 else v
-
-    def primitive_vectors(self, gamma=0.0) -> np.ndarray:
-        """Lab-frame primitive vectors s_i = a F(gamma) Q a_i (rows), shape (dim, dim), units d."""
-        F = self.loading.F(self.check_gamma(gamma))
-        return self.spacing * (self.lattice.primitive @ self.orientation.Q.T) @ F.T
-
-    def reciprocal_vectors(self, gamma=0.0) -> np.ndarray:
-        """b_i (rows) with b_i . s_j = 2 pi delta_ij, shape (dim, dim), units 1/d."""
-        return reciprocal_rows(self.primitive_vectors(gamma))
-
-    def check_gamma(self, gamma, name="gamma"):
-        """``gamma`` (scalar or array) if finite and within the model's strain range, else ParameterError."""
-        check_finite(name, gamma)
-        g = np.asarray(gamma, dtype=float)
-        if np.any(np.abs(g) > self.gamma_max * (1 + 1e-12)):
-            raise ParameterError(name, f"must satisfy |gamma| <= {self.gamma_max:g} (the model's strain range; "
-                                       f"raise gamma_max), got {gamma!r}")
-        return gamma
-
-    def with_(self, **changes) -> "Model":
-        """A copy with some specs changed (``h=``, ``sense=``, ``orientation=`` ...)."""
-        spec = self.spec()
-        if "spacing" in changes:
-            spec.pop("h", None)
-        if "h" in changes:
-            spec.pop("spacing", None)
-        spec.update(changes)
-        return type(self)(**spec)
-
-    def spec(self) -> dict:
-        """The keyword arguments that rebuild this model."""
-        out = {"lattice": self.lattice, "potential": self.potential, "orientation": self.orientation,
-               "loading": self.loading, "sense": self.loading.sense_name, "gamma_max": self.gamma_max}
-        out.update(self.spacing_source.spec())  # as given (a decimal string stays one)
-        return out
-
     @cached_property
     def key(self) -> tuple:
         """The identity (equality, hash, caches): exact data only, never a display label.
@@ -219,26 +260,9 @@ class Model:
 
     def describe(self) -> dict:
         """JSON-ready description of the model (provenance of every output)."""
-        return {
-            "lattice": self.lattice.name, "dimension": self.dim,
-            "primitive_vectors": [[x.text for x in r] for r in self.lattice.vectors],
-            "potential": self.potential.describe(),
-            "h": self.h if self.potential.is_contact else None, "spacing": self.spacing,
-            "orientation": self.orientation.label,
-            "loading": {"name": self.loading.name, "G": [[x.text for x in r] for r in self.loading.G_exact],
-                        "sense": self.loading.sense_name},
-            "bond_pairs": len(self.bonds), "gamma_max": self.gamma_max,
-            "units": "d = m = kappa = 1; k includes 2 pi",
-        }
-
-    @property
-    def label(self) -> str:
-        """Short human-readable description."""
-        hs = f"h = {self.h:g}" if self.potential.is_contact else f"spacing {self.spacing:.6g}"
-        ori = "" if self.orientation.label == "default" else f", {self.orientation.label}"
-        sense = "" if self.loading.sense > 0 else ", negative sense"
-        load = "" if self.loading.name == "simple-shear" else f", {self.loading.name}"
-        return f"{self.lattice.name} {self.potential.name} ({hs}{ori}{load}{sense})"
+        return {"lattice": self.lattice.name, "dimension": self.dim,
+                "primitive_vectors": [[x.text for x in r] for r in self.lattice.vectors],
+                **self.describe_path(), "bond_pairs": len(self.bonds)}
 
     def __repr__(self):
         return f"Model({self.label}; {len(self.bonds)} bond pairs)"
