@@ -10,10 +10,10 @@ from __future__ import annotations
 __all__ = ["QUOTED", "quoted"]
 
 QUOTED: dict[str, float] = {
-    "reproduce --quick": 25.0,       # every scene at reduced size, with report.md (23.3 s with the adaptive VDOS and bands)
-    "reproduce": 60.0,               # the paper's sizes (the 4000 x 4000 VDOS; 46-55 s)
+    "reproduce --quick": 30.0,       # every scene at reduced size, with report.md (31-32 s with the hcp scene; 23.3 s before)
+    "reproduce": 60.0,               # the paper's sizes (the 4000 x 4000 VDOS; 67 s with the hcp scene, 46-55 s before)
     "report precision --quick": 60.0,  # 59.8 s with the N(< omega) rows (32.6 s before them)
-    "report precision": 180.0,       # the N(< omega) rows add ~40 s to the 120 s before them
+    "report precision": 180.0,       # 120 s, the N(< omega) rows ~40 s, the 3D series rows 24 s
     "suite": 25 * 60.0,              # python -m pytest, the README's test command (17-19 min before this session's ~230 tests)
     "numba load": 0.35,              # importing the compiled VDOS path (bench_vdos.py's fresh-interpreter rows)
 }
