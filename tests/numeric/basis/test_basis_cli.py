@@ -33,15 +33,15 @@ def test_crystal_json_lists_every_criterion_and_the_first(capsys):
 
 
 def test_yield_gives_the_first_relaxed_criterion_or_the_periodic_crystal(capsys):
-    code, out, err = _run(capsys, "yield", "--lattice", "triangular-ab", "--h", "0.05", "--json")
+    code, out, err = _run(capsys, "yield", "--lattice", "square-ab", "--h", "0.05", "--json")
     assert code == 0, err
     d = json.loads(out)
-    r = basis_stability(BasisModel("triangular-ab", "hertz", h=0.05))
-    assert d["gamma_c"] == r.gamma_c and d["instability"] == r.instability == "long-wave"
+    r = basis_stability(BasisModel("square-ab", "hertz", h=0.05))
+    assert d["gamma_c"] == r.gamma_c and d["instability"] == r.instability == "optical-gamma"  # a shuffle first
     assert d["crystal"] == "relaxed" and set(d["criteria"]) == {"long-wave", "optical-gamma", "finite-k"}
-    code, out, err = _run(capsys, "yield", "--lattice", "triangular-ab", "--h", "0.05", "--N", "4", "--json")
+    code, out, err = _run(capsys, "yield", "--lattice", "square-ab", "--h", "0.05", "--N", "4", "--json")
     assert code == 0, err
-    assert json.loads(out)["gamma_c"] == basis_stability(BasisModel("triangular-ab", "hertz", h=0.05), N=4).lattice.gamma
+    assert json.loads(out)["gamma_c"] == basis_stability(BasisModel("square-ab", "hertz", h=0.05), N=4).lattice.gamma
 
 
 @pytest.mark.parametrize("argv, flag", [
