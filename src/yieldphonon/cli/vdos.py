@@ -64,11 +64,10 @@ def register(sub):
 
 
 def run(args):
-    from yieldphonon.cli.args import cells_arg, check_out, emit, flags, model_from_args
+    from yieldphonon.cli.args import cells_arg, check_out, flags, model_from_args
     from yieldphonon.cli.progress import bar
     from yieldphonon.numeric.strain import resolve_strain
     from yieldphonon.numeric.vdos import vdos
-    from yieldphonon.outputs import provenance, write_arrays
 
     check_out(args, (".npz", ".nc"))
     model = model_from_args(args, basis=True)
@@ -94,26 +93,17 @@ def run(args):
         with bar("vdos", quiet=args.quiet or args.json) as progress:
             r = vdos(model, st.gamma, cells=cells, method=args.method, bins=args.bins, backend=args.backend,
                      law=law, progress=progress, threads=args.threads)
-    s = r.summary()
-    s["dgamma"] = st.dgamma
-    s["warnings"] = list(st.warnings) + list(s.get("warnings", []))
-    text = r.text(st.dgamma if args.dgamma is not None else None)
     params = {"gamma": st.gamma, "dgamma": st.dgamma, "reference": args.reference, "cells": r.supercell,
               "method": r.method, "backend": r.backend, "bins": args.bins, "law": law}
-    if args.out:
-        for path in write_arrays(args.out, r.variables(), provenance(model, params)):
-            text += f"\n  wrote {path}"
-    emit(args, s, text, model=model, parameters=params)
-    return 0
+    return _deliver(args, model, r, r.text(st.dgamma if args.dgamma is not None else None), params, st)
 
 
 def _run_adaptive(args, model):
     """--method adaptive: N(< omega) and D(omega) at --omega by rays and adaptive quadrature."""
-    from yieldphonon.cli.args import emit, flags
+    from yieldphonon.cli.args import flags
     from yieldphonon.errors import ParameterError
     from yieldphonon.numeric.strain import resolve_strain
     from yieldphonon.numeric.vdos import vdos
-    from yieldphonon.outputs import provenance, write_arrays
 
     if args.method != "adaptive":
         raise ParameterError("--omega", f"is for --method adaptive, not --method {args.method}")
@@ -127,26 +117,17 @@ def _run_adaptive(args, model):
                             zero_ok=True)
         law = args.law == "near-yield" or (args.law == "auto" and args.dgamma is not None)
         r = vdos(model, st.gamma, method="adaptive", omega=args.omega, rtol=args.rtol, law=law)
-    s = r.summary()
-    s["dgamma"] = st.dgamma
-    s["warnings"] = list(st.warnings) + list(s.get("warnings", []))
     params = {"gamma": st.gamma, "dgamma": st.dgamma, "reference": args.reference, "method": "adaptive",
               "omega": list(args.omega), "rtol": args.rtol, "law": law}
-    text = r.text()
-    if args.out:
-        for path in write_arrays(args.out, r.variables(), provenance(model, params)):
-            text += f"\n  wrote {path}"
-    emit(args, s, text, model=model, parameters=params)
-    return 0
+    return _deliver(args, model, r, r.text(), params, st)
 
 
 def _run_basis(args, model):
     """A crystal with a basis: the histogram of every branch of the relaxed crystal at --gamma
     (:func:`~yieldphonon.numeric.basis.vdos.basis_vdos`)."""
-    from yieldphonon.cli.args import cells_arg, emit, flags
+    from yieldphonon.cli.args import cells_arg, flags
     from yieldphonon.errors import ParameterError
     from yieldphonon.numeric.basis.vdos import basis_vdos
-    from yieldphonon.outputs import provenance, write_arrays
 
     if args.gamma is None:
         raise ParameterError("--dgamma", f"{model.lattice.name} has a basis: give --gamma (the distance below its "
@@ -160,9 +141,19 @@ def _run_basis(args, model):
     cells = cells_arg(args, model.dim)
     with flags({"cells": "--N" if args.cells is None else "--cells", "N": "--N"}):
         r = basis_vdos(model, args.gamma, cells=cells, bins=args.bins)
-    s = r.summary()
     params = {"gamma": r.gamma, "cells": r.supercell, "method": r.method, "backend": r.backend, "bins": args.bins}
-    text = r.text(None)
+    return _deliver(args, model, r, r.text(None), params)
+
+
+def _deliver(args, model, r, text, params, strain=None) -> int:
+    """The result's summary (with the resolved strain's Delta_gamma and warnings), --out files, and the output."""
+    from yieldphonon.cli.args import emit
+    from yieldphonon.outputs import provenance, write_arrays
+
+    s = r.summary()
+    if strain is not None:
+        s["dgamma"] = strain.dgamma
+        s["warnings"] = list(strain.warnings) + list(s.get("warnings", []))
     if args.out:
         for path in write_arrays(args.out, r.variables(), provenance(model, params)):
             text += f"\n  wrote {path}"

@@ -26,7 +26,7 @@ from yieldphonon.errors import ParameterError, check_int, check_real
 from yieldphonon.model.basis_model import check_basis_model
 from yieldphonon.numeric.basis.dynmat import dynamical_matrix, lam2_relaxed
 from yieldphonon.numeric.basis.relax import relaxed_state
-from yieldphonon.numeric.vdos.bins import LogBins, check_range, default_fit_range, fit_low_omega
+from yieldphonon.numeric.vdos.bins import LogBins, check_range, density
 from yieldphonon.numeric.vdos.result import VDOS
 
 __all__ = ["basis_vdos", "DEFAULT_BASIS_CELLS", "MAX_BASIS_MODES"]
@@ -135,21 +135,9 @@ def basis_vdos(model, gamma, *, cells=None, bins=200, omega_range=None, fit_rang
         om = np.sqrt(w[w > 0])
         slots += np.bincount(np.searchsorted(edges, om, side="right"), minlength=nbins + 2)[:nbins + 2]
     modes = ns * d * N - d
-    inner = slots[1:-1]
-    D = inner / (modes * np.diff(edges))
     centres = lb.centres
-    warnings = []
-    if fit_range is None:
-        fit_range = default_fit_range(centres, np.cumsum(inner) + slots[0])
-    fit_range = check_range(fit_range, "fit_range")
-    slope, why = fit_low_omega(centres, D, fit_range)
-    if why:
-        warnings.append(why)
-    ratio = pre = None
-    if law is not None:
-        ratio = D / (law[0] * centres ** law[1])
-        sel = (centres >= fit_range[0]) & (centres <= fit_range[1]) & (D > 0)
-        pre = float(np.exp(np.mean(np.log(ratio[sel])))) if np.any(sel) else None
+    warnings: list = []
+    inner, D, fit_range, slope, ratio, pre = density(slots, lb, modes, fit_range, law, warnings)
     if negative:
         warnings.append(f"{negative} modes have omega^2 < 0 (past an instability): kept in the normalisation, "
                         "not in D")

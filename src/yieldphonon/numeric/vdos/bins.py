@@ -24,7 +24,7 @@ from yieldphonon.errors import ParameterError
 from yieldphonon.numeric.eigen import eigvalsh
 from yieldphonon.numeric.vdos.grid import ENTRIES, lambda_entries_at
 
-__all__ = ["LogBins", "omega_upper_bound", "omega_lower_estimate", "default_range", "check_range",
+__all__ = ["LogBins", "density", "omega_upper_bound", "omega_lower_estimate", "default_range", "check_range",
            "fit_low_omega", "default_fit_range", "MAX_BINS"]
 
 MAX_BINS = 10**6
@@ -175,3 +175,32 @@ def default_fit_range(omega, counts_cum, min_modes=1000, span=5.0) -> tuple[floa
     j = int(np.searchsorted(counts_cum, min_modes))
     lo = float(omega[min(j, len(omega) - 1)])
     return lo, span * lo
+
+
+def density(slots, bins, modes, fit_range, law, warnings) -> tuple:
+    """(counts per bin, D, fit_range, low-omega exponent, ratio, prefactor_ratio) of the slot counts of ``bins``.
+
+    ``slots`` (bins + 2,) in the :class:`LogBins` slot convention, ``modes`` the normalisation (D = counts /
+    (modes width)); ``fit_range`` None takes :func:`default_fit_range`; ``law`` (C, p) or None gives the ratio
+    D / (C omega^p) and its geometric mean over the populated bins of the fit window. Reasons a fit or the
+    prefactor is missing are appended to ``warnings``.
+    """
+    edges, centres = bins.edges, bins.centres
+    inner = slots[1:-1]
+    D = inner / (modes * np.diff(edges))
+    if fit_range is None:
+        fit_range = default_fit_range(centres, np.cumsum(inner) + slots[0])
+    fit_range = check_range(fit_range, "fit_range")
+    slope, why = fit_low_omega(centres, D, fit_range)
+    if why:
+        warnings.append(why)
+    ratio = pre = None
+    if law is not None:
+        C, p = law
+        ratio = D / (C * centres**p)
+        m = (centres >= fit_range[0]) & (centres <= fit_range[1]) & (D > 0)
+        if np.any(m):
+            pre = float(np.exp(np.mean(np.log(ratio[m]))))
+        else:
+            warnings.append("prefactor_ratio: no populated bin in the fit window")
+    return inner, D, fit_range, slope, ratio, pre

@@ -35,8 +35,7 @@ from yieldphonon._timing import logged
 from yieldphonon.model.model import check_model
 from yieldphonon.errors import ParameterError, check_int, check_real
 from yieldphonon.numeric.vdos import histogram as _hist
-from yieldphonon.numeric.vdos.bins import (MAX_BINS, LogBins, check_range, default_fit_range, default_range,
-                                           fit_low_omega)
+from yieldphonon.numeric.vdos.bins import MAX_BINS, LogBins, check_range, default_range, density
 from yieldphonon.numeric.vdos.grid import MAX_BUFFER_BYTES, KGrid, bond_matrix
 from yieldphonon.numeric.vdos.result import VDOS
 
@@ -257,23 +256,7 @@ def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, ome
         slots = fn(grid, Kf, lb, half_zone=half_zone, chunk=chunk, progress=prog(split, 1.0 - split), diagonal=diag)
         slots = slots * (n_k / grid.total)
     edges, centres = lb.edges, lb.centres
-    inner = slots[1:-1]
-    D = inner / (modes * np.diff(edges))
-    if fit_range is None:
-        fit_range = default_fit_range(centres, np.cumsum(inner) + slots[0])
-    fit_range = check_range(fit_range, "fit_range")
-    slope, why = fit_low_omega(centres, D, fit_range)
-    if why:
-        warnings.append(why)
-    ratio = pre = None
-    if law is not None:
-        C, p = law
-        ratio = D / (C * centres**p)
-        m = (centres >= fit_range[0]) & (centres <= fit_range[1]) & (D > 0)
-        if np.any(m):
-            pre = float(np.exp(np.mean(np.log(ratio[m]))))
-        else:
-            warnings.append("prefactor_ratio: no populated bin in the fit window")
+    inner, D, fit_range, slope, ratio, pre = density(slots, lb, modes, fit_range, law, warnings)
     if c.negative:
         warnings.append(f"{c.negative} modes have omega^2 < 0 (past yield): kept in the normalisation, not in D")
     return VDOS(
