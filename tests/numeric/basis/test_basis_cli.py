@@ -53,3 +53,12 @@ def test_yield_gives_the_first_relaxed_criterion_or_the_periodic_crystal(capsys)
 def test_refusals_name_the_flag(capsys, argv, flag):
     code, out, err = _run(capsys, *argv)
     assert code == 2 and flag in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_away_from_h_0_05_a_result_or_a_refusal_never_a_traceback(capsys):
+    # unstable at rest: gamma_c null (as for Bravais crystals), exit 0 with a note
+    code, out, err = _run(capsys, "yield", "--lattice", "hcp", "--h", "0.3", "--json")
+    assert code == 0 and json.loads(out)["gamma_c"] is None and "UNSTABLE at rest" in err
+    # a periodic crystal too large to check: refused before any work
+    code, out, err = _run(capsys, "yield", "--lattice", "hcp", "--h", "0.05", "--N", "100000")
+    assert code == 2 and "--N" in err and len(err.strip().splitlines()) == 1

@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from yieldphonon.errors import ParameterError, check_int
 from yieldphonon.model.basis_model import BasisModel, check_basis_model
 from yieldphonon.numeric.basis.homogeneous import born_root, long_wave_root
 from yieldphonon.numeric.basis.track import PathTrack
@@ -56,7 +57,11 @@ from yieldphonon.numeric.criteria import (
 from yieldphonon.numeric.stability import TIE_RTOL
 from yieldphonon.outputs import Described, Variable
 
-__all__ = ["CRITERIA", "RELAXED", "BasisStability", "LatticeCriterion", "OpticalCriterion", "basis_stability"]
+__all__ = ["CRITERIA", "MAX_LATTICE_MODES", "RELAXED", "BasisStability", "LatticeCriterion", "OpticalCriterion",
+           "basis_stability"]
+
+MAX_LATTICE_MODES = 10**7
+"""Most modes (every branch at every commensurate k) of the periodic crystal basis_stability checks (~2 min)."""
 
 CRITERIA = ("long-wave", "long-wave-unrelaxed", "optical-gamma", "finite-k", "born")
 """The keys of ``summary()["criteria"]``."""
@@ -289,7 +294,15 @@ def basis_stability(model, M=None, N=6) -> BasisStability:
     ('long-wave', 0.104261837)
     """
     model = check_basis_model(model)
-    key_n = tuple(np.broadcast_to(np.asarray(N, dtype=int), (model.dim,)).tolist())
+    try:
+        key_n = tuple(int(check_int("N", n, minimum=1, maximum=10**6)) for n in
+                      np.broadcast_to(np.asarray(N, dtype=object), (model.dim,)).tolist())
+    except ValueError:
+        raise ParameterError("N", f"must be an int or {model.dim} ints, got {N!r:.60}") from None
+    modes = math.prod(key_n) * model.n_sites * model.dim
+    if modes > MAX_LATTICE_MODES:
+        raise ParameterError("N", f"the {' x '.join(map(str, key_n))} crystal has {modes:.3g} modes; at most "
+                                  f"{MAX_LATTICE_MODES:.0e} for a crystal with a basis (every branch at every k)")
     return _cached(model, None if M is None else int(M), key_n)
 
 
@@ -315,8 +328,8 @@ def _basis_stability(model, M, N) -> BasisStability:
         return BasisStability(model=model, stable_at_rest=False, reach=0.0, long_wave=lw, long_wave_unrelaxed=lu,
                               optical=optical, finite_k=FiniteKCriterion(gamma=None), born=BornCriterion(gamma=None),
                               lattice=LatticeCriterion(gamma=0.0, unstable_at_rest=True, optical=True),
-                              first="optical-gamma", gamma_first=0.0, simultaneous=(), instability="optical-gamma",
-                              gamma_c=0.0, seconds=time.perf_counter() - t0)
+                              first=None, gamma_first=None, simultaneous=(), instability=None,  # as Bravais:
+                              gamma_c=None, seconds=time.perf_counter() - t0)  # no yield strain (optical says why)
     note = None if tr.reach >= model.gamma_max * (1 - 1e-12) else f"not on the relaxed path (up to |gamma| = {tr.reach:.12g})"
     lw = _lw(long_wave_root(tr, relaxed=True), "long-wave", note)
     lu = _lw(long_wave_root(tr, relaxed=False), "long-wave-unrelaxed")
