@@ -376,7 +376,8 @@ def test_cli_path_of_a_basis_crystal_and_what_it_refuses(tmp_path, capsys):
 
     assert json.loads(out)["tick_labels"][:3] == ["GAMMA", "X", "M"]
     for argv, flag in [(["dispersion", "path", "--lattice", "hcp", "--h", "0.05", "--dgamma", "1e-3"], "--dgamma"),
-                       (["dispersion", "angle", "--lattice", "hcp", "--h", "0.05", "--gamma", "0.05"], "--lattice"),
+                       (["dispersion", "angle", "--lattice", "square-ab", "--h", "0.05", "--dgamma", "1e-4"],
+                        "--dgamma"),
                        (["dispersion", "mode", "--lattice", "hcp", "--h", "0.05", "--gamma", "0", "--cells", "2",
                          "--k", "0,0,0.1"], "--lattice"),
                        (["dispersion", "path", "--lattice", "hcp", "--h", "0.05", "--orientation",

@@ -149,8 +149,9 @@ def add_model_args(p, default_h=None):
     """--lattice --potential --h/--overlap --spacing --orientation --loading --sense --gamma-max."""
     g = p.add_argument_group("model")
     g.add_argument("--lattice", default="triangular",
-                   help="triangular, square (2D), sc, bcc, fcc (3D); with a basis (crystal, yield, dispersion path, vdos, dem, sweep): hcp "
-                        "(orientation in Miller-Bravais indices 'x=[2-1-10],y=[0001]'), square-ab, triangular-ab (2D)")
+                   help="triangular, square (2D), sc, bcc, fcc (3D); with a basis (crystal, yield, dispersion "
+                        "map|angle|line|collapse|path, vdos, dem, sweep): hcp (orientation in Miller-Bravais indices "
+                        "'x=[2-1-10],y=[0001]'), square-ab, triangular-ab (2D)")
     g.add_argument("--potential", default="hertz",
                    help="hertz, hooke, wca, powerlaw:ALPHA (1 <= ALPHA <= 6, a number or p/q), lj:RC (1 < RC <= 5), "
                         "or a TOML file with name, energy, cutoff[, spacing, exponent]")
@@ -199,7 +200,7 @@ def flags(extra=None):
         raise exc.renamed(table.get(exc.name, "--" + exc.name.replace("_", "-"))) from None
 
 
-BASIS_COMMANDS = "crystal, yield, dispersion path, vdos, dem, sweep"
+BASIS_COMMANDS = "crystal, yield, dispersion map|angle|line|collapse|path, vdos, dem, sweep"
 """What takes a crystal with a basis (--lattice hcp, square-ab, triangular-ab) so far."""
 
 

@@ -22,6 +22,13 @@ the zone's high-symmetry path; one eigenmode as a file.
             (lab frame, 2 pi included), --branch (0 = lowest); --out FILE.extxyz (ASE reads it; per-atom
             displacement), .npz or .nc
 
+Crystals with a basis (--lattice hcp, square-ab, triangular-ab): map, angle, line, collapse and
+path, on the relaxed crystal (omega_- its lowest branch; u_c, A, B of its long-wave yield point;
+--dgamma only where the relaxed long-wave criterion fails first, else refused naming the one that
+does: give --gamma). The collapse has no h-series (the exact curve; default --dgammas 1e-4,1e-5,1e-6:
+the sublattice phases of D(k) leave a few eps |D| on omega^2, so smaller ones measure rounding).
+mode is for Bravais crystals only.
+
 Without --out the data are printed as a table (or, with --json, as arrays). Limits: --n <= 2001,
 at most 100 strains and 1e5 k values, --points <= 10001, --cells up to 1e6 particles (mode).
 
@@ -32,9 +39,12 @@ examples:
   yieldphonon dispersion collapse --potential wca --dgammas 1e-8,1e-9,1e-10
   yieldphonon dispersion path --lattice fcc --h 0.05 --orientation 'x=[1-10],y=[111]' --dgamma 1e-2,1e-4
   yieldphonon dispersion path --h 0.05 --gamma 0,0.114 --path 'GAMMA-M-K-GAMMA-S_c' --out bands.yaml
+  yieldphonon dispersion line --lattice hcp --h 0.05 --orientation 'x=[2-1-10],y=[0001]' --dgamma 1e-4
   yieldphonon dispersion mode --h 0.05 --gamma 0.1 --cells 8 --k 0.5,0.2 --out mode.extxyz
 """
 
+BASIS_COLLAPSE_DGAMMAS = (1e-4, 1e-5, 1e-6)
+"""The default Delta_gamma of a crystal with a basis (omega^2 well above the rounding of its D(k), see HELP)."""
 COLLAPSE_DGAMMAS = {0.02: (1e-11, 1e-12), 0.05: (1e-9, 1e-10, 1e-11), 0.1: (1e-8, 1e-9, 1e-10)}
 """Fig. 4's Delta_gamma per h (~1e-4 h^4 and below keeps k = x Delta_gamma^(1/2) / h^2 in the small-k regime)."""
 
@@ -82,13 +92,13 @@ def run(args):
     if what == "collapse":
         if args.h is None and args.hs is None and "h" in _spacing_names(args.potential):
             args.hs = [0.02, 0.05, 0.1]
-        model = model_from_args(args, **({"h": args.hs[0]} if args.hs else {}))
+        model = model_from_args(args, basis=True, **({"h": args.hs[0]} if args.hs else {}))
     else:
         if what == "path" and args.gamma is None and args.dgamma is None:
             args.gamma = [0.0]
         if (args.gamma is None) == (args.dgamma is None):
             raise ParameterError("--gamma", "give exactly one of --gamma and --dgamma")
-        model = model_from_args(args, basis=what == "path")
+        model = model_from_args(args, basis=what != "mode")
     kw = {"gamma": args.gamma} if args.gamma is not None else {"dgamma": args.dgamma}
     params = {k: getattr(args, k) for k in ("gamma", "dgamma", "reference", "k", "n", "hs", "dgammas")}
     if what in ("path", "mode"):
@@ -115,8 +125,8 @@ def run(args):
             warnings = sum((s.warnings for s in r.strains), [])
         else:
             hs = args.hs
-            dgs = args.dgammas or (COLLAPSE_DGAMMAS if hs and all(h in COLLAPSE_DGAMMAS for h in hs)
-                                   else (1e-8, 1e-9, 1e-10))
+            dgs = args.dgammas or (BASIS_COLLAPSE_DGAMMAS if hasattr(model, "n_sites") else COLLAPSE_DGAMMAS
+                                   if hs and all(h in COLLAPSE_DGAMMAS for h in hs) else (1e-8, 1e-9, 1e-10))
             try:
                 c = D.collapse(model, hs=hs, dgammas=dgs)
             except ParameterError as exc:
@@ -129,7 +139,7 @@ def run(args):
             var = c.variables()
             summary = {"what": what, **c.summary()}
             text = c.text()
-            warnings = []
+            warnings = list(c.warnings)
     summary["warnings"] = warnings
     if args.out:
         for path in write_arrays(args.out, var, provenance(model, {**params, "what": what})):

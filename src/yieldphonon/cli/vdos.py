@@ -15,6 +15,11 @@ With --dgamma (near yield) the low-omega law D ~ C omega^(d - 3/2) of the model 
 compared (prefactor_ratio; C from the near-yield coefficients, eqmain:analytical_vdos in 2D);
 with --gamma no law is compared unless --law is given.
 
+Crystals with a basis (--lattice hcp, square-ab, triangular-ab): the histogram of every branch of
+the relaxed crystal; --dgamma is measured from the relaxed long-wave strain where that criterion
+fails first (else refused, naming the one that fails first: give --gamma), or with --reference
+lattice from the periodic crystal's (--N or --cells, default 6); the law is the relaxed crystal's.
+
 Limits: at most 1e9 cells (time), 1e6 bins; memory is bounded (blocks) whatever N.
 Time: 4000 x 4000 (32 M modes) ~0.2 s (2D, histogram); 3D 128^3 ~2 s, 256^3 ~15 s.
 
@@ -66,36 +71,63 @@ def register(sub):
 def run(args):
     from yieldphonon.cli.args import cells_arg, check_out, flags, model_from_args
     from yieldphonon.cli.progress import bar
-    from yieldphonon.numeric.strain import resolve_strain
+    from yieldphonon.errors import ParameterError
     from yieldphonon.numeric.vdos import vdos
 
     check_out(args, (".npz", ".nc"))
     model = model_from_args(args, basis=True)
-    if hasattr(model, "n_sites"):
-        return _run_basis(args, model)
-    if args.method == "adaptive" or args.omega is not None:
+    basis = hasattr(model, "n_sites")
+    if basis:
+        _check_basis(args, model)
+    elif args.method == "adaptive" or args.omega is not None:
         return _run_adaptive(args, model)
     if args.dgamma == 0:
-        from yieldphonon.errors import ParameterError
-
         raise ParameterError("--dgamma", "0 (gamma_c itself) needs --method adaptive (a periodic crystal's count at "
-                                         "gamma_c: give --gamma)")
+                                         "gamma_c: give --gamma)" if not basis else
+                             "0 (gamma_c itself) needs --method adaptive, which crystals with a basis do not have "
+                             "yet: give --gamma")
     cells = cells_arg(args, model.dim)
     with flags({"cells": "--N" if args.cells is None else "--cells", "N": "--N"}):
-        st = resolve_strain(model, args.gamma, args.dgamma, args.reference, cells if cells is not None else 6,
-                            names=("--gamma", "--dgamma"))
-        law = None
-        if args.law == "near-yield" or (args.law == "auto" and args.dgamma is not None):
-            from yieldphonon.numeric.asymptotics import near_yield
+        st, law = _strain_and_law(args, model, cells if cells is not None else 6)
+        if basis:  # every branch of the relaxed crystal (numeric/basis/vdos.py)
+            from yieldphonon.numeric.basis.vdos import basis_vdos
 
-            ny = near_yield(model)
-            law = (ny.vdos_C, ny.vdos_exponent)
-        with bar("vdos", quiet=args.quiet or args.json) as progress:
-            r = vdos(model, st.gamma, cells=cells, method=args.method, bins=args.bins, backend=args.backend,
-                     law=law, progress=progress, threads=args.threads)
+            r = basis_vdos(model, st.gamma, cells=cells, bins=args.bins, law=law)
+        else:
+            with bar("vdos", quiet=args.quiet or args.json) as progress:
+                r = vdos(model, st.gamma, cells=cells, method=args.method, bins=args.bins, backend=args.backend,
+                         law=law, progress=progress, threads=args.threads)
     params = {"gamma": st.gamma, "dgamma": st.dgamma, "reference": args.reference, "cells": r.supercell,
               "method": r.method, "backend": r.backend, "bins": args.bins, "law": law}
     return _deliver(args, model, r, r.text(st.dgamma if args.dgamma is not None else None), params, st)
+
+
+def _strain_and_law(args, model, cells):
+    """The resolved --gamma / --dgamma (measured from the crystal of ``cells`` with --reference lattice) and the
+    near-yield law (C, p) to compare with (None: none): :func:`~yieldphonon.numeric.asymptotics.near_yield`, or the
+    relaxed crystal's :func:`~yieldphonon.numeric.basis.nearyield.basis_near_yield` for a crystal with a basis
+    (there only where its long-wave criterion fails first: --law near-yield is refused otherwise, auto compares
+    none)."""
+    from yieldphonon.numeric.strain import resolve_strain
+
+    st = resolve_strain(model, args.gamma, args.dgamma, args.reference, cells, names=("--gamma", "--dgamma"))
+    if not (args.law == "near-yield" or (args.law == "auto" and args.dgamma is not None)):
+        return st, None
+    if hasattr(model, "n_sites"):
+        from yieldphonon.errors import NoYieldError
+        from yieldphonon.numeric.basis.nearyield import basis_near_yield
+
+        try:
+            ny = basis_near_yield(model)
+        except NoYieldError as exc:  # --reference lattice on a crystal whose long-wave criterion is not first
+            if args.law == "auto":
+                return st, None
+            raise exc.renamed("--law") from None
+    else:
+        from yieldphonon.numeric.asymptotics import near_yield
+
+        ny = near_yield(model)
+    return st, (ny.vdos_C, ny.vdos_exponent)
 
 
 def _run_adaptive(args, model):
@@ -122,27 +154,16 @@ def _run_adaptive(args, model):
     return _deliver(args, model, r, r.text(), params, st)
 
 
-def _run_basis(args, model):
-    """A crystal with a basis: the histogram of every branch of the relaxed crystal at --gamma
-    (:func:`~yieldphonon.numeric.basis.vdos.basis_vdos`)."""
-    from yieldphonon.cli.args import cells_arg, flags
+def _check_basis(args, model):
+    """A crystal with a basis has the histogram of every branch of the relaxed crystal
+    (:func:`~yieldphonon.numeric.basis.vdos.basis_vdos`) only: refuse the other methods' flags."""
     from yieldphonon.errors import ParameterError
-    from yieldphonon.numeric.basis.vdos import basis_vdos
 
-    if args.gamma is None:
-        raise ParameterError("--dgamma", f"{model.lattice.name} has a basis: give --gamma (the distance below its "
-                                         "yield strain is not resolved for crystals with a basis yet)")
     for flag, bad in (("--method", args.method != "histogram"), ("--omega", args.omega is not None),
-                      ("--backend", args.backend not in ("auto", "numpy")), ("--threads", args.threads is not None),
-                      ("--law", args.law == "near-yield")):
+                      ("--backend", args.backend not in ("auto", "numpy")), ("--threads", args.threads is not None)):
         if bad:
             raise ParameterError(flag, f"a crystal with a basis ({model.lattice.name}) has the histogram of every "
                                        "branch only so far (--method histogram, NumPy)")
-    cells = cells_arg(args, model.dim)
-    with flags({"cells": "--N" if args.cells is None else "--cells", "N": "--N"}):
-        r = basis_vdos(model, args.gamma, cells=cells, bins=args.bins)
-    params = {"gamma": r.gamma, "cells": r.supercell, "method": r.method, "backend": r.backend, "bins": args.bins}
-    return _deliver(args, model, r, r.text(None), params)
 
 
 def _deliver(args, model, r, text, params, strain=None) -> int:

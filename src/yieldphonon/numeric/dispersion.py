@@ -20,7 +20,16 @@ model's h). For the paper's family the series give the h-scaling
 (x h^px, y h^py with px, py from the leading powers: 2 and 11/4 for Hertz,
 eqmain:scaled_omega) and two more versions of the curve: the paper's leading
 coefficients and two terms of the exact series.
+
+Crystals with a basis (:class:`~yieldphonon.model.BasisModel`): omega_- is the lowest of the n_sites d
+branches of the relaxed crystal (:func:`~yieldphonon.numeric.basis.dynmat.omega2` at the relaxed internal
+shifts), and u_c, the map plane, theta_c, A and B are those of the relaxed long-wave yield point
+(:func:`~yieldphonon.numeric.basis.nearyield.basis_near_yield`: B with the optical-coupling corrections). The
+collapse has no h-series (powers (0, 0), the "exact" curve only). D(k) of a basis carries an absolute rounding
+error of a few eps |D| on its acoustic branches (the phases between sublattices cancel at small k), so the
+collapse needs omega_-^2 >> eps |D|: Delta_gamma of about 1e-6 and above.
 """
+
 
 from __future__ import annotations
 
@@ -29,13 +38,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from yieldphonon._timing import logged
-from yieldphonon.errors import ParameterError, check_finite, check_int
+from yieldphonon.errors import NoYieldError, ParameterError, check_finite, check_int
 from yieldphonon.numeric import series
 from yieldphonon.numeric.curves import Angular, SoftLine
 from yieldphonon.outputs import Described
 from yieldphonon.numeric.asymptotics import near_yield
 from yieldphonon.numeric.spectrum import frequency, omega2
-from yieldphonon.numeric.strain import resolve_strain, strain_axis
+from yieldphonon.numeric.strain import _is_basis, resolve_strain, strain_axis
 from yieldphonon.numeric.zone import zone_polygon
 
 __all__ = ["DispersionMap", "dispersion_map", "angular", "along_soft_direction", "Collapse", "collapse",
@@ -63,7 +72,7 @@ def map_plane(model) -> np.ndarray:
     """Orthonormal columns (dim, 2) of the map plane (2D: the kx-ky plane; 3D: u_c and the widest valley direction)."""
     if model.dim == 2:
         return np.eye(2)
-    ny = near_yield(model)
+    ny = _near(model)
     e2 = ny.curvature_directions[:, int(np.argmin(ny.curvatures))]
     return np.stack([ny.u_c, e2], -1)
 
@@ -140,7 +149,7 @@ def dispersion_map(model, *, gamma=None, dgamma=None, kmax=None, n=201, referenc
     K = S1[..., None] * E[:, 0] + S2[..., None] * E[:, 1]
     out, zones = [], []
     for st in sts:
-        w = frequency(omega2(model, K, st.gamma)[..., 0])
+        w = frequency(_lowest(model, K, st.gamma, st))
         w[(S1 == 0) & (S2 == 0)] = np.nan
         out.append(w)
         zones.append(zone_polygon(model, st.gamma, E))
@@ -165,7 +174,7 @@ def angular(model, *, k=(0.01, 0.1, 1.0), gamma=None, dgamma=None, angles=None, 
     if model.dim == 2:
         ang = np.linspace(0.0, np.pi, 721)[1:-1] if angles is None else np.asarray(angles, dtype=float)
         U = np.stack([np.cos(ang), np.sin(ang)], -1)
-        ref = near_yield(model).theta_c if _has_yield(model) else None
+        ref = _theta_c(model)
     else:
         ang = np.linspace(-np.pi / 2, np.pi / 2, 361) if angles is None else np.asarray(angles, dtype=float)
         E = map_plane(model)
@@ -174,18 +183,8 @@ def angular(model, *, k=(0.01, 0.1, 1.0), gamma=None, dgamma=None, angles=None, 
     out = []
     for st in sts:
         K = kk[:, None, None] * U[None, :, :]
-        out.append(frequency(omega2(model, K, st.gamma)[..., 0]) / kk[:, None])
+        out.append(frequency(_lowest(model, K, st.gamma, st)) / kk[:, None])
     return Angular(angle=ang, k=kk, omega_over_k=np.array(out), theta_c=ref, strains=sts)
-
-
-def _has_yield(model):
-    from yieldphonon.errors import NoYieldError
-
-    try:
-        near_yield(model)
-        return True
-    except NoYieldError:
-        return False
 
 
 @logged
@@ -212,7 +211,9 @@ def along_soft_direction(model, *, k=None, gamma=None, dgamma=None, direction=No
     kk = np.logspace(-4, np.log10(np.pi), 200) if k is None else np.atleast_1d(np.asarray(check_finite("k", k), dtype=float))
     if np.any(kk <= 0) or kk.size > 100_000:
         raise ParameterError("k", "must be > 0 (at most 1e5 values)")
-    u = near_yield(model).u_c if direction is None else np.asarray(check_finite("direction", direction), dtype=float)
+    if precise and _is_basis(model):
+        raise ParameterError("precise", "the mpmath path is for Bravais crystals (a crystal with a basis: float64)")
+    u = _near(model).u_c if direction is None else np.asarray(check_finite("direction", direction), dtype=float)
     u = u / np.linalg.norm(u)
     K = kk[:, None] * u[None, :]
     rows = []
@@ -224,7 +225,7 @@ def along_soft_direction(model, *, k=None, gamma=None, dgamma=None, direction=No
             w = omega2_precise(model, K, dps=dps, **kw)
             rows.append(frequency(np.array([float(x) for x in w[:, 0]])))
         else:
-            rows.append(frequency(omega2(model, K, st.gamma)[:, 0]))
+            rows.append(frequency(_lowest(model, K, st.gamma, st)))
     return SoftLine(k=kk, omega_minus=np.array(rows), direction=u, strains=sts)
 
 
@@ -250,6 +251,8 @@ class Collapse(Described):
         Max and rms over x of |y / y_pred - 1| per curve.
     k_max : float
         The largest k used (the expansion needs k d << 1).
+    warnings : list of str
+        Values left out (a crystal with a basis: omega_- below the rounding of D(k)).
     """
 
     h: np.ndarray
@@ -262,6 +265,7 @@ class Collapse(Described):
     deviation: dict
     rms: dict
     k_max: float
+    warnings: list = field(default_factory=list)
 
     def variables(self) -> dict:
         """The arrays as :class:`~yieldphonon.outputs.Variable` objects (dimensions, units, long names) for output."""
@@ -307,8 +311,9 @@ def collapse(model, hs=None, dgammas=(1e-9, 1e-10, 1e-11), *, x=None, k_max=0.2)
 
     Parameters
     ----------
-    model : Model
-        The crystal; with ``hs`` one model per h (``model.with_(h=...)``), else the model's own h.
+    model : Model or BasisModel
+        The crystal; with ``hs`` one model per h (``model.with_(h=...)``), else the model's own h. A crystal
+        with a basis has no h-series: powers (0, 0), the "exact" curve only.
     hs : sequence of float, optional
     dgammas : sequence of float or dict
         Delta_gamma values (from the continuum gamma_c), or {h: [...]} per h.
@@ -320,14 +325,14 @@ def collapse(model, hs=None, dgammas=(1e-9, 1e-10, 1e-11), *, x=None, k_max=0.2)
         deviation would measure the zone, not the asymptotics.
     """
     models = [model] if hs is None else [model.with_(h=float(h)) for h in np.atleast_1d(hs)]
-    tab = series.for_model(models[0])
+    tab = None if _is_basis(models[0]) else series.for_model(models[0])
     px, py = (float(v) for v in series.collapse_powers(models[0].potential.name)) if tab else (0.0, 0.0)
     xs = (np.logspace(-2, 1, 60) if tab else np.logspace(-1, 3, 60)) if x is None else np.atleast_1d(
         np.asarray(check_finite("x", x), dtype=float))
-    rows = []
+    rows, warned = [], []
     for m in models:
         h = m.h
-        ny = near_yield(m)
+        ny = _near(m)
         coef = {"exact": (ny.A, ny.B)}
         if tab:  # the table is the positive sense's; A = -s d_gamma Omega_2 is the same for both senses
             for how, n_terms in (("leading", 1), ("next", 2)):
@@ -341,11 +346,12 @@ def collapse(model, hs=None, dgammas=(1e-9, 1e-10, 1e-11), *, x=None, k_max=0.2)
             kk = np.where(keep, k, np.nan)
             w = np.full(xs.shape, np.nan)
             if np.any(keep):
-                w[keep] = frequency(omega2(m, kk[keep, None] * ny.u_c[None, :], st.gamma)[:, 0])
+                w[keep] = frequency(_lowest(m, kk[keep, None] * ny.u_c[None, :], st.gamma, st))
+            warned += st.warnings
             y = w * h**py / dr
             pred = {how: _pred(xs, A, B, h, px, py) for how, (A, B) in coef.items()}
             rows.append((h, dr, y, pred, float(np.nanmax(k[keep])) if np.any(keep) else 0.0,
-                         float(ny.l_c(dr))))
+                         float(np.sqrt(ny.B / (ny.A * dr)))))
     H = np.array([r[0] for r in rows])
     DG = np.array([r[1] for r in rows])
     Y = np.array([r[2] for r in rows])
@@ -356,7 +362,58 @@ def collapse(model, hs=None, dgammas=(1e-9, 1e-10, 1e-11), *, x=None, k_max=0.2)
                     l_c=np.array([r[5] for r in rows]), curves=curves,
                     deviation={kk: np.nanmax(np.abs(v), axis=1) for kk, v in rel.items()},
                     rms={kk: np.sqrt(np.nanmean(v**2, axis=1)) for kk, v in rel.items()},
-                    k_max=max(r[4] for r in rows))
+                    k_max=max(r[4] for r in rows), warnings=warned)
+
+
+BASIS_ROUNDING = 400.0
+"""omega_-^2 of a crystal with a basis is NaN where it is below BASIS_ROUNDING eps omega_max^2 (the rounding of
+D(k), about eps omega_max^2 measured on hcp, square-ab and triangular-ab, would exceed 1 % of it)."""
+
+
+def _lowest(model, K, gamma, st=None) -> np.ndarray:
+    """omega_-^2 at wave vectors K (..., dim): the lowest branch (of the relaxed crystal for a basis).
+
+    For a basis, values not resolved above the rounding of D(k) (:data:`BASIS_ROUNDING`) are NaN, and the
+    strain ``st`` (a :class:`~yieldphonon.numeric.strain.Strain`) gets a warning saying how many.
+    """
+    if not _is_basis(model):
+        return omega2(model, K, gamma)[..., 0]
+    from yieldphonon.numeric.basis.dynmat import omega2 as basis_omega2
+
+    w = basis_omega2(model, K, gamma)
+    low = w[..., 0].copy()
+    lost = np.abs(low) < BASIS_ROUNDING * np.finfo(float).eps * np.abs(w[..., -1])
+    if np.any(lost):
+        low[lost] = np.nan
+        if st is not None:
+            st.warnings.append(f"{int(lost.sum())} of {lost.size} values of omega_- at gamma = {gamma:.12g} are "
+                               f"below the rounding of the dynamical matrix (|omega_-^2| < {BASIS_ROUNDING:g} eps "
+                               "omega_max^2, small k): NaN; take larger k or Delta_gamma")
+    return low
+
+
+def _near(model):
+    """The near-yield analysis: :func:`near_yield`, or the relaxed crystal's for a basis (NoYieldError if its
+    long-wave criterion is not the first to fail)."""
+    if _is_basis(model):
+        from yieldphonon.numeric.basis.nearyield import basis_near_yield
+
+        return basis_near_yield(model)
+    return near_yield(model)
+
+
+def _theta_c(model) -> float | None:
+    """theta_c of the yield point (2D: the polar angle of u_c in [0, pi)), None without one (for a basis: unless
+    the relaxed long-wave criterion fails first)."""
+    if _is_basis(model):
+        from yieldphonon.numeric.basis.criteria import basis_stability
+
+        r = basis_stability(model)
+        return r.long_wave.theta_c if r.first == "long-wave" else None
+    try:
+        return near_yield(model).theta_c
+    except NoYieldError:
+        return None
 
 
 def _pred(xs, A, B, h, px, py):

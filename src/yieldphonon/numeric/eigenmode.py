@@ -1,4 +1,9 @@
-"""Plane-wave eigenmodes of a periodic crystal as displacement fields (Fig. 2b inset)."""
+"""Plane-wave eigenmodes of a periodic crystal as displacement fields (Fig. 2b inset).
+
+Bravais crystals only: for a crystal with a basis the mode is a field of n_sites polarisations (complex, with
+the sublattices' phases and masses) on the relaxed positions, which :class:`Eigenmode` and its extended-XYZ file
+do not hold yet; :func:`eigenmode` refuses one (ParameterError) instead of writing a wrong field.
+"""
 
 from __future__ import annotations
 
@@ -73,7 +78,18 @@ class Eigenmode(Described):
 
 
 def eigenmode(model, cells, k, *, gamma, branch=0) -> Eigenmode:
-    """The mode of ``branch`` (0 = lowest) at wave vector ``k`` as a field on the crystal of ``cells``."""
+    """The mode of ``branch`` (0 = lowest) at wave vector ``k`` as a field on the crystal of ``cells``.
+
+    Raises
+    ------
+    ParameterError
+        ``model`` is a crystal with a basis (not supported; see the module).
+    """
+    from yieldphonon.numeric.strain import _is_basis
+
+    if _is_basis(model):
+        raise ParameterError("model", f"{model.label} has a basis: its eigenmodes as a field are not supported yet "
+                                      "(Bravais crystals only)")
     k = wave_vectors(model, k)
     if k.shape != (model.dim,):
         raise ParameterError("k", f"must be one wave vector of length {model.dim}, got shape {k.shape}")
