@@ -375,7 +375,16 @@ def test_cli_path_of_a_basis_crystal_and_what_it_refuses(tmp_path, capsys):
     import json
 
     assert json.loads(out)["tick_labels"][:3] == ["GAMMA", "X", "M"]
-    for argv, flag in [(["dispersion", "path", "--lattice", "hcp", "--h", "0.05", "--dgamma", "1e-3"], "--dgamma"),
+    code, out, err = _cli(capsys, "dispersion", "path", "--lattice", "hcp", "--h", "0.05", "--orientation",
+                          "x=[2-1-10],y=[0001]", "--dgamma", "1e-3", "--points", "3", "--json")
+    assert code == 0, err
+    from yieldphonon.model import BasisModel
+    from yieldphonon.numeric.basis.criteria import basis_stability
+
+    r = basis_stability(BasisModel("hcp", "hertz", h=0.05, orientation="x=[2-1-10],y=[0001]"))
+    assert r.first == "long-wave" and json.loads(out)["gamma"] == [r.long_wave.gamma - 1e-3]
+    for argv, flag in [(["dispersion", "path", "--lattice", "square-ab", "--h", "0.05", "--dgamma", "1e-3"],
+                        "--dgamma"),  # optical-gamma fails first: no Delta_gamma from the long-wave strain
                        (["dispersion", "angle", "--lattice", "square-ab", "--h", "0.05", "--dgamma", "1e-4"],
                         "--dgamma"),
                        (["dispersion", "mode", "--lattice", "hcp", "--h", "0.05", "--gamma", "0", "--cells", "2",

@@ -371,7 +371,8 @@ def band_path(model, *, gamma=None, dgamma=None, path=None, points=51, special=N
     model : Model or BasisModel
         A crystal with a basis has every branch (n_sites d) of its relaxed crystal
         (:func:`yieldphonon.numeric.basis.omega2`), its path from its own cell and species (seekpath: hcp's
-        GAMMA-M-K-GAMMA-A-L-H-A|L-M|H-K), strains by ``gamma`` only.
+        GAMMA-M-K-GAMMA-A-L-H-A|L-M|H-K); ``dgamma`` below its relaxed long-wave strain where that fails first
+        (:func:`~yieldphonon.numeric.strain.resolve_strain`).
     gamma, dgamma : float or sequence of float, optional
         The strains (at most 100; :func:`~yieldphonon.numeric.strain.resolve_strain`); neither: gamma = 0.
     path : str or sequence of (str, str), optional
@@ -400,7 +401,7 @@ def band_path(model, *, gamma=None, dgamma=None, path=None, points=51, special=N
     extra = _special(model, special)
     if gamma is None and dgamma is None:
         gamma = 0.0
-    sts = _basis_strains(model, gamma, dgamma) if basis else _strains(model, gamma, dgamma, reference, cells)
+    sts = _strains(model, gamma, dgamma, reference, cells)
     std = None if path is not None and _only_extra(path, extra) else standard_path(model)
     avail = {**(std.points if std else {}), **extra}
     segs = parse_path(path, [*avail, *([] if SOFT in avail else [SOFT])]) if path is not None else (
@@ -436,26 +437,6 @@ def band_path(model, *, gamma=None, dgamma=None, path=None, points=51, special=N
                     points={k: avail[k] for k in dict.fromkeys(x for s in segs for x in s)}, strains=sts,
                     model=model, source=std.source if std else "given points",
                     warnings=tuple(std.warnings if std else ()) + tuple(w for st in sts for w in st.warnings))
-
-
-def _basis_strains(model, gamma, dgamma) -> list:
-    """The strains of a crystal with a basis: ``gamma`` only (its yield strain is not resolved by ``dgamma``)."""
-    from yieldphonon.numeric.strain import Strain
-
-    if dgamma is not None:
-        raise ParameterError("dgamma", f"{model.label} has a basis: give gamma (the distance below its yield strain "
-                                       "is not resolved for crystals with a basis yet)")
-    check_finite("gamma", gamma)
-    seq = np.atleast_1d(np.asarray(gamma, dtype=float))
-    if seq.size > 100:
-        raise ParameterError("gamma", "at most 100 strains per call")
-    out = []
-    for g in seq.tolist():
-        model.check_gamma(g)
-        warn = [f"gamma = {g:.6g} is against the loading sense ({model.loading.sense_name})"] if model.sense * g < 0 \
-            else []
-        out.append(Strain(g, None, None, None, float(np.finfo(float).eps) * abs(g), warn))
-    return out
 
 
 def _only_extra(path, extra):

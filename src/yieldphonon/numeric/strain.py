@@ -112,8 +112,8 @@ def resolve_strain(model, gamma=None, dgamma=None, reference="continuum", cells=
         check_finite(gname, gamma)
         g = float(gamma)
         model.check_gamma(g, gname)
-        if _is_basis(model):
-            gc, past, what = _basis_reference(model, reference, cells)
+        if _is_basis(model):  # at rest or against the sense nothing on the path is passed: no criteria needed
+            gc, past, what = _basis_reference(model, reference, cells) if s * g > 0 else (None, None, None)
             if past is not None and s * (g - past) > 0:
                 warnings.append(f"{gname} = {g:.6g} is past the first instability of the relaxed crystal ({what} at "
                                 f"gamma = {past:.6g}): unstable modes (omega^2 < 0) are present and counted as such")
