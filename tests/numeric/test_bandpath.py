@@ -388,7 +388,7 @@ def test_cli_path_of_a_basis_crystal_and_what_it_refuses(tmp_path, capsys):
                        (["dispersion", "angle", "--lattice", "square-ab", "--h", "0.05", "--dgamma", "1e-4"],
                         "--dgamma"),
                        (["dispersion", "mode", "--lattice", "hcp", "--h", "0.05", "--gamma", "0", "--cells", "2",
-                         "--k", "0,0,0.1"], "--lattice"),
+                         "--k", "0,0,0.1", "--branch", "6"], "--branch"),  # 6 branches: 0..5
                        (["dispersion", "path", "--lattice", "hcp", "--h", "0.05", "--orientation",
                          "x=[2-1-11],y=[0001]"], "--orientation")]:
         code, out, err = _cli(capsys, *argv)

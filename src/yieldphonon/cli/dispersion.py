@@ -20,14 +20,15 @@ the zone's high-symmetry path; one eigenmode as a file.
             strain, FILE.0.yaml ..., when there are several), .npz or .nc the Dataset
   mode      one eigenmode u_p = U cos(k . R_p) on the crystal of --cells at one strain: --k kx,ky[,kz]
             (lab frame, 2 pi included), --branch (0 = lowest); --out FILE.extxyz (ASE reads it; per-atom
-            displacement), .npz or .nc
+            displacement), .npz or .nc. With a basis: every particle of the relaxed crystal,
+            u = c Re(e_s / sqrt(m_s) exp(i k . x)), e the eigenvector of D(k) of --branch (0 .. n_sites dim - 1,
+            the optical branches included), max |u| = 1; species j as element j + 1 (H, He) in the extxyz
 
-Crystals with a basis (--lattice hcp, square-ab, triangular-ab): map, angle, line, collapse and
-path, on the relaxed crystal (omega_- its lowest branch; u_c, A, B of its long-wave yield point;
+Crystals with a basis (--lattice hcp, square-ab, triangular-ab): map, angle, line, collapse, path
+and mode, on the relaxed crystal (omega_- its lowest branch; u_c, A, B of its long-wave yield point;
 --dgamma only where the relaxed long-wave criterion fails first, else refused naming the one that
 does: give --gamma). The collapse has no h-series (the exact curve; default --dgammas 1e-4,1e-5,1e-6:
 the sublattice phases of D(k) leave a few eps |D| on omega^2, so smaller ones measure rounding).
-mode is for Bravais crystals only.
 
 Without --out the data are printed as a table (or, with --json, as arrays). Limits: --n <= 2001,
 at most 100 strains and 1e5 k values, --points <= 10001, --cells up to 1e6 particles (mode).
@@ -41,6 +42,7 @@ examples:
   yieldphonon dispersion path --h 0.05 --gamma 0,0.114 --path 'GAMMA-M-K-GAMMA-S_c' --out bands.yaml
   yieldphonon dispersion line --lattice hcp --h 0.05 --orientation 'x=[2-1-10],y=[0001]' --dgamma 1e-4
   yieldphonon dispersion mode --h 0.05 --gamma 0.1 --cells 8 --k 0.5,0.2 --out mode.extxyz
+  yieldphonon dispersion mode --lattice square-ab --h 0.05 --gamma 0.05 --cells 4 --k 0.5,0.2 --branch 3 --out ab.extxyz
 """
 
 BASIS_COLLAPSE_DGAMMAS = (1e-4, 1e-5, 1e-6)
@@ -70,7 +72,8 @@ def register(sub):
     p.add_argument("--points", type=integer("--points", 2, 10_001), default=51,
                    help="path: points per segment, both ends included (phonopy's BAND_POINTS)")
     p.add_argument("--cells", default=None, help="mode: N, dim counts '6,4' or a supercell matrix 'a,b;c,d'")
-    p.add_argument("--branch", type=integer("--branch", 0, 2), default=0, help="mode: the branch, 0 = lowest")
+    p.add_argument("--branch", type=integer("--branch", 0, 10_000), default=0,
+                   help="mode: the branch, 0 = lowest (at most dim - 1; with a basis n_sites dim - 1)")
     add_output_args(p, suffixes=(".npz", ".nc", ".yaml (path)", ".extxyz (mode)"))
     p.set_defaults(func=run)
     return p
@@ -98,7 +101,7 @@ def run(args):
             args.gamma = [0.0]
         if (args.gamma is None) == (args.dgamma is None):
             raise ParameterError("--gamma", "give exactly one of --gamma and --dgamma")
-        model = model_from_args(args, basis=what != "mode")
+        model = model_from_args(args, basis=True)
     kw = {"gamma": args.gamma} if args.gamma is not None else {"dgamma": args.dgamma}
     params = {k: getattr(args, k) for k in ("gamma", "dgamma", "reference", "k", "n", "hs", "dgammas")}
     if what in ("path", "mode"):

@@ -7,9 +7,11 @@ r"""Files for other codes: phonopy's band.yaml of a band path, extended XYZ of a
 :func:`write_extxyz`
     An :class:`~yieldphonon.numeric.eigenmode.Eigenmode` as extended XYZ: the periodic supercell
     (``Lattice=``), the positions and a per-atom ``displacement`` 3-vector U cos(k . R_p), read by
-    ``ase.io.read``. The mode's k, polarisation, omega^2, strain and branch go into the comment line.
+    ``ase.io.read``; a crystal with a basis: the relaxed positions, one chemical symbol per species and the field
+    of :mod:`~yieldphonon.numeric.eigenmode`. The mode's k, polarisation, omega^2, strain and branch go into the comment line.
 
-Conventions (as the interop bridges, :mod:`yieldphonon.interop`): lengths in d, every particle ``H``; a 2D
+Conventions (as the interop bridges, :mod:`yieldphonon.interop`): lengths in d, every particle ``H`` (a crystal
+with a basis: species j is element j + 1); a 2D
 crystal is a slab in the xy plane, third cell vector (0, 0, c) with c = max(:data:`SLAB_HEIGHT`, 2 r_c),
 z = 0 for every position and displacement, ``pbc = (True, True, False)``. k is in 1/d with 2 pi included,
 lab frame; omega in sqrt(kappa d^(alpha-1)/m). Every file is written atomically
@@ -146,11 +148,12 @@ def write_band_yaml(band_path, path, *, strain=None, parameters=None, name="path
 # ----------------------------------------------------------------------------- extended XYZ
 def check_cells(model, cells, name="cells") -> np.ndarray:
     """The supercell matrix S (dim, dim) of ``cells`` (an int, dim ints or a matrix; rows in primitive
-    coordinates) if it has at most :data:`MAX_ATOMS` sites, else ParameterError: nothing is allocated first."""
+    coordinates) if it has at most :data:`MAX_ATOMS` particles (n_sites per cell for a crystal with a basis), else
+    ParameterError: nothing is allocated first."""
     from yieldphonon.numeric.lattice import parse_cells
 
     S = parse_cells(cells, model.dim, name)
-    total = abs(round(float(np.linalg.det(S.astype(float)))))
+    total = abs(round(float(np.linalg.det(S.astype(float))))) * int(getattr(model, "n_sites", 1))
     if total > MAX_ATOMS:
         raise ParameterError(name, f"{total:.3g} particles; a mode file holds at most {MAX_ATOMS:.0e}")
     return S
@@ -163,6 +166,16 @@ def _embed(model, cell, vectors):
     c = max(SLAB_HEIGHT, 2.0 * model.potential.cutoff_value)
     cell = np.block([[cell, np.zeros((2, 1))], [np.zeros((1, 2)), np.array([[c]])]])
     return cell, [np.column_stack([v, np.zeros(len(v))]) if np.ndim(v) == 2 else np.append(v, 0.0) for v in vectors]
+
+
+_SYMBOLS = ("H", "He", "Li", "Be", "B", "C", "N", "O", "F", "Ne", "Na", "Mg", "Al", "Si", "P", "S", "Cl", "Ar")
+
+
+def _symbol(species) -> str:
+    """The chemical symbol of species j of a crystal with a basis: element j + 1 (H, He, ...; as the ASE bridge)."""
+    if not 0 <= species < len(_SYMBOLS):
+        raise ParameterError("model", f"species {species}: a mode file names at most {len(_SYMBOLS)} species")
+    return _SYMBOLS[species]
 
 
 def _quoted(text) -> str:
@@ -195,43 +208,76 @@ def write_extxyz(eigenmode_result, path, *, model, cells, name="path") -> list:
     displacement:R:3``, ``pbc``, and ``gamma``, ``omega2``, ``branch``, ``k`` (3 numbers, 1/d with 2 pi),
     ``polarisation``, ``cells`` (S flattened), ``model`` (its label), ``generator``, ``units``. ASE reads
     them into ``atoms.info`` and the displacements into ``atoms.arrays["displacement"]``.
+
+    A crystal with a basis (the mode of a :class:`~yieldphonon.model.BasisModel`): every particle at its relaxed
+    position, species j as element j + 1 (H, He, ...; as the ASE bridge), two more columns ``site:I:1`` and
+    ``masses:R:1`` (ASE: ``atoms.arrays["site"]``, ``atoms.get_masses()``), and in the comment line ``sites``,
+    ``amplitude`` and the eigenvector ``site_polarisation_re`` / ``_im`` (n_sites x 3 numbers, site-major);
+    ``polarisation`` is the displacement of particle 0.
     """
     from yieldphonon import __version__
     from yieldphonon._io import deliver
+    from yieldphonon.model.basis_model import BasisModel
     from yieldphonon.model.model import check_model
 
-    model = check_model(model)
+    model = model if isinstance(model, BasisModel) else check_model(model)
     mode = eigenmode_result
     need = ("positions", "displacement", "k", "polarisation", "omega2", "gamma", "branch")
     if not all(hasattr(mode, a) for a in need):
         raise ParameterError("eigenmode_result", f"must be an Eigenmode, got {type(mode).__name__}")
     S = check_cells(model, cells)
+    ns = int(getattr(model, "n_sites", 1))
+    basis = getattr(mode, "site_polarisation", None) is not None
+    if basis != hasattr(model, "n_sites"):
+        raise ParameterError("model", f"the mode is {'' if basis else 'not '}of a crystal with a basis, "
+                                      f"{model.label} is {'not ' if basis else ''}one")
     pos, disp = np.asarray(mode.positions, dtype=float), np.asarray(mode.displacement, dtype=float)
-    n = abs(round(float(np.linalg.det(S.astype(float)))))
+    n = abs(round(float(np.linalg.det(S.astype(float))))) * ns
     if pos.shape != (n, model.dim) or disp.shape != pos.shape:
         raise ParameterError("cells", f"the mode has positions of shape {pos.shape}; cells {S.tolist()} of this "
-                                      f"{model.dim}D model have {n} sites")
+                                      f"{model.dim}D model have {n} {'particles' if basis else 'sites'}")
     P = model.primitive_vectors(mode.gamma)
-    frac = np.linalg.solve(P.T, pos.T).T
+    lat = pos
+    if basis:  # the lattice points of the cells: minus the relaxed sites of the cell at the origin
+        from yieldphonon.numeric.basis.relax import relaxed_state
+
+        site = np.asarray(mode.site, dtype=np.int64)
+        lat = pos - model.site_positions(mode.gamma, relaxed_state(model, mode.gamma).s)[site]
+    frac = np.linalg.solve(P.T, lat.T).T
     if not np.allclose(frac, np.round(frac), rtol=0, atol=1e-6):
         raise ParameterError("model", f"the mode's positions are not the lattice sites of {model.label} at "
                                       f"gamma = {mode.gamma!r}")
-    cell, (pos3, disp3, k3, u3) = _embed(model, S @ P, [pos, disp, np.asarray(mode.k, float),
-                                                        np.asarray(mode.polarisation, float)])
+    pol = np.asarray(mode.polarisation, float)
+    cell, (pos3, disp3, k3, u3) = _embed(model, S @ P, [pos, disp, np.asarray(mode.k, float), pol])
     pbc = "T T T" if model.dim == 3 else "T T F"
 
     def nums(v):
         return '"' + " ".join(repr(float(x)) for x in np.ravel(v)) + '"'
 
-    info = [f"Lattice={nums(cell)}", "Properties=species:S:1:pos:R:3:displacement:R:3", f'pbc="{pbc}"',
+    props = "species:S:1:pos:R:3:displacement:R:3"
+    extra = []
+    if basis:
+        props += ":site:I:1:masses:R:1"
+        e = np.asarray(mode.site_polarisation)
+        _, (e_re, e_im) = _embed(model, S @ P, [e.real, e.imag])
+        extra = [f"sites={ns}", f"amplitude={float(mode.amplitude)!r}", f"site_polarisation_re={nums(e_re)}",
+                 f"site_polarisation_im={nums(e_im)}"]
+    info = [f"Lattice={nums(cell)}", f"Properties={props}", f'pbc="{pbc}"',
             f"gamma={float(mode.gamma)!r}", f"omega2={float(mode.omega2)!r}", f"branch={int(mode.branch)}",
-            f"k={nums(k3)}", f"polarisation={nums(u3)}", f'cells="{" ".join(str(int(x)) for x in S.ravel())}"',
+            f"k={nums(k3)}", f"polarisation={nums(u3)}", *extra,
+            f'cells="{" ".join(str(int(x)) for x in S.ravel())}"',
             f"model={_quoted(model.label)}", f"generator={_quoted('yieldphonon ' + __version__)}",
             f"units={_quoted('lengths in d; k in 1/d with 2 pi; omega2 in kappa d^(alpha-1)/m')}"]
 
     def write(tmp):
         with open(tmp, "w", encoding="utf-8") as fh:
             fh.write(f"{n}\n{' '.join(info)}\n")
-            np.savetxt(fh, np.hstack([pos3, disp3]), fmt="H" + " %.17g" * 6)
+            if not basis:
+                np.savetxt(fh, np.hstack([pos3, disp3]), fmt="H" + " %.17g" * 6)
+                return
+            symbols = [_symbol(int(x)) for x in np.asarray(mode.species)]
+            masses = np.asarray(mode.masses, dtype=float)[site]
+            fh.writelines(sym + "".join(f" {x:.17g}" for x in (*p3, *u3_)) + f" {int(s_)} {m_:.17g}\n"
+                          for sym, p3, u3_, s_, m_ in zip(symbols, pos3, disp3, site, masses))
 
     return deliver(os.fspath(path), [("", write)], name)

@@ -48,8 +48,8 @@ def test_yield_gives_the_first_relaxed_criterion_or_the_periodic_crystal(capsys)
     (["yield", "--lattice", "hcp", "--h", "0.05", "--cells", "2,2,2"], "--cells"),
     (["crystal", "--lattice", "hcp", "--h", "0.05", "--orientation", "x=[2-1-11],y=[0001]"], "--orientation"),
     (["vdos", "--lattice", "hcp", "--h", "0.05", "--gamma", "0", "--method", "adaptive", "--omega", "1e-3"], "--method"),
-    (["dispersion", "mode", "--lattice", "hcp", "--h", "0.05", "--gamma", "0", "--cells", "2", "--k", "0.1,0,0"],
-     "--lattice"),
+    (["dispersion", "mode", "--lattice", "hcp", "--h", "0.05", "--gamma", "0", "--cells", "2", "--k", "0.1,0,0",
+      "--branch", "6"], "--branch"),  # hcp has n_sites d = 6 branches: 0..5
 ])
 def test_refusals_name_the_flag(capsys, argv, flag):
     code, out, err = _run(capsys, *argv)

@@ -182,8 +182,9 @@ def test_refusals():
         assert e.value.name == "dgamma"
     with pytest.raises(ParameterError):
         resolve_strain(m, dgamma=1e-4, reference="lattice", cells=[[2, 0, 0], [0, 2, 0], [0, 0, 2]])
-    with pytest.raises(ParameterError):
-        eigenmode(m, 2, [0.1, 0, 0], gamma=0.0)  # a basis has no Eigenmode field yet: refused
+    with pytest.raises(ParameterError) as e:
+        eigenmode(m, 2, [0.1, 0, 0], gamma=0.0, branch=6)  # n_sites d = 6 branches: 0..5
+    assert e.value.name == "branch"
 
 
 HCP = ("--lattice", "hcp", "--h", "0.05", "--orientation", BASAL)
@@ -196,7 +197,8 @@ HCP = ("--lattice", "hcp", "--h", "0.05", "--orientation", BASAL)
     (("dispersion", "map", *HCP, "--dgamma", "nan"), "--dgamma", "finite"),
     (("dispersion", "line", *HCP, "--dgamma", "0.5"), "--dgamma", "at most"),
     (("dispersion", "map", *HCP, "--gamma", "0", "--n", "100000"), "--n", ""),
-    (("dispersion", "mode", *HCP, "--gamma", "0", "--cells", "2", "--k", "0.1,0,0"), "--lattice", "basis"),
+    (("dispersion", "mode", *HCP, "--gamma", "0", "--cells", "2", "--k", "0.1,0,0", "--branch", "6"), "--branch",
+     "[0, 5]"),
     (("vdos", *HCP, "--dgamma", "0", "--N", "4"), "--dgamma", "adaptive"),
 ])
 def test_cli_refusals_are_one_line_exit_2(argv, flag, words):
