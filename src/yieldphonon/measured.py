@@ -14,7 +14,7 @@ QUOTED: dict[str, float] = {
     "reproduce": 60.0,               # the paper's sizes (the 4000 x 4000 VDOS; 67 s with the hcp scene, 46-55 s before)
     "report precision --quick": 60.0,  # 59.8 s with the N(< omega) rows (32.6 s before them)
     "report precision": 180.0,       # 120 s, the N(< omega) rows ~40 s, the 3D series rows 24 s
-    "suite": 35 * 60.0,              # python -m pytest, the README test command: 36:07 for 1823 tests on a clean clone (24 min for 1527)
+    "suite": 18 * 60.0,              # python -m pytest, the README test command, on both cores (pytest-xdist): 17:36 for 1851 tests on a clean clone (36:07 on one core)
     "numba load": 0.35,              # importing the compiled VDOS path (bench_vdos.py's fresh-interpreter rows)
 }
 """Wall seconds of each command, rounded up to a figure worth quoting ("about 25 s")."""
