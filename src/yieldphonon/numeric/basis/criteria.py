@@ -41,7 +41,7 @@ import numpy as np
 from yieldphonon.errors import ParameterError, check_int
 from yieldphonon.model.basis_model import BasisModel, check_basis_model
 from yieldphonon.numeric.basis.homogeneous import born_root, long_wave_root
-from yieldphonon.numeric.basis.track import PathTrack
+from yieldphonon.numeric.basis.track import path_track
 from yieldphonon.numeric.basis.zone_criteria import (
     KEEP_OUT,
     finite_k_root,
@@ -313,7 +313,7 @@ def _cached(model, M, N):
 
 def _basis_stability(model, M, N) -> BasisStability:
     t0 = time.perf_counter()
-    tr = PathTrack(model)
+    tr = path_track(model)
     ex = tr.optical
     if ex is not None:
         optical = OpticalCriterion(gamma=0.0 if ex.gamma_stable == 0 else float(ex.gamma),

@@ -51,7 +51,7 @@ import numpy as np
 from yieldphonon.errors import NoYieldError
 from yieldphonon.model.basis_model import BasisModel, check_basis_model
 from yieldphonon.numeric.basis.dynmat import relaxed_tensor
-from yieldphonon.numeric.basis.track import PathTrack
+from yieldphonon.numeric.basis.track import path_track
 from yieldphonon.numeric.longwave import _grad_hess
 from yieldphonon.outputs import Described, Variable
 
@@ -239,7 +239,7 @@ def basis_near_yield(model, stability=None) -> BasisNearYield:
 
 @lru_cache(maxsize=64)
 def _near(model, gc, u0) -> BasisNearYield:
-    tr = PathTrack(model)
+    tr = path_track(model)
     st = tr.state(gc)
     Mt = float(np.sum(model.masses))
     T = relaxed_tensor(st) / Mt

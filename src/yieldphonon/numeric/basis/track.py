@@ -14,6 +14,7 @@ is signed (the loading sense). Units d = m = kappa = 1.
 from __future__ import annotations
 
 import bisect
+from functools import lru_cache
 
 import numpy as np
 
@@ -30,7 +31,7 @@ from yieldphonon.numeric.basis.relax import (
 from yieldphonon.numeric.basis.state import BasisState, basis_arrays, basis_state
 from yieldphonon.numeric.geometry import _base_strains, geometry
 
-__all__ = ["PathTrack", "scan_grid"]
+__all__ = ["PathTrack", "path_track", "scan_grid"]
 
 N_LIN = 121
 """Linear scan points up to gamma_max (a step of 0.005 at the default gamma_max 0.6)."""
@@ -151,3 +152,10 @@ class PathTrack:
     def h_min(self, gamma) -> float:
         """The lowest eigenvalue of H_ss at the relaxed state (inf for a 1-site basis)."""
         return _lowest(self.state(gamma).reduced_hessian())[0]
+
+
+@lru_cache(maxsize=32)
+def path_track(model) -> PathTrack:
+    """The :class:`PathTrack` of ``model`` at the default scan, built once per model and shared by the criteria and
+    the near-yield analysis (the states it holds and caches depend on the model only)."""
+    return PathTrack(model)
