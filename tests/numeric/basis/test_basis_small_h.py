@@ -46,3 +46,17 @@ def test_relaxed_long_wave_strain_at_small_h_is_the_references_sign_change(ori, 
         assert r.first == "long-wave" and g / h == pytest.approx(2.2541, abs=2e-4)
     else:  # prismatic: far above the linear law, and Born goes first
         assert r.first == "born" and g > 100 * h
+
+
+@pytest.mark.parametrize("h", [1e-8, 1e-6, 1e-5])
+def test_a_path_cut_short_by_a_singular_shift_hessian_is_refused_not_read_as_stable(h):
+    """triangular-ab at these h: the small particle's contacts vanish in float64 (H_ss exactly singular) near
+    where the long waves would fail (1.63 h^(1/2) at h = 1e-12 and 1e-9). Nothing fails before the path ends,
+    which is not "stable up to gamma_max": a ConvergenceError naming the end (a map records it as an error),
+    never a raw LinAlgError (h = 1e-5 failed inside the Born root) or gamma_c = None."""
+    from yieldphonon.errors import ConvergenceError
+
+    with pytest.raises(ConvergenceError, match="singular in float64"):
+        basis_stability(BasisModel("triangular-ab", "hertz", h=h))
+    r = basis_stability(BasisModel("triangular-ab", "hertz", h=1e-9))  # here the long waves fail first, before it
+    assert r.first == "long-wave" and r.gamma_c == pytest.approx(1.632 * 1e-9**0.5, rel=1e-3)

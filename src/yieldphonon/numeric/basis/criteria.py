@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from yieldphonon.errors import ParameterError, check_int
+from yieldphonon.errors import ConvergenceError, ParameterError, check_int
 from yieldphonon.model.basis_model import BasisModel, check_basis_model
 from yieldphonon.numeric.basis.homogeneous import born_root, long_wave_root
 from yieldphonon.numeric.basis.track import path_track
@@ -286,6 +286,14 @@ def basis_stability(model, M=None, N=6) -> BasisStability:
     N : int or tuple of int
         Cells along each primitive vector of the periodic crystal.
 
+    Raises
+    ------
+    ConvergenceError
+        The relaxed path is cut short by numerics (H_ss exactly singular in float64, Newton failing, a shift
+        reaching the bond set's skin) before any criterion fails: the first instability is not determined
+        (triangular-ab Hertz at h = 1e-8 and 1e-6, where the small particle's contacts vanish in float64). A path
+        that reaches gamma_max, or ends at an optical instability, is an answer.
+
     Examples
     --------
     >>> m = BasisModel("hcp", "hertz", h=0.05, orientation="x=[2-1-10],y=[0001]")
@@ -360,6 +368,10 @@ def _basis_stability(model, M, N) -> BasisStability:
             dt = [x for x in dyn if x[0] <= dyn[0][0] * (1 + TIE_RTOL)]
             inst = min(dt, key=lambda x: x[1])[2]
             gc = rel[inst].gamma
+    if stable and first is None and tr.end is not None:  # cut short by numerics, not by an instability: no answer
+        raise ConvergenceError("gamma", f"no criterion fails on the relaxed path of {model.label} before it ends at "
+                                        f"|gamma| = {tr.reach:.12g} ({tr.end_note}), so its first instability is not "
+                                        "determined")
     return BasisStability(model=model, stable_at_rest=stable, reach=tr.reach, long_wave=lw, long_wave_unrelaxed=lu,
                           optical=optical, finite_k=fk, born=born, lattice=lat, first=first, gamma_first=gfirst,
                           simultaneous=ties if len(ties) > 1 else (), instability=inst, gamma_c=gc,

@@ -141,7 +141,7 @@ def relaxed_tensor(st: BasisState, symmetric=True) -> np.ndarray:
     Y = st.mixed_strain()[1:]  # (ns-1, d, d, d) [s, x, k, l]
     m = (ns - 1) * d
     Yf = Y.reshape(m, d, d)  # [(s x), k, l]
-    Z = np.linalg.solve(st.reduced_hessian(), Yf.reshape(m, d * d)).reshape(m, d, d)
+    Z = st.shift_solve(Yf.reshape(m, d * d)).reshape(m, d, d)
     C = np.einsum("aij,akl->jlik", Yf, Z)  # sum over (s x): Y[(sx), i, j] Hinv Y[(sx), k, l] -> [j, l, i, k]
     if symmetric:
         C = 0.5 * (C + np.swapaxes(C, 0, 1))

@@ -166,12 +166,7 @@ def tangent(st) -> np.ndarray:
     ns, d = st.n_sites, st.dim
     out = np.zeros((ns, d))
     if ns > 1:
-        try:
-            out[1:] = -np.linalg.solve(st.reduced_hessian(), st.mixed_gamma()[1:].reshape(-1)).reshape(ns - 1, d)
-        except np.linalg.LinAlgError:  # exactly singular in float64 (a vanishing contact stiffness at tiny h)
-            raise ConvergenceError("gamma", f"the Hessian of the internal shifts is singular in float64 at gamma = "
-                                            f"{st.gamma:.12g}: the relaxed path cannot be continued there (at very "
-                                            "small h use a larger overlap)") from None
+        out[1:] = -st.shift_solve(st.mixed_gamma()[1:].reshape(-1)).reshape(ns - 1, d)
     return out
 
 

@@ -165,6 +165,24 @@ class BasisState:
         m = (self.n_sites - 1) * self.dim
         return self.hessian()[1:, :, 1:, :].reshape(m, m)
 
+    def shift_solve(self, rhs) -> np.ndarray:
+        """H_ss^{-1} rhs over sites 1..n_sites-1 (rhs of shape ((n_sites - 1) d, ...)).
+
+        Raises
+        ------
+        ConvergenceError
+            H_ss is exactly singular in float64 (a contact stiffness vanishing at tiny h, or a particle without
+            contacts: a rattler): the relaxed state, and every relaxed quantity, is not determined there.
+        """
+        from yieldphonon.errors import ConvergenceError
+
+        try:
+            return np.linalg.solve(self.reduced_hessian(), rhs)
+        except np.linalg.LinAlgError:
+            raise ConvergenceError("gamma", f"the Hessian of the internal shifts is singular in float64 at gamma = "
+                                            f"{self.gamma:.12g}: the relaxed path cannot be continued there (at very "
+                                            "small h use a larger overlap)") from None
+
     def mixed_gamma(self) -> np.ndarray:
         """H_s,gamma = d2E/ds_j dgamma at fixed s, shape (n_sites, d)."""
         dR = self.arrays.ba.a * self.arrays.ba.Ge  # dR/dgamma at fixed s
