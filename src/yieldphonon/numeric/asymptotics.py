@@ -36,7 +36,7 @@ from yieldphonon.numeric.geometry import bond_arrays
 from yieldphonon.numeric.longwave import _grad_hess
 from yieldphonon.outputs import Described, Variable
 
-__all__ = ["NearYield", "near_yield"]
+__all__ = ["NearYield", "near_yield", "near_yield_variables"]
 
 
 @dataclass(frozen=True)
@@ -98,20 +98,28 @@ class NearYield(Described):
 
     def variables(self) -> dict:
         """A, B, d_gamma Omega_2, the VDOS law as numbers; u_c along ``dim``; the curvatures along ``tangent``."""
-        return {"gamma_c": Variable(self.gamma_c, (), "1", "continuum yield strain (signed)"),
-                "u_c": Variable(self.u_c, ("dim",), "1", "soft direction (lab frame)"),
-                "A": Variable(self.A, (), "Omega2", "A: omega_-^2 ~ A Delta_gamma k^2 + B k^4 along u_c"),
-                "B": Variable(self.B, (), "Omega4", "B: omega_-^2 ~ A Delta_gamma k^2 + B k^4 along u_c"),
-                "dgamma_Omega2": Variable(self.dgamma_Omega2, (), "Omega2", "d_gamma Omega_2 at (u_c, gamma_c)"),
-                "curvatures": Variable(self.curvatures, ("tangent",), "Omega2",
-                                       "principal curvatures of Omega_2 on the unit sphere at u_c"),
-                "vdos_C": Variable(self.vdos_C, (), "1", "C of D(omega) ~ C omega^p at gamma_c (reduced units)"),
-                "vdos_exponent": Variable(self.vdos_exponent, (), "1", "p of D(omega) ~ C omega^p")}
+        return near_yield_variables(self, "continuum yield strain (signed)")
 
     def text(self) -> str:
         """One line: A, B, the curvatures and the VDOS law."""
         return (f"near yield: A = {self.A:.6g}, B = {self.B:.6g}, curvatures {np.round(self.curvatures, 6).tolist()}; "
                 f"D(omega) ~ {self.vdos_C:.6g} omega^{self.vdos_exponent:g} (Debye: omega^{self.model.dim - 1})")
+
+
+def near_yield_variables(r, gamma_name, crystal=None, vdos_note="reduced units") -> dict:
+    """The near-yield numbers of ``r`` (a :class:`NearYield` or a crystal with a basis' ``BasisNearYield``) as
+    output variables: gamma_c (long name ``gamma_name``), u_c along ``dim``, A, B, d_gamma Omega_2, the curvatures
+    along ``tangent`` and the VDOS law; ``crystal`` (e.g. "relaxed crystal") is added to the long names of A and B."""
+    law = "omega_-^2 ~ A Delta_gamma k^2 + B k^4 along u_c" + (f" ({crystal})" if crystal else "")
+    return {"gamma_c": Variable(r.gamma_c, (), "1", gamma_name),
+            "u_c": Variable(r.u_c, ("dim",), "1", "soft direction (lab frame)"),
+            "A": Variable(r.A, (), "Omega2", f"A: {law}"),
+            "B": Variable(r.B, (), "Omega4", f"B: {law}"),
+            "dgamma_Omega2": Variable(r.dgamma_Omega2, (), "Omega2", "d_gamma Omega_2 at (u_c, gamma_c)"),
+            "curvatures": Variable(r.curvatures, ("tangent",), "Omega2",
+                                   "principal curvatures of Omega_2 on the unit sphere at u_c"),
+            "vdos_C": Variable(r.vdos_C, (), "1", f"C of D(omega) ~ C omega^p at gamma_c ({vdos_note})"),
+            "vdos_exponent": Variable(r.vdos_exponent, (), "1", "p of D(omega) ~ C omega^p")}
 
 
 @logged

@@ -12,6 +12,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 __all__ = ["Criterion", "LongWaveCriterion", "FiniteKCriterion", "BornCriterion"]
 
 
@@ -21,6 +23,16 @@ def _floats(v) -> tuple[float, ...] | None:
 
 def _list(v):
     return None if v is None else list(v)
+
+
+def nan_float(x) -> float:
+    """A criterion's number for an output variable: NaN where it is None (the criterion holds on the path)."""
+    return math.nan if x is None else float(x)
+
+
+def nan_vector(v, dim) -> np.ndarray:
+    """A criterion's vector (dim,) for an output variable: NaN where it is None."""
+    return np.full(dim, math.nan) if v is None else np.asarray(v, dtype=float)
 
 
 def tensor(e) -> tuple[tuple[float, ...], ...]:

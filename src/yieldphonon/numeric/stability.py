@@ -24,7 +24,6 @@ rest is reported with its mode and no strains along the path are searched.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -34,7 +33,8 @@ import numpy as np
 from yieldphonon._timing import logged
 from yieldphonon.model.model import Model, check_model
 from yieldphonon.errors import NoYieldError
-from yieldphonon.numeric.criteria import BornCriterion, Criterion, FiniteKCriterion, LongWaveCriterion, tensor
+from yieldphonon.numeric.criteria import (BornCriterion, Criterion, FiniteKCriterion, LongWaveCriterion, nan_float,
+                                          nan_vector, tensor)
 from yieldphonon.numeric.elastic import born_min_eigenvalue
 from yieldphonon.numeric.finite_k import KEEP_OUT, finite_k_curve, finite_k_yield
 from yieldphonon.numeric.geometry import scan_strains
@@ -134,12 +134,10 @@ class StabilityReport(Described):
     def variables(self) -> dict:
         """Each criterion's signed strain (NaN: it holds on the path), gamma_c, u_c and k_soft (NaN where none)."""
         d = self.model.dim
-
-        def num(x) -> float:
-            return math.nan if x is None else float(x)
+        num = nan_float
 
         def vec(v) -> np.ndarray:
-            return np.full(d, math.nan) if v is None else np.asarray(v, dtype=float)
+            return nan_vector(v, d)
 
         lw = self.long_wave
         return {"gamma_c": Variable(num(self.gamma_c), (), "1", "yield strain: the first dynamical instability"),

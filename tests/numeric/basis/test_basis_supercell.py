@@ -17,20 +17,7 @@ from reference import basis_supercell as ref
 from yieldphonon.model.basis_model import BasisModel
 from yieldphonon.numeric.basis import dynamical_matrix, relaxed_path, relaxed_state
 
-S3 = math.sqrt(3)
-HCP_CELL = np.array([[1.0, 0.0, 0.0], [-0.5, S3 / 2, 0.0], [0.0, 0.0, math.sqrt(8 / 3)]])
-HCP_SITES = [(0, 0, 0), (1 / 3, 2 / 3, 1 / 2)]
-
-
-def hex_frame(x4, y4):
-    """Q (rows: lab axes in crystal coordinates) from two Miller-Bravais directions [uvtw], written out here."""
-    def vec(uvtw):
-        u, v, t, w = uvtw
-        return (u - t) * HCP_CELL[0] + (v - t) * HCP_CELL[1] + w * HCP_CELL[2]
-
-    x, y = vec(x4), vec(y4)
-    x, y = x / np.linalg.norm(x), y / np.linalg.norm(y)
-    return np.array([x, y, np.cross(x, y)])
+from reference.basis_lattice_sum import HCP_CELL, HCP_SITES, S3, hex_frame  # the explicit hcp cell, written out there
 
 
 CASES = [  # (orientation text, the same two directions as integer tuples)

@@ -52,6 +52,8 @@ from yieldphonon.numeric.criteria import (
     Criterion,
     FiniteKCriterion,
     LongWaveCriterion,
+    nan_float,
+    nan_vector,
     tensor,
 )
 from yieldphonon.numeric.stability import TIE_RTOL
@@ -202,12 +204,10 @@ class BasisStability(Described):
     def variables(self) -> dict:
         """Each criterion's signed strain (NaN: it holds on the path), u_c (relaxed and affine), k_soft."""
         d = self.model.dim
-
-        def num(x) -> float:
-            return math.nan if x is None else float(x)
+        num = nan_float
 
         def vec(v) -> np.ndarray:
-            return np.full(d, math.nan) if v is None else np.asarray(v, dtype=float)
+            return nan_vector(v, d)
 
         return {
             "gamma_first": Variable(num(self.gamma_first), (), "1", "strain where the first relaxed criterion fails"),

@@ -52,8 +52,9 @@ from yieldphonon.errors import NoYieldError
 from yieldphonon.model.basis_model import BasisModel, check_basis_model
 from yieldphonon.numeric.basis.dynmat import relaxed_tensor
 from yieldphonon.numeric.basis.track import path_track
+from yieldphonon.numeric.asymptotics import near_yield_variables
 from yieldphonon.numeric.longwave import _grad_hess
-from yieldphonon.outputs import Described, Variable
+from yieldphonon.outputs import Described
 
 __all__ = ["BasisNearYield", "basis_near_yield", "omega4_relaxed", "taylor_blocks"]
 
@@ -190,16 +191,10 @@ class BasisNearYield(Described):
                 "vdos_prefactor": self.vdos_C, "vdos_exponent": self.vdos_exponent, "odd_term": self.odd_term}
 
     def variables(self) -> dict:
-        """A, B, d_gamma Omega_2 and the VDOS law as numbers; u_c along ``dim``; the curvatures along ``tangent``."""
-        return {"gamma_c": Variable(self.gamma_c, (), "1", "relaxed long-wave yield strain (signed)"),
-                "u_c": Variable(self.u_c, ("dim",), "1", "soft direction (lab frame)"),
-                "A": Variable(self.A, (), "Omega2", "A: omega_-^2 ~ A Delta_gamma k^2 + B k^4 along u_c (relaxed)"),
-                "B": Variable(self.B, (), "Omega4", "B = Omega_4(u_c) of the relaxed crystal (optical coupling in)"),
-                "dgamma_Omega2": Variable(self.dgamma_Omega2, (), "Omega2", "d_gamma Omega_2 at (u_c, gamma_c)"),
-                "curvatures": Variable(self.curvatures, ("tangent",), "Omega2",
-                                       "principal curvatures of Omega_2 on the unit sphere at u_c"),
-                "vdos_C": Variable(self.vdos_C, (), "1", "C of D(omega) ~ C omega^p at gamma_c (all branches)"),
-                "vdos_exponent": Variable(self.vdos_exponent, (), "1", "p of D(omega) ~ C omega^p")}
+        """A, B, d_gamma Omega_2 and the VDOS law as numbers; u_c along ``dim``; the curvatures along ``tangent``
+        (B = Omega_4 with the optical coupling; D normalised over all branches)."""
+        return near_yield_variables(self, "relaxed long-wave yield strain (signed)", "relaxed crystal, B with the "
+                                    "optical coupling", "all branches")
 
     def text(self) -> str:
         return (f"near the relaxed long-wave yield point of {self.model.label} (gamma_c = {self.gamma_c:.12g}): "
