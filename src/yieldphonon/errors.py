@@ -135,6 +135,8 @@ def check_h(value, name="h"):
 
 def check_positive(name, value):
     """Check ``value > 0`` elementwise (and finiteness)."""
+    if type(value) is float and value > 0 and math.isfinite(value):  # the common case, without NumPy
+        return value
     check_finite(name, value)
     if not np.all(np.asarray(value, dtype=float) > 0):
         raise ParameterError(name, f"must be > 0, got {value!r}")

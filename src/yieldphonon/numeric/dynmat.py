@@ -129,8 +129,13 @@ def lam4(st: State, u) -> np.ndarray:
     return np.einsum("...b,bik->...ik", mu**4, st.K) / 12
 
 
-def _dgamma_blocks(st: State):
-    """dR/dgamma (nb, d) and dK/dgamma (nb, d, d) from phi'''(r) (analytic, float64)."""
+def _dgamma_parts(st: State):
+    """The strain derivatives of the bond geometry and of K's two coefficients (analytic, from phi'''(r)).
+
+    Returns (dR, nu, dnu, a, da, t, dt): dR/dgamma (nb, d), nu = R/r and dnu/dgamma (nb, d), and
+    a = phi'' - phi'/r, t = phi'/r with their derivatives (nb,), so that K = a nu nu^T + t 1 and
+    dK/dgamma = da nu nu^T + a (dnu nu^T + nu dnu^T) + dt 1.
+    """
     ba = st.ba
     R, r = st.R, st.r
     dR = ba.a * ba.Ge
@@ -142,9 +147,15 @@ def _dgamma_blocks(st: State):
     dt = (ddphi * dr) / r - dphi * dr / r**2
     a = ddphi - t
     da = dddphi * dr - dt
+    return dR, nu, dnu, a, da, t, dt
+
+
+def _dgamma_blocks(st: State):
+    """dR/dgamma (nb, d) and dK/dgamma (nb, d, d) (:func:`_dgamma_parts`)."""
+    dR, nu, dnu, a, da, _, dt = _dgamma_parts(st)
     nn = nu[:, :, None] * nu[:, None, :]
     dnn = dnu[:, :, None] * nu[:, None, :] + nu[:, :, None] * dnu[:, None, :]
-    dK = da[:, None, None] * nn + a[:, None, None] * dnn + dt[:, None, None] * np.eye(R.shape[1])
+    dK = da[:, None, None] * nn + a[:, None, None] * dnn + dt[:, None, None] * np.eye(st.R.shape[1])
     return dR, dK
 
 
@@ -174,11 +185,16 @@ def dgamma_omega2(st: State, u, v=None) -> np.ndarray:
     """d Omega_2 / d gamma at fixed unit u (Hellmann-Feynman: v.(dLambda_2/dgamma) v), shape (...).
 
     ``v`` (..., d): the soft eigenvector of Lambda_2(u), if the caller has it (else it is computed).
+    The contraction of :func:`lam2_tensor_dgamma` with u u v v, bond by bond (:func:`_dgamma_parts`): with
+    mu = R.u, sum_R 2 mu (dR.u) (a (nu.v)^2 + t) + mu^2 (da (nu.v)^2 + 2 a (nu.v)(dnu.v) + dt), |v| = 1.
     """
     u = np.asarray(u, dtype=float)
     if v is None:
-        w, V = eigh(lam2(st.T, u))
+        _, V = eigh(lam2(st.T, u))
         v = V[..., :, 0]
-    return np.einsum("...i,...ij,...j->...", v, lam2_dgamma(st, u), v)
-
-
+    v = np.asarray(v, dtype=float)
+    dR, nu, dnu, a, da, t, dt = _dgamma_parts(st)
+    mu, dmu = u @ st.R.T, u @ dR.T  # (..., nb)
+    nv, dnv = v @ nu.T, v @ dnu.T
+    terms = 2 * mu * dmu * (a * nv * nv + t) + mu * mu * (da * nv * nv + 2 * a * nv * dnv + dt)
+    return terms.sum(axis=-1)

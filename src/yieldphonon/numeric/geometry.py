@@ -151,12 +151,21 @@ def geometry(ba: BondArrays, gamma) -> tuple[np.ndarray, np.ndarray, np.ndarray,
     return R, r, xi, w
 
 
+_EYE = {d: np.eye(d) for d in (1, 2, 3)}
+"""The identity blocks of :func:`blocks_from` (float64, read-only)."""
+for _e in _EYE.values():
+    _e.flags.writeable = False
+
+
 def blocks_from(R, r, dphi, ddphi) -> np.ndarray:
     """K = (phi'' - phi'/r) nu nu^T + (phi'/r) 1 (eqmain:Kpq for any central potential), shape (..., nb, d, d)."""
     nu = R / r[..., None]
     t = dphi / r
     d = R.shape[-1]
-    eye = np.eye(d, dtype=R.dtype) if R.dtype != object else np.array(np.eye(d), dtype=object)
+    if R.dtype == np.float64:
+        eye = _EYE[d]
+    else:
+        eye = np.eye(d, dtype=R.dtype) if R.dtype != object else np.array(np.eye(d), dtype=object)
     return (ddphi - t)[..., None, None] * nu[..., :, None] * nu[..., None, :] + t[..., None, None] * eye
 
 
@@ -210,21 +219,20 @@ def _crossings_float(ba, sense, gamma_max) -> tuple:
 
 
 def _crossings(ba, sense, gamma_max) -> list[tuple[Any, int, bool]]:
+    c = (ba.deficit - ba.a * ba.nm1) / (ba.a * ba.norm)  # every bond at once (float64 or mpmath objects)
+    W = c * (2 + c)
+    lin, quad = sense * ba.lin, ba.quad
+    disc = lin * lin + 4 * quad * W
+    real = np.asarray(disc >= 0, dtype=bool) & ~(np.asarray(quad == 0, dtype=bool) & np.asarray(lin == 0, dtype=bool))
+    root = _sqrt(np.where(real, disc, 0))
     out = []
-    for b in range(len(ba.lin)):
-        an = ba.a * ba.norm[b]
-        c = (ba.deficit - ba.a * ba.nm1[b]) / an
-        W = c * (2 + c)
-        lin, quad = sense * ba.lin[b], ba.quad[b]
-        disc = lin * lin + 4 * quad * W
-        if not disc >= 0 or (quad == 0 and lin == 0):
-            continue
-        root = _sqrt(np.array([disc], dtype=object if ba.precise else float))[0]
-        q = -(lin + (root if lin >= 0 else -root)) / 2
-        roots = ([q / quad] if quad != 0 else []) + ([-W / q] if q != 0 else [])
+    for b in np.nonzero(real)[0].tolist():
+        lin_b, quad_b, W_b = lin[b], quad[b], W[b]
+        q = -(lin_b + (root[b] if lin_b >= 0 else -root[b])) / 2
+        roots = ([q / quad_b] if quad_b != 0 else []) + ([-W_b / q] if q != 0 else [])
         for x in {float(x): x for x in roots}.values():
             if x > 0 and (gamma_max is None or x <= gamma_max):
-                out.append((x, b, bool(lin + 2 * quad * x > 0)))  # d(1 + w)/d|gamma| > 0: stretched through r_c
+                out.append((x, b, bool(lin_b + 2 * quad_b * x > 0)))  # d(1 + w)/d|gamma| > 0: stretched through r_c
     return sorted(out, key=lambda c: (float(c[0]), c[1]))
 
 

@@ -117,6 +117,9 @@ INTERP_NODES = 8
 """2D: strains sampled inside the final bracket (Chebyshev points, one exact batch, with both ends) before the
 root is interpolated; :data:`INTERP_NODES_LOOSE` for rtol > 1e-10 (their interpolant is within ~1e-12 there)."""
 INTERP_NODES_LOOSE = 6
+_CHEBYSHEV = {n: np.concatenate([[0.0], 0.5 * (1 - np.cos(np.pi * (2 * np.arange(n) + 1) / (2 * n))), [1.0]])
+              for n in (INTERP_NODES, INTERP_NODES_LOOSE)}
+"""The sample positions in [0, 1] of the bracket: its ends and the n Chebyshev points between them."""
 
 
 def _same_valley(p, q) -> bool:
@@ -129,7 +132,13 @@ def _barycentric(x):
     at x_i (barycentric form, x scaled to [0, 1]; p' = sum_i w_i (p - f_i) / (y - x_i)^2 / sum_i w_i / (y - x_i))."""
     x0, sc = x[0], x[-1] - x[0]
     t = [(xi - x0) / sc for xi in x]
-    w = [1.0 / math.prod(ti - tj for j, tj in enumerate(t) if j != i) for i, ti in enumerate(t)]
+    w = []
+    for i, ti in enumerate(t):
+        q = 1.0
+        for j, tj in enumerate(t):
+            if j != i:
+                q *= ti - tj
+        w.append(1.0 / q)
 
     def poly(f, y) -> tuple[float, float]:
         y = (y - x0) / sc
@@ -199,14 +208,13 @@ def sampled_root(E, lo, hi, rtol):
     within :func:`~yieldphonon.numeric.ellipticity.residual_tol`; else it narrows the bracket, and one Newton
     step from it is tried the same way (None: the caller's joint Newton takes the narrowed bracket).
     """
-    n = INTERP_NODES if rtol <= 1e-10 else INTERP_NODES_LOOSE
-    t = np.concatenate([[0.0], 0.5 * (1 - np.cos(np.pi * (2 * np.arange(n) + 1) / (2 * n))), [1.0]])
+    t = _CHEBYSHEV[INTERP_NODES if rtol <= 1e-10 else INTERP_NODES_LOOSE]
     nodes = lo.gamma + t * (hi.gamma - lo.gamma)
     nodes[0], nodes[-1] = lo.gamma, hi.gamma
     d = E.dim
     T, xi = E.tensors(nodes, gaps=True)
     vals, dirs = E.screen_tensors(T.reshape(len(nodes), d * d, d * d))
-    pts = [Point(float(g), float(v), u=u) for g, v, u in zip(nodes, vals, dirs)]
+    pts = [Point(g, v, u=u) for g, v, u in zip(nodes.tolist(), vals.tolist(), dirs)]
     for i, end in ((0, lo), (-1, hi)):  # an end known exactly stays (a crossing's one-sided state, from E.at)
         if end.exact:
             pts[i] = end

@@ -157,16 +157,14 @@ def error_bound(ba, st, sd, dE) -> float:
     dxi_dg = -ba.a * ba.norm * (ba.lin + 2 * ba.quad * g) / (2 * s_)
     dxi = gap_error(ba, g)
     _, dphi, ddphi, dddphi = st.pair
-    nu = R / r[:, None]
-    a_r = dddphi - ddphi / r + dphi / r**2  # dK/dr at fixed direction, projected on the soft polarisation
-    t_r = ddphi / r - dphi / r**2
-    dE_dxi = -((R @ u) ** 2) * (a_r * (nu @ v) ** 2 + t_r)
+    nu_v = (R @ v) / r
+    t_r = (ddphi - dphi / r) / r
+    a_r = dddphi - t_r  # dK/dr at fixed direction, projected on the soft polarisation
     mu2 = (R @ u) ** 2
     err_E = KERNEL_ULPS * EPS * lam_max + (len(r) + 4) * EPS * float(np.sum(mu2 * np.abs(st.K).max(axis=(1, 2))))
-    with np.errstate(invalid="ignore"):
-        err_E += float(np.nansum(np.abs(dE_dxi) * dxi))
     unresolved = (np.abs(st.xi) <= 16 * dxi) & (np.abs(dxi_dg) > 16 * EPS * ba.a * ba.norm)
     with np.errstate(divide="ignore", invalid="ignore"):
+        err_E += float(np.nansum(mu2 * np.abs(a_r * nu_v**2 + t_r) * dxi))  # |dE/d xi_b| delta xi_b
         pinned = float(np.sum(np.where(unresolved, dxi / np.abs(dxi_dg), 0.0)))
     dg = err_E / max(abs(dE), 1e-300) + pinned + 4 * EPS * abs(g)
     return dg / abs(g) if g != 0 else math.inf
