@@ -26,8 +26,8 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["BondArrays", "bond_arrays", "bond_arrays_mp", "geometry", "bond_blocks", "gap_error", "cutoff_crossings",
-           "scan_strains", "sorted_set"]
+__all__ = ["BondArrays", "bond_arrays", "bond_arrays_mp", "geometry", "bond_blocks", "gap_error", "gap_error_and_slope",
+           "cutoff_crossings", "scan_strains", "sorted_set"]
 
 EPS = np.finfo(float).eps
 
@@ -183,12 +183,17 @@ def gap_error(ba: BondArrays, gamma, dgamma_abs=0.0) -> np.ndarray:
     with ``dgamma_abs``, the effect of an absolute error in gamma itself
     (|d xi / d gamma| dgamma_abs, d xi/d gamma = -a |e| (lin + 2 quad gamma) / (2 s)).
     """
+    return gap_error_and_slope(ba, gamma, dgamma_abs)[0]
+
+
+def gap_error_and_slope(ba: BondArrays, gamma, dgamma_abs=0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(:func:`gap_error`, d xi / d gamma), each shape (..., nb)."""
     g = np.asarray(gamma, dtype=float)[..., None]
     w = g * (ba.lin + g * ba.quad)
     s = np.sqrt(1 + w)
     terms = abs(ba.deficit) + ba.a * np.abs(ba.nm1) + ba.a * ba.norm * np.abs(w) / (1 + s)
-    dxi = ba.a * ba.norm * np.abs(ba.lin + 2 * ba.quad * g) / (2 * s)
-    return 8 * EPS * terms + dxi * np.asarray(dgamma_abs, dtype=float)[..., None]
+    slope = -ba.a * ba.norm * (ba.lin + 2 * ba.quad * g) / (2 * s)
+    return 8 * EPS * terms + np.abs(slope) * np.asarray(dgamma_abs, dtype=float)[..., None], slope
 
 
 def cutoff_crossings(ba: BondArrays, sense=1, gamma_max=None) -> list[tuple[Any, int, bool]]:  # |gamma|: float or mpf

@@ -41,6 +41,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from yieldphonon.numeric.circle import argmin_rows
 from yieldphonon.numeric.eigen import eigvalsh, screen_min
 
 __all__ = ["SoftDirection", "sphere_grid", "tangent_basis", "tangent_bases", "soft_direction", "min_over_sphere",
@@ -446,11 +447,8 @@ def _det_trig(X, Y=None):
 def circle_minima(T) -> tuple[np.ndarray, np.ndarray]:
     """The global minimum over directions of det Lambda_2 in 2D, for a stack of tensors, without a grid.
 
-    The stationary points of det(phi) = d0 + Re(q1 z + q2 z^2), z = e^{i phi}, q1 = d1 - i d2, q2 = d3 - i d4
-    (d0 + d1 cos phi + d2 sin phi + d3 cos 2phi + d4 sin 2phi) are the unit-modulus roots of
-    c4 z^4 + c3 z^3 + c1 z + c0 with (c4, c3, c1, c0) = (2i q2, i q1, -i conj(q1), -2i conj(q2));
-    det is evaluated at the angle of every root (complex roots give upper bounds, the real ones the
-    stationary values) and at phi = 0 (a flat det), and the lowest is kept.
+    det(phi) = d0 + d1 cos phi + d2 sin phi + d3 cos 2phi + d4 sin 2phi (phi = 2 theta, :func:`_det_trig`); its
+    global minimiser is that of a trust-region subproblem on the circle (:func:`~yieldphonon.numeric.circle.argmin`).
 
     Parameters
     ----------
@@ -464,35 +462,9 @@ def circle_minima(T) -> tuple[np.ndarray, np.ndarray]:
         Lambda_2 there.
     """
     X = circle_coefficients(T)
-    dc = _det_trig(X)
-    n = len(dc)
-    q1 = dc[:, 1] - 1j * dc[:, 2]  # det = d0 + Re(q1 z + q2 z^2) at z = e^{i phi}
-    q2 = dc[:, 3] - 1j * dc[:, 4]
-    lead = 2 * np.abs(q2)
-    quartic = lead > 1e-14 * np.maximum(lead, np.abs(q1))
-    allq = bool(quartic.all())
-    Z = np.ones((n, 5 if allq else 7), dtype=complex)  # column 0: phi = 0 (a flat det)
-    if allq or quartic.any():  # the monic quartic z^4 + (c3 z^3 + c1 z + c0) / c4, by its companion matrix
-        a1, a2 = (q1, q2) if allq else (q1[quartic], q2[quartic])
-        c4, c3, c1, c0 = 2j * a2, 1j * a1, -1j * np.conj(a1), -2j * np.conj(a2)
-        comp = np.zeros((len(c4), 4, 4), dtype=complex)
-        comp[:, 0, 0], comp[:, 0, 2], comp[:, 0, 3] = -c3 / c4, -c1 / c4, -c0 / c4
-        comp[:, 1, 0] = comp[:, 2, 1] = comp[:, 3, 2] = 1.0
-        z = np.linalg.eigvals(comp)  # none is 0: their product has modulus |c0 / c4| = 1
-        if allq:
-            Z[:, 1:] = z / np.abs(z)  # the angles of the roots (complex roots give upper bounds, the real ones the values)
-        else:
-            Z[quartic, 1:5] = z / np.abs(z)
-    if not allq:  # det has no cos 2phi, sin 2phi: its extrema are at atan2(d2, d1) + pi
-        w = -np.conj(q1[~quartic])
-        with np.errstate(invalid="ignore", divide="ignore"):
-            w = np.where(w != 0, w / np.abs(w), 1.0)
-        Z[~quartic, 5], Z[~quartic, 6] = w, -w
-    vals = dc[:, :1] + (q1[:, None] * Z + q2[:, None] * Z * Z).real
-    z = Z[np.arange(n), np.argmin(vals, axis=1)]
-    c, s_ = z.real, z.imag
+    c, s_ = argmin_rows(_det_trig(X))
     L = X[:, 0] + X[:, 1] * c[:, None, None] + X[:, 2] * s_[:, None, None]
-    return np.mod(np.angle(z), 2 * np.pi), L
+    return np.mod(np.arctan2(s_, c), 2 * np.pi), L
 
 
 def circle_min_lambda(T) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -76,41 +76,72 @@ def sign_bounds(Ts) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.
     return positive, negative, lower, marker, u
 
 
-def scan_2d(E, model, grid, Ts, Tf, vals, dirs):
+def _first_part(E, grid) -> int:
+    """How many scan strains lie up to the first contact opening (its near points and the one just past it).
+
+    A 2D contact crystal softens as a rule before its first contact opens: the strains past it are tensored
+    only if the scan finds no instability before it (the decisions are the same either way)."""
+    opening = [c[0] for c in E.crossings if c[2]]
+    if not opening:
+        return len(grid)
+    k = int(np.searchsorted(np.abs(grid), opening[0] * (1 + 1e-12), side="right"))
+    return k if k < len(grid) - 8 else len(grid)
+
+
+def scan_2d(E, model, grid):
     """The 2D strain scan of :func:`~yieldphonon.numeric.yielding._scan`: (grid, (vals, dirs, exact), i).
 
-    E's sign for certain at every scan strain from :func:`sign_bounds`. The strain before the first
-    certain-negative one is the bracket's lower end unless an uncertain strain precedes it: those (and the
-    rest state, unless certified with a margin) are screened exactly, in batches growing from 5. ``exact``
-    marks the strains whose ``vals`` are E itself; the others carry E's sign only, and the root solve
-    evaluates them again (:func:`sampled_root`).
+    E's sign for certain at every scan strain from :func:`sign_bounds`, in ascending order (in two parts:
+    :func:`_first_part`). The strain before the first certain-negative one is the bracket's lower end unless
+    an uncertain strain precedes it: those (and the rest state, unless certified with a margin) are screened
+    exactly, in batches growing from 5. ``exact`` marks the strains whose ``vals`` are E itself; the others
+    carry E's sign only, and the root solve evaluates them again (:func:`sampled_root`).
     """
-    certified, negative, lower, marker, dirs[:] = sign_bounds(Ts)
-    vals[certified] = lower[certified]
-    vals[negative] = marker[negative]
-    exact = np.zeros(len(grid), dtype=bool)
-    if negative[0]:
-        raise unstable_at_rest(model)
-    neg = np.nonzero(negative)[0]
-    first_neg = int(neg[0]) if neg.size else len(grid)
-    todo = np.nonzero(~certified[:first_neg] & ~negative[:first_neg])[0]
-    if not (certified[0] and vals[0] > 1e-12 * E.scale0):
-        todo = sorted_set([0], todo).astype(int)
-    j0, size = 0, 5
-    while j0 < len(todo):  # exact, in batches growing from 5
-        idx = todo[j0:j0 + size]
-        vals[idx], dirs[idx] = E.screen_tensors(Tf[idx])
-        exact[idx] = True
-        if idx[0] == 0 and not vals[0] > 1e-12 * E.scale0:
-            raise unstable_at_rest(model)
-        hit = np.nonzero(vals[idx] <= 0)[0]
-        if hit.size:
-            return grid, (vals, dirs, exact), int(idx[hit[0]])
-        j0, size = j0 + size, 2 * size
-    if first_neg < len(grid):
-        return grid, (vals, dirs, exact), first_neg
+    n = len(grid)
+    vals = np.full(n, np.nan)
+    dirs = np.zeros((n, 2))
+    exact = np.zeros(n, dtype=bool)
+    split = _first_part(E, grid)
+    for j, k in ((0, split), (split, n)):
+        if j == k:
+            continue
+        Ts = E.tensors(grid[j:k])
+        if j == 0:
+            E.set_rest(Ts[0])  # grid[0] = 0
+        i = _scan_part(E, model, Ts, j, vals, dirs, exact)
+        if i is not None:
+            return grid, (vals, dirs, exact), i
     raise NoYieldError("gamma", f"no long-wave softening of {model.label} for |gamma| <= {model.gamma_max:g} "
                                 f"(min over directions of lambda_min(Lambda_2) stays > 0)")
+
+
+def _scan_part(E, model, Ts, j, vals, dirs, exact):
+    """:func:`scan_2d` on the strains j, j + 1, ... of the tensors ``Ts``: the index of the first E <= 0, or None."""
+    n = len(Ts)
+    V, D, X = vals[j:j + n], dirs[j:j + n], exact[j:j + n]  # views: filled in place
+    certified, negative, lower, marker, D[:] = sign_bounds(Ts)
+    V[certified] = lower[certified]
+    V[negative] = marker[negative]
+    if j == 0 and negative[0]:
+        raise unstable_at_rest(model)
+    neg = np.nonzero(negative)[0]
+    first_neg = int(neg[0]) if neg.size else n
+    todo = np.nonzero(~certified[:first_neg] & ~negative[:first_neg])[0]
+    if j == 0 and not (certified[0] and V[0] > 1e-12 * E.scale0):
+        todo = sorted_set([0], todo).astype(int)
+    Tf = Ts.reshape(n, 4, 4)
+    i0, size = 0, 5
+    while i0 < len(todo):  # exact, in batches growing from 5
+        idx = todo[i0:i0 + size]
+        V[idx], D[idx] = E.screen_tensors(Tf[idx])
+        X[idx] = True
+        if j == 0 and idx[0] == 0 and not V[0] > 1e-12 * E.scale0:
+            raise unstable_at_rest(model)
+        hit = np.nonzero(V[idx] <= 0)[0]
+        if hit.size:
+            return j + int(idx[hit[0]])
+        i0, size = i0 + size, 2 * size
+    return j + first_neg if first_neg < n else None
 
 
 INTERP_NODES = 8
@@ -186,7 +217,7 @@ def _polynomial_root(pts, a, b, x=None) -> float:
     polynomial gamma(x) through the same samples.
     """
     gs = [q.gamma for q in pts]
-    x = gs if x is None else list(x)
+    x = gs if x is None else np.asarray(x, dtype=float).tolist()
     poly = _barycentric(x)
     f = [q.value for q in pts]
     ia, ib = pts.index(a), pts.index(b)

@@ -51,7 +51,8 @@ from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, c
 from yieldphonon.numeric.eigen import KERNEL_ULPS
 from yieldphonon.numeric.ellipticity import (Ellipticity, Point, UnstableAtRest, ellipticity, residual_tol,
                                              rest_direction, unstable_at_rest)
-from yieldphonon.numeric.geometry import EPS, cutoff_crossings, gap_error, scan_strains, simultaneous_crossings
+from yieldphonon.numeric.geometry import (EPS, cutoff_crossings, gap_error_and_slope, scan_strains,
+                                          simultaneous_crossings)
 from yieldphonon.numeric.roots import bordered_newton_step, bracketed_root
 from yieldphonon.numeric.yield_2d import sampled_root, scan_2d
 from yieldphonon.outputs import Described, Variable
@@ -153,9 +154,7 @@ def error_bound(ba, st, sd, dE) -> float:
     u, v = sd.u, sd.polarisation
     R, r, g = st.R, st.r, float(st.gamma)
     lam_max = abs(float(sd.eigenvalues[-1]))
-    s_ = np.sqrt(1 + g * (ba.lin + g * ba.quad))
-    dxi_dg = -ba.a * ba.norm * (ba.lin + 2 * ba.quad * g) / (2 * s_)
-    dxi = gap_error(ba, g)
+    dxi, dxi_dg = gap_error_and_slope(ba, g)
     _, dphi, ddphi, dddphi = st.pair
     nu_v = (R @ v) / r
     t_r = (ddphi - dphi / r) / r
@@ -197,13 +196,13 @@ def _scan(E, model):
     s = model.sense
     grid = s * scan_strains(model)
     d = E.dim
+    if d == 2:
+        return scan_2d(E, model, grid)
     Ts = E.tensors(grid)
     E.set_rest(Ts[0])  # grid[0] = 0
     Tf = Ts.reshape(len(grid), d * d, d * d)
     vals = np.full(len(grid), np.nan)
     dirs = np.zeros((len(grid), d))
-    if d == 2:
-        return scan_2d(E, model, grid, Ts, Tf, vals, dirs)
     rest = E.at(0.0)
     vals[0], dirs[0] = rest.value, rest.u
     if not vals[0] > 1e-12 * E.scale0:
