@@ -26,8 +26,9 @@ Checked (tests/numeric/test_circle.py) against the roots of the stationary quart
 search: the value is within a few eps of the scale |d1| + ... + |d4| of the true minimum, the direction
 within eps f''-conditioning where the minimum is unique.
 
-One row is computed with Python floats (:class:`_Scalar`), many with NumPy (:class:`_Array`): the same
-formulas (:func:`argmin`), and a single evaluation does not pay NumPy's per-call cost about 100 times.
+A few rows are computed one at a time with Python floats (:class:`_Scalar`), many with NumPy
+(:class:`_Array`): the same formulas (:func:`argmin`); a few evaluations do not pay NumPy's per-call cost
+about 100 times.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ import math
 
 import numpy as np
 
-__all__ = ["argmin", "argmin_rows"]
+__all__ = ["argmin", "argmin_rows", "SCALAR_ROWS"]
 
 EPS = 2.220446049250313e-16
 
@@ -112,9 +113,13 @@ def argmin(d1, d2, d3, d4, xp=_Scalar):
     return X.real, X.imag
 
 
+SCALAR_ROWS = 16
+"""Up to this many rows, one at a time in Python floats (~4 us a row against ~70 us for a NumPy pass)."""
+
+
 def argmin_rows(dc) -> tuple[np.ndarray, np.ndarray]:
     """:func:`argmin` of the rows (d0, d1, d2, d3, d4) of ``dc`` (n, 5): (c, s), each (n,)."""
-    if len(dc) == 1:
-        c, s = argmin(*dc[0, 1:].tolist())
-        return np.array([c]), np.array([s])
+    if len(dc) <= SCALAR_ROWS:
+        cs = [argmin(d1, d2, d3, d4) for _, d1, d2, d3, d4 in dc.tolist()]
+        return np.array([x[0] for x in cs], dtype=float), np.array([x[1] for x in cs], dtype=float)
     return argmin(dc[:, 1], dc[:, 2], dc[:, 3], dc[:, 4], _Array)
