@@ -1,6 +1,6 @@
 r"""E(gamma) = min over directions u of lambda_min(Lambda_2(u)) of one model: the root function of the continuum
-yield strain (eqmain:lambda_0), evaluated by a global search at every strain (2D exactly, from the roots of a
-quartic; 3D on a direction grid polished by Newton's method).
+yield strain (eqmain:lambda_0), evaluated by a global search at every strain (2D exactly, as a trust-region subproblem on the circle,
+:mod:`~yieldphonon.numeric.circle`; 3D on a direction grid polished by Newton's method).
 
 :class:`Ellipticity` holds a model's bond arrays and gives E at one strain (:meth:`Ellipticity.at`, with the
 state it was computed from), T on a batch of strains, a screen of many strains, dE/dgamma (Hellmann-Feynman)

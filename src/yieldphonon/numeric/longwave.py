@@ -28,9 +28,9 @@ strains in one batch (the strain scans of :mod:`~yieldphonon.numeric.yielding`).
 
 *2D exactly.* In 2D, Lambda_2(theta) = A + B cos 2 theta + C sin 2 theta (A, B, C
 symmetric 2 x 2; the End Matter's, times two, see the README's errata), so
-det Lambda_2 is a trigonometric polynomial of degree 2 in phi = 2 theta and its
-stationary points are the unit-modulus roots of a quartic in e^{i phi}
-(:func:`circle_minima`): the global minimum over all directions without a grid.
+det Lambda_2 is a trigonometric polynomial of degree 2 in phi = 2 theta, whose global minimum
+over all directions is that of a trust-region subproblem on the circle
+(:func:`circle_minima`, :mod:`~yieldphonon.numeric.circle`): no grid, no root finder.
 """
 
 from __future__ import annotations
