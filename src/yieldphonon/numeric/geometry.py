@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Any
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -58,6 +58,16 @@ class BondArrays:
     deficit: Any
     kernel: Any
     precise: bool = False
+
+    @cached_property
+    def an(self) -> np.ndarray:
+        """a |e|, shape (nb,): the rest lengths."""
+        return self.a * self.norm
+
+    @cached_property
+    def gap0(self) -> np.ndarray:
+        """r_c - a - a (|e| - 1), shape (nb,): the gaps at rest."""
+        return self.deficit - self.a * self.nm1
 
     def pair(self, xi) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(phi, dphi, ddphi, dddphi) of the gaps ``xi`` with the right backend."""
@@ -146,8 +156,8 @@ def geometry(ba: BondArrays, gamma) -> tuple[np.ndarray, np.ndarray, np.ndarray,
     w = g * (ba.lin + g * ba.quad)
     s = _sqrt(1 + w)
     R = ba.a * (ba.e + g[..., None] * ba.Ge)
-    r = ba.a * ba.norm * s
-    xi = ba.deficit - ba.a * ba.nm1 - ba.a * ba.norm * w / (1 + s)
+    r = ba.an * s
+    xi = ba.gap0 - ba.an * w / (1 + s)
     return R, r, xi, w
 
 
@@ -191,8 +201,8 @@ def gap_error_and_slope(ba: BondArrays, gamma, dgamma_abs=0.0) -> tuple[np.ndarr
     g = np.asarray(gamma, dtype=float)[..., None]
     w = g * (ba.lin + g * ba.quad)
     s = np.sqrt(1 + w)
-    terms = abs(ba.deficit) + ba.a * np.abs(ba.nm1) + ba.a * ba.norm * np.abs(w) / (1 + s)
-    slope = -ba.a * ba.norm * (ba.lin + 2 * ba.quad * g) / (2 * s)
+    terms = abs(ba.deficit) + ba.a * np.abs(ba.nm1) + ba.an * np.abs(w) / (1 + s)
+    slope = -ba.an * (ba.lin + 2 * ba.quad * g) / (2 * s)
     return 8 * EPS * terms + np.abs(slope) * np.asarray(dgamma_abs, dtype=float)[..., None], slope
 
 
@@ -224,7 +234,7 @@ def _crossings_float(ba, sense, gamma_max) -> tuple:
 
 
 def _crossings(ba, sense, gamma_max) -> list[tuple[Any, int, bool]]:
-    c = (ba.deficit - ba.a * ba.nm1) / (ba.a * ba.norm)  # every bond at once (float64 or mpmath objects)
+    c = ba.gap0 / ba.an  # every bond at once (float64 or mpmath objects)
     W = c * (2 + c)
     lin, quad = sense * ba.lin, ba.quad
     disc = lin * lin + 4 * quad * W
@@ -291,7 +301,7 @@ def scan_strains(model, n_lin=41, gamma_max=None) -> np.ndarray:
     # the crossings up to the model's range are the solver's too (one cached list); past it only when asked
     upto = max(gmax, model.gamma_max)
     opening = {float(x) for x, b, opens in cutoff_crossings(ba, model.sense, upto)
-               if opens and ba.deficit - ba.a * ba.nm1[b] > 0}
+               if opens and ba.gap0[b] > 0}
     for gb in sorted(opening):
         if gb <= gmax:
             parts.append(gb * _NEAR_OPENING)
