@@ -40,11 +40,33 @@ def timed(fn, args):
     return 1e3 * statistics.median(wall), 1e3 * statistics.median(cpu)
 
 
-def reference():
-    """(wall ms, CPU ms) of the reference workload, medians of 5."""
+def reference(repeat=5):
+    """(wall ms, CPU ms) of the reference workload, medians of ``repeat``."""
     M = np.random.default_rng(0).standard_normal((100000, 3, 3))
     M = M + M.transpose(0, 2, 1)
-    return timed(lambda _: np.linalg.eigvalsh(M), range(5))
+    return timed(lambda _: np.linalg.eigvalsh(M), range(repeat))
+
+
+def timed_against_reference(fn, args, every=4):
+    """(median wall ms, median CPU ms, reference wall ms, reference CPU ms): fn(a) over ``args``, with one run
+    of the reference workload before every ``every`` points and one after, the reference the median of
+    those: a machine whose speed drifts during the run moves the point and its baseline alike."""
+    args = list(args)
+    wall, cpu, rw, rc = [], [], [], []
+    for j in range(0, len(args), every):
+        w, c = reference(1)
+        rw.append(w)
+        rc.append(c)
+        for a in args[j:j + every]:
+            t, c0 = time.perf_counter(), time.process_time()
+            fn(a)
+            wall.append(time.perf_counter() - t)
+            cpu.append(time.process_time() - c0)
+    w, c = reference(1)
+    rw.append(w)
+    rc.append(c)
+    return (1e3 * statistics.median(wall), 1e3 * statistics.median(cpu), statistics.median(rw),
+            statistics.median(rc))
 
 
 def whole(cmd, repeat):
@@ -97,31 +119,32 @@ def main(argv=None):
     rows = []
 
     def row(name, ms, goal_ms=None):
-        wall, cpu = ms
-        g = "" if goal_ms is None else (f"{goal_ms * scale:9.1f}   {wall / (goal_ms * scale):5.2f}"
-                                        f"   {cpu / (goal_ms * scale_cpu):5.2f}")
+        wall, cpu = ms[:2]
+        sw, sc = (ms[2] / REFERENCE_MS, ms[3] / REFERENCE_MS) if len(ms) == 4 else (scale, scale_cpu)
+        g = "" if goal_ms is None else (f"{goal_ms * sw:9.1f}   {wall / (goal_ms * sw):5.2f}"
+                                        f"   {cpu / (goal_ms * sc):5.2f}   {ms[2] if len(ms) == 4 else ref:5.0f}")
         rows.append(f"  {name:<52} {wall:9.2f} {cpu:9.2f}   {g}")
 
     cy = yp.continuum_yield
     cy(yp.Model("triangular", "hertz", h=0.05))
-    row("2D continuum gamma_c (rtol 1e-8), h near 0.05", timed(lambda h: cy(yp.Model("triangular", "hertz", h=h),
-                                                                              rtol=1e-8),
-                                                                [0.0501 + 1e-4 * i for i in range(4 * n)]), 1.0)
+    row("2D continuum gamma_c (rtol 1e-8), h near 0.05",
+        timed_against_reference(lambda h: cy(yp.Model("triangular", "hertz", h=h), rtol=1e-8),
+                                [0.0501 + 1e-4 * i for i in range(12 * n)]), 1.0)
     row("2D continuum gamma_c (rtol 1e-8), h 1e-6..0.3, both senses",
-        timed(lambda i: cy(yp.Model("triangular", "hertz", h=10 ** (-6 + 5.5 * (i % 12) / 11) * (1 + 1e-6 * i),
-                                    sense=("positive", "negative")[i % 2]), rtol=1e-8), range(max(24, 4 * n))), 1.0)
+        timed_against_reference(lambda i: cy(yp.Model("triangular", "hertz", h=10 ** (-6 + 5.5 * (i % 12) / 11) * (1 + 1e-6 * i),
+                                    sense=("positive", "negative")[i % 2]), rtol=1e-8), range(max(24, 12 * n))), 1.0)
     for o in ORIENTATIONS:
         cy(yp.Model("fcc", "hertz", h=0.04, orientation=o), rtol=1e-8)
     row("fcc long-wave gamma_c (rtol 1e-8), README orientations",
-        timed(lambda i: cy(yp.Model("fcc", "hertz", h=0.05 + 1e-5 * i, orientation=ORIENTATIONS[i % 4]), rtol=1e-8),
+        timed_against_reference(lambda i: cy(yp.Model("fcc", "hertz", h=0.05 + 1e-5 * i, orientation=ORIENTATIONS[i % 4]), rtol=1e-8),
               range(max(4, n))), 20.0)
     row("fcc stability (3 criteria), README orientations",
-        timed(lambda i: yp.stability(yp.Model("fcc", "hertz", h=0.05 + 1e-5 * i, orientation=ORIENTATIONS[i % 3])),
+        timed_against_reference(lambda i: yp.stability(yp.Model("fcc", "hertz", h=0.05 + 1e-5 * i, orientation=ORIENTATIONS[i % 3])),
               range(max(3, n))), 100.0)
     normals = triangle_normals(12)
     systems = [(nv, psi) for nv in normals for psi in (17.0, 151.0)][: 2 * n + 4]
     row("fcc stability, shear systems of the map (new each call)",
-        timed(lambda sp: yp.stability(yp.Model("fcc", "hertz", h=0.05, orientation=system_orientation(
+        timed_against_reference(lambda sp: yp.stability(yp.Model("fcc", "hertz", h=0.05, orientation=system_orientation(
             sp[0], shear_direction(sp[0], sp[1])))), systems), 100.0)
     user = yp.custom("hertz_user", "2*kappa*(d - r)**(5/2)/5", "d", exponent="3/2")
     m_u = yp.Model("fcc", user, h=0.05, orientation=ORIENTATIONS[0])
@@ -133,7 +156,8 @@ def main(argv=None):
     row("fcc stability, the built-in hertz (same model)", tb)
     print(f"reference workload {ref:.0f} ms wall, {ref_cpu:.0f} ms CPU in this run (63 ms quiet): goals scaled "
           f"x{scale:.2f} (wall), x{scale_cpu:.2f} (CPU: the ratio a noisy machine distorts least)\n")
-    print(f"  {'median per point':<52} {'wall ms':>9} {'CPU ms':>9}   {'goal ms':>9}  {'ratio':>5}  {'CPU ratio':>5}")
+    print(f"  {'median per point':<52} {'wall ms':>9} {'CPU ms':>9}   {'goal ms':>9}  {'ratio':>5}  {'CPU ratio':>5}"
+          f"  {'ref ms':>6}  (each row against the reference timed between its points)")
     print("\n".join(rows))
     print(f"  user / built-in potential (wall): {tu[0] / tb[0]:.2f} (goal <= 2)")
     if a.quick:
@@ -141,13 +165,19 @@ def main(argv=None):
     env_cmds = [("yield --h 0.05 --json", ["yield", "--h", "0.05", "--json"]),
                 ("vdos --h 0.05 --dgamma 1e-8 --N 4000 --json",
                  ["vdos", "--h", "0.05", "--dgamma", "1e-8", "--N", "4000", "--json"])]
-    base = statistics.median(plain_closed_form() for _ in range(3))
     print(f"\n  whole command (fresh interpreter, median of {n})      wall s")
     for label, cmd in env_cmds:
         whole(cmd, 1)  # byte-compile once
-        t = whole(cmd, n)
-        extra = f"   goal 0.5 s" if cmd[0] == "yield" else f"   / plain closed form {base:.2f} s = {t / base:.2f} (goal <= 0.3)"
-        print(f"  {label:<52} {t:6.2f}{extra}")
+        if cmd[0] == "yield":
+            print(f"  {label:<52} {whole(cmd, n):6.2f}   goal 0.5 s")
+            continue
+        ts, bs = [], []  # the command and the plain closed form in turn: drift moves both alike
+        for _ in range(n):
+            ts.append(whole(cmd, 1))
+            bs.append(plain_closed_form())
+        t, base = statistics.median(ts), statistics.median(bs)
+        print(f"  {label:<52} {t:6.2f}   / plain closed form {base:.2f} s = {t / base:.2f} (goal <= 0.3; "
+              f"the ratios of the pairs {min(a / b for a, b in zip(ts, bs)):.2f}-{max(a / b for a, b in zip(ts, bs)):.2f})")
     if os.environ.get("PYTHONDONTWRITEBYTECODE"):
         print("  (PYTHONDONTWRITEBYTECODE is set: every run compiles the modules it imports)")
 
