@@ -38,7 +38,11 @@ def _quartic_min(dc):
         coef = [2j * q2, 1j * q1, 0, -1j * q1.conjugate(), -2j * q2.conjugate()]
         while coef and coef[0] == 0:
             coef = coef[1:]
-        z = np.roots(coef) if len(coef) > 1 else np.array([])
+        try:
+            z = np.roots(coef) if len(coef) > 1 else np.array([])
+        except np.linalg.LinAlgError:  # the companion matrix overflows (subnormal or huge coefficients)
+            out[i] = np.nan
+            continue
         zs = np.concatenate([[1.0], z / np.where(z != 0, np.abs(z), 1)])
         out[i] = min(d0 + (q1 * w + q2 * w * w).real for w in zs)
     return out
@@ -59,7 +63,7 @@ def _mp_min(row, n=4096):
         fp = lambda p: -d[1] * mp.sin(p) + d[2] * mp.cos(p) - 2 * d[3] * mp.sin(2 * p) + 2 * d[4] * mp.cos(2 * p)
         fpp = lambda p: -d[1] * mp.cos(p) - d[2] * mp.sin(p) - 4 * d[3] * mp.cos(2 * p) - 4 * d[4] * mp.sin(2 * p)
         ph = np.linspace(0, 2 * np.pi, n, endpoint=False)
-        v = row[0] + row[1] * np.cos(ph) + row[2] * np.sin(ph) + row[3] * np.cos(2 * ph) + row[4] * np.sin(2 * ph)
+        v = row[1] * np.cos(ph) + row[2] * np.sin(ph) + row[3] * np.cos(2 * ph) + row[4] * np.sin(2 * ph)
         best = f(mp.mpf(float(ph[np.argmin(v)])))
         for k in np.nonzero((v <= np.roll(v, 1)) & (v <= np.roll(v, -1)))[0]:
             p = mp.mpf(float(ph[k]))
@@ -72,7 +76,7 @@ def _mp_min(row, n=4096):
                 if abs(step) < mp.mpf(10) ** -35:
                     break
             best = min(best, f(p), f(mp.mpf(float(ph[k]))))
-        return float(best)
+        return best  # (an mpf: a float would round a large d0 to its ulp)
 
 
 def _rows(rng):
@@ -93,7 +97,7 @@ def _rows(rng):
 def _hard_rows():
     """g along v+ (g1' = 0: two minima symmetric about v-), near it, rho = 0, g = 0, f constant, zero."""
     rows = []
-    for sc in (1e-300, 1e-20, 1.0, 1e20, 1e300):
+    for sc in (1e-315, 1e-310, 1e-300, 1e-20, 1.0, 1e20, 1e300):  # (the first two: subnormal coefficients)
         for r4 in (0.5, 2, 3.99999999, 4, 4.00000001, 8, 100):  # |g2'| / rho (b / 2 rho = r4 / 4)
             for sg in (1, -1):
                 rows += [np.array([0.3, sg * r4, 0, 1, 0]) * sc, np.array([0.3, 0, sg * r4, -1, 0]) * sc]
@@ -124,9 +128,22 @@ def rows():
     return np.concatenate([_rows(rng), _hard_rows(), _package_rows()])
 
 
+def test_subnormal_coefficients_give_a_direction_in_both_paths():
+    """rho = |d3 + i d4| subnormal (1e-310): a finite unit vector from the float path and the NumPy path (> 16 rows)."""
+    rng = np.random.default_rng(11)
+    d = rng.normal(size=(40, 5)) * 1e-310
+    with np.errstate(divide="raise", invalid="raise", over="raise"):
+        c, s = circle.argmin_rows(d)
+    one = np.array([circle.argmin_rows(d[i:i + 1]) for i in range(len(d))])[:, :, 0]
+    for cc, ss in ((c, s), (one[:, 0], one[:, 1])):
+        assert np.all(np.isfinite(cc)) and np.all(np.isfinite(ss))
+        assert np.max(np.abs(np.hypot(cc, ss) - 1)) < 1e-6  # the inputs carry ~30 bits at this scale
+
+
 def test_the_minimum_is_the_lowest_stationary_value(rows):
     """f at the returned direction is no higher than the lowest stationary value of the quartic's roots (to
-    4 eps of the scale |d1| + ... + |d4|), and the direction is a unit vector; no NaN anywhere."""
+    8 eps of the scale |d0| + ... + |d4|: both sides are float64 evaluations of f, each a few ulps of |f|; the
+    40-digit test below evaluates exactly, to 4 eps), and the direction is a unit vector; no NaN anywhere."""
     with np.errstate(divide="raise", invalid="raise", over="raise"):  # (underflow is harmless)
         c, s = circle.argmin_rows(rows)
     assert np.all(np.isfinite(c)) and np.all(np.isfinite(s))
@@ -137,7 +154,7 @@ def test_the_minimum_is_the_lowest_stationary_value(rows):
     ok = np.isfinite(ref)  # the companion matrix overflows at scales near 1e300
     assert ok.mean() > 0.95
     excess = (ours - ref)[ok] / (_scale(rows) + np.abs(rows[:, 0]))[ok]  # f's own rounding is |d0| eps
-    assert excess.max() <= 4 * EPS, rows[ok][np.argmax(excess)]
+    assert excess.max() <= 8 * EPS, rows[ok][np.argmax(excess)]
 
 
 def test_against_a_40_digit_search(rows):
@@ -150,10 +167,13 @@ def test_against_a_40_digit_search(rows):
     c, s = circle.argmin_rows(rows[sel])
     phi = np.arctan2(s, c)
     with mp.workdps(40):
-        dev = [(_mp_f(r, p) - _mp_min(r)) / mp.mpf(float(sc)) for r, p, sc in
-               zip(rows[sel].tolist(), phi.tolist(), _scale(rows[sel]))]
-    assert max(dev) <= 4 * EPS
-    assert sum(d < -4 * EPS for d in dev) <= 8  # the stalled references (7 seen, all near the hard case)
+        tiny = 8 * mp.mpf(2) ** -1074  # subnormal coefficients carry an absolute rounding of a few 2^-1074
+        dev, tol = [], []
+        for r, p, sc in zip(rows[sel].tolist(), phi.tolist(), _scale(rows[sel])):
+            dev.append((_mp_f(r, p) - _mp_min(r)) / mp.mpf(float(sc)))
+            tol.append(4 * EPS + tiny / mp.mpf(float(sc)))
+    assert all(d <= t for d, t in zip(dev, tol))
+    assert sum(d < -t for d, t in zip(dev, tol)) <= 8  # the stalled references (6 seen, all near the hard case)
 
 
 def test_the_direction_is_exact_where_the_minimum_is_unique():

@@ -38,7 +38,7 @@ import math
 
 import numpy as np
 
-__all__ = ["argmin", "argmin_rows", "SCALAR_ROWS"]
+__all__ = ["SCALAR_ROWS", "argmin", "argmin_rows"]
 
 EPS = 2.220446049250313e-16
 
@@ -49,9 +49,9 @@ class _Scalar:
     hypot, sqrt, cbrt, maximum, copysign = math.hypot, math.sqrt, math.cbrt, max, math.copysign
 
     @staticmethod
-    def unit_root(Q, rho):
-        """e^{i beta} with e^{2 i beta} = Q / |Q| (1 where Q = 0)."""
-        return cmath.sqrt(Q / rho) if rho != 0 else 1.0 + 0j
+    def unit_root(d3, d4, rho):
+        """e^{i beta} with e^{2 i beta} = (d3 + i d4) / rho (1 where rho = 0)."""
+        return cmath.sqrt(complex(d3 / rho, d4 / rho)) if rho != 0 else 1.0 + 0j
 
     @staticmethod
     def converged(step, y) -> bool:
@@ -64,8 +64,12 @@ class _Array:
     hypot, sqrt, cbrt, maximum, copysign = np.hypot, np.sqrt, np.cbrt, np.maximum, np.copysign
 
     @staticmethod
-    def unit_root(Q, rho):
-        return np.sqrt(Q / np.where(rho == 0, 1.0, rho) + (rho == 0))  # (not np.sign: NumPy < 2 differs on complex)
+    def unit_root(d3, d4, rho):
+        # real divisions: complex / real takes 1 / rho, which overflows for a subnormal rho; not np.sign either
+        # (NumPy < 2 gives the sign of the real part for complex input)
+        zero = rho == 0
+        r = np.where(zero, 1.0, rho)
+        return np.sqrt((d3 / r + zero) + 1j * (d4 / r))
 
     @staticmethod
     def converged(step, y) -> bool:
@@ -85,10 +89,10 @@ def argmin(d1, d2, d3, d4, xp=_Scalar):
     (c, s) : floats or ndarrays (n,)
         A unit vector (to a few eps). Where every direction is a minimiser (f constant) it is arbitrary.
     """
-    G, Q = d1 + 1j * d2, d3 + 1j * d4
+    G = d1 + 1j * d2
     rho = xp.hypot(d3, d4)
     m = xp.hypot(d1, d2) + rho + 1e-300
-    u = xp.unit_root(Q, rho)
+    u = xp.unit_root(d3, d4, rho)
     Gp = G / (u * m)  # (g2' + i g1') / m
     Bs, As = Gp.real, Gp.imag
     B, A = abs(Bs), xp.maximum(abs(As), 1e-100)
