@@ -91,8 +91,8 @@ def _first_part(E, grid) -> int:
 def scan_2d(E, model, grid):
     """The 2D strain scan of :func:`~yieldphonon.numeric.yielding._scan`: (grid, (vals, dirs, exact), i).
 
-    E's sign for certain at every scan strain from :func:`sign_bounds`, in ascending order (in two parts:
-    :func:`_first_part`). The strain before the first certain-negative one is the bracket's lower end unless
+    E's sign for certain at the scan strains from :func:`sign_bounds`, in ascending order up to the first
+    E <= 0 (in two parts: :func:`_first_part`; ``vals`` past that strain stay NaN). The strain before the first certain-negative one is the bracket's lower end unless
     an uncertain strain precedes it: those (and the rest state, unless certified with a margin) are screened
     exactly, in batches growing from 5. ``exact`` marks the strains whose ``vals`` are E itself; the others
     carry E's sign only, and the root solve evaluates them again (:func:`sampled_root`).
