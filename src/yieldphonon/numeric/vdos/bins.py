@@ -11,6 +11,19 @@ max(lambda_max(K_b), 0) (Weyl's inequality); its square root, rounded up by
 k-points nearest k = 0 (integer coordinates |m_i| <= w_i, w_i ~ N_i / 16, at
 most ~6.6e4 points), where the acoustic branches are softest; modes below
 it (e.g. far from k = 0 near yield) are counted in ``below``, never lost.
+
+How it works (slot table)
+-------------------------
+The slot of omega^2 = v is floor(clip(s log v + t, 0, bins + 1)). Without the
+log: :func:`slot_table` gives the slot of every float64 *cell* (the values
+that share sign, exponent and the top :data:`CELL_BITS` mantissa bits, a
+relative width of 2^-10) that lies in one slot as a whole, and -1 for the
+cells an edge crosses, which the counters evaluate by the formula itself. A
+cell is whole when the formula at its two ends, moved outwards by twice a
+bound of its rounding error (:data:`SLOT_ROUNDING` (s |log v|max + |t| +
+bins)), gives one slot: the exact position s log v + t is monotone, so every
+value inside then rounds to that slot too. Looked-up slots are those of the
+formula, bit for bit.
 """
 
 from __future__ import annotations
@@ -25,9 +38,15 @@ from yieldphonon.numeric.eigen import eigvalsh
 from yieldphonon.numeric.vdos.grid import ENTRIES, lambda_entries_at
 
 __all__ = ["LogBins", "density", "omega_upper_bound", "omega_lower_estimate", "default_range", "check_range",
-           "fit_low_omega", "default_fit_range", "MAX_BINS"]
+           "fit_low_omega", "default_fit_range", "slot_table", "MAX_BINS", "CELL_BITS"]
 
 MAX_BINS = 10**6
+CELL_BITS = 10
+"""Mantissa bits that name a cell of :func:`slot_table` (cells of relative width 2^-10 in omega^2)."""
+SLOT_ROUNDING = 64 * float(np.finfo(float).eps)
+"""Relative bound (with margin) of the rounding of s log v + t, the log within an ulp (any libm)."""
+_LOG_MAX = 745.2  # |log v| of every positive float64 (subnormals included) is below this
+_TABLE_PIECE = 8192
 
 
 @dataclass(frozen=True)
@@ -74,6 +93,52 @@ class LogBins:
         np.nan_to_num(x, copy=False, nan=0.0, neginf=0.0, posinf=self.bins + 1.0)
         np.clip(x, 0.0, self.bins + 1.0, out=x)
         return x.astype(np.intp)
+
+
+def slot_table(s, t, bins, *, dtype=np.int64, max_cells=None) -> tuple[int, np.ndarray] | None:
+    """Slots floor(clip(s log v + t, 0, bins + 1)) of the float64 cells (module notes), -1 where an edge crosses.
+
+    Parameters
+    ----------
+    s, t : float
+        The affine map from log v to the slot position, s > 0 (:meth:`LogBins.w2_affine`).
+    bins : int
+    dtype : numpy integer dtype
+        Of the table (it must hold -1 and bins + 2).
+    max_cells : int, optional
+        Return None when the table would have more cells (a range of many decades or a very fine binning:
+        the caller evaluates the formula instead).
+
+    Returns
+    -------
+    (key_lo, table) : (int, ndarray of ``dtype``, shape (n,)), or None
+        The cell of v > 0 is ``v.view(int64) >> (52 - CELL_BITS)``; cells below ``key_lo`` have slot 0 and
+        cells above ``key_lo + n - 1`` slot ``bins + 1`` (positions below -1 and above bins + 2).
+    """
+    shift = 52 - CELL_BITS
+    top = int(np.float64(np.finfo(float).max).view(np.int64)) >> shift  # the last finite cell
+
+    def cell(x) -> int:  # the cell of the v > 0 whose position is x
+        y = (x - t) / s
+        return 0 if y < -_LOG_MAX else top if y > 709.0 else int(np.float64(math.exp(y)).view(np.int64)) >> shift
+
+    # one cell more at each end (exp's rounding): below lo every v is at position < -1, above hi at > bins + 2
+    lo, hi = max(cell(-1.0) - 1, 0), min(cell(bins + 2.0) + 1, top)
+    if max_cells is not None and hi - lo + 1 > max_cells:
+        return None
+    pad = SLOT_ROUNDING * (s * _LOG_MAX + abs(t) + bins + 2)
+    table = np.empty(hi - lo + 1, dtype=dtype)
+    for i in range(lo, hi + 1, _TABLE_PIECE):  # in pieces: bounded memory
+        keys = np.arange(i, min(i + _TABLE_PIECE, hi + 1) + 1, dtype=np.int64) << shift
+        ends = [keys[:-1].view(np.float64), (keys[1:] - 1).view(np.float64)]  # each cell's smallest and largest v
+        for j, (v, p) in enumerate(zip(ends, (-pad, pad))):
+            with np.errstate(divide="ignore"):  # log(0) = -inf: slot 0
+                x = np.log(v)
+            x *= s
+            x += t + p
+            ends[j] = np.clip(x, 0.0, bins + 1.0, out=x).astype(np.int64)
+        table[i - lo:i - lo + keys.size - 1] = np.where(ends[0] == ends[1], ends[0], -1)
+    return lo, table
 
 
 def check_range(omega_range, name="omega_range") -> tuple[float, float]:

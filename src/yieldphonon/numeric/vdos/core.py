@@ -217,7 +217,8 @@ def vdos(model, gamma, *, cells=None, method="histogram", bins=DEFAULT_BINS, ome
     grid = KGrid(model, DEFAULT_CELLS[d] if cells is None else cells, name="cells")
     be = _resolve_backend(backend, method, d, grid.total)
     if chunk is None:
-        chunk = {"histogram": _hist.CHUNK, "triangle": 16384, "tetrahedron": 8192}[method]
+        hist = _hist.CHUNK_2D if d == 2 else _hist.CHUNK
+        chunk = {"histogram": hist, "triangle": 16384, "tetrahedron": 8192}[method]
         if be == "numba":
             chunk = 1 << 20
     _check_memory(grid, chunk, nbins, method)

@@ -13,7 +13,11 @@ The k-set is walked in rectangles of at most ``chunk`` points
 built from the exact phase tables and their eigenvalues computed in place
 (:mod:`~yieldphonon.numeric.vdos.blockeig`). The slot of omega^2 is the floor
 of x = (bins / log range) (log(omega^2) / 2 - log lo) + 1, clipped, counted
-with ``np.bincount``. In 2D the closed form is the reference itself. In 3D the
+with ``np.bincount``. In 2D the closed form is the reference itself, and the
+slot is looked up from the top bits of omega^2 in
+:func:`~yieldphonon.numeric.vdos.bins.slot_table` (the log formula only on
+the cells a bin edge cuts, ~0.5 % of the modes): the same slots bit for bit,
+at 40 % of the cost of the log (whose ~5 ns a value was a third of the count). In 3D the
 fast trigonometric form comes with an error bound err (plus the rounding of
 Lambda's summation, :func:`~yieldphonon.numeric.vdos.blockeig.sum_margin`,
 so that the decision does not depend on how Lambda was summed): an eigenvalue whose
@@ -35,18 +39,25 @@ from dataclasses import dataclass
 import numpy as np
 
 from yieldphonon.numeric.eigen import eigvalsh
-from yieldphonon.numeric.vdos.bins import LogBins, _square
+from yieldphonon.numeric.vdos.bins import CELL_BITS, LogBins, _square, slot_table
 from yieldphonon.numeric.vdos.blockeig import EPS, Eig3Work, eig2_fix, eig2_inplace, eig3_inplace, sum_margin
 from yieldphonon.numeric.vdos.grid import KGrid, LambdaBlocks, Rect, lambda_entries_at
 
-__all__ = ["Counts", "histogram_counts", "count_rects", "recount_points", "default_threads", "CHUNK", "LANES",
-           "MAX_THREADS"]
+__all__ = ["Counts", "histogram_counts", "count_rects", "recount_points", "default_threads", "CHUNK", "CHUNK_2D",
+           "LANES", "MAX_THREADS"]
 
 CHUNK = 65536
-"""Points per block of the NumPy path (buffers ~ 200 chunk bytes in 3D: ~13 MB, per thread)."""
+"""Points per block of the NumPy path in 3D (buffers ~ 200 chunk bytes: ~13 MB, per thread)."""
+CHUNK_2D = 131072
+"""Points per block in 2D (buffers ~ 90 chunk bytes: ~12 MB per thread; half the blocks of :data:`CHUNK`, so half
+the per-block Python, which holds the GIL while the other thread waits: 0.12 against 0.145 s at 4000 x 4000 on two
+cores)."""
 MAX_THREADS = 4
 """Most threads of the NumPy histogram by default (the blocks are memory-bound beyond a few)."""
 _LOG2 = math.log(2.0)
+MAX_TABLE_CELLS = 1 << 16
+"""Largest slot table of the 2D counter (128 kB in int16: in cache beside the block's buffers); a wider
+range or finer binning counts by the log formula alone."""
 
 
 @dataclass
@@ -108,6 +119,11 @@ def _lanes(n, B):
 
 def _bincount(idx, lanes, B):
     idx += lanes[:idx.size]
+    return _lane_counts(idx, B)
+
+
+def _lane_counts(idx, B):
+    """Slot counts of ``idx`` that already carry their lane offsets (trash slots dropped)."""
     return np.bincount(idx, minlength=LANES * (B + 3)).reshape(LANES, B + 3).sum(axis=0)[:B + 2]
 
 
@@ -121,6 +137,13 @@ class _Block2:
         self.bins = bins
         s, t = bins.w2_affine()
         self.s, self.tU, self.tW = s, t - s * _LOG2, t + s * _LOG2
+        # slots by table look-up where the range and the binning allow it (else, and on cut cells, the log formula)
+        B = bins.bins
+        dt = np.int16 if B + 2 < 2**15 else np.int32
+        tabs = [slot_table(s, tb, B, dtype=dt, max_cells=MAX_TABLE_CELLS) for tb in (self.tU, self.tW)]
+        self.tables = None if None in tabs else tabs
+        if self.tables is not None:
+            self.key, self.slot = np.empty(n, dtype=np.int64), np.empty(n, dtype=dt)
 
     def count(self, xx, xy, yy, w, c: Counts) -> None:
         n = xx.size
@@ -141,16 +164,37 @@ class _Block2:
             U[bad[0]] = 1.0
             W[bad[1]] = 1.0
         for k, (arr, t) in enumerate(((U, self.tU), (W, self.tW))):
-            np.log(arr, out=g)
-            g *= self.s
-            g += t
-            np.clip(g, 0.0, B + 1.0, out=g)
             ix = self.idx[k * n:(k + 1) * n]
-            np.copyto(ix, g, casting="unsafe")
+            if self.tables is None:
+                self._log_slots(arr, t, g, ix)
+                if bad is not None:
+                    ix[bad[k]] = trash
+                ix += self.lanes[k * n:(k + 1) * n]
+                continue
+            key_lo, table = self.tables[k]
+            key, slot = self.key[:n], self.slot[:n]
+            np.right_shift(arr.view(np.int64), 52 - CELL_BITS, out=key)
+            key -= key_lo
+            np.clip(key, 0, table.size - 1, out=key)
+            np.take(table, key, out=slot)
+            if slot.min() < 0:  # cells a bin edge cuts: the formula itself
+                cut = np.flatnonzero(slot < 0)
+                v = arr[cut]
+                slot[cut] = self._log_slots(v, t, np.empty_like(v), np.empty(v.size, dtype=np.intp))
             if bad is not None:
-                ix[bad[k]] = trash
-        cnt = _bincount(self.idx[:2 * n], self.lanes, B)
+                slot[bad[k]] = trash
+            np.add(slot, self.lanes[k * n:(k + 1) * n], out=ix)
+        cnt = _lane_counts(self.idx[:2 * n], B)
         c.slots += cnt * w if w != 1 else cnt
+
+    def _log_slots(self, v, t, g, out):
+        """``out`` <- floor(clip(s log v + t, 0, bins + 1)) (``g`` scratch of v's shape); returns ``out``."""
+        np.log(v, out=g)
+        g *= self.s
+        g += t
+        np.clip(g, 0.0, self.bins.bins + 1.0, out=g)
+        np.copyto(out, g, casting="unsafe")
+        return out
 
 
 class _Block3:

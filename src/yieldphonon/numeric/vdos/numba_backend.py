@@ -58,6 +58,7 @@ import numba.core.event
 from numba import njit, prange, types
 from numba.extending import intrinsic
 
+from yieldphonon.numeric.vdos.bins import CELL_BITS, slot_table
 from yieldphonon.numeric.vdos.blockeig import CUBIC_ROOT, EPS, KAPPA, sum_margin
 from yieldphonon.numeric.vdos.grid import KGrid
 from yieldphonon.numeric.vdos.histogram import Counts, count_rects, recount_points
@@ -76,37 +77,8 @@ GROUPS_PER_THREAD = 8
 """Row groups per thread in a call (scheduled dynamically, see ``numba.set_parallel_chunksize``)."""
 
 
-@njit(cache=True, inline="always")
-def _slot(v, s, t, B):
-    x = math.log(v) * s + t
-    if x < 0.0:
-        x = 0.0
-    elif x > B + 1.0:
-        x = B + 1.0
-    return int(x)
-
-
-MANT_BITS = 10
-"""Slot table resolution: cells of 2^-10 relative width in omega^2 (top exponent and 10 mantissa bits)."""
-SHIFT = 52 - MANT_BITS
-
-
-@njit(cache=True)
-def _slot_table(key_lo, key_hi, s, t, B):  # pragma: no cover
-    """Slot of every float64 cell (top bits ``key``) that lies in one slot as a whole, else -1."""
-    n = key_hi - key_lo + 1
-    out = np.empty(n, dtype=np.int64)
-    bits = np.empty(1, dtype=np.int64)
-    val = bits.view(np.float64)
-    for i in range(n):
-        bits[0] = (key_lo + i) << SHIFT
-        a = val[0]
-        bits[0] = ((key_lo + i + 1) << SHIFT) - 1
-        b = val[0]
-        ia = _slot(a, s, t, B)
-        ib = _slot(b, s, t, B)
-        out[i] = ia if ia == ib else -1
-    return out
+SHIFT = 52 - CELL_BITS
+"""The cell of a float64 (its top bits, :func:`~yieldphonon.numeric.vdos.bins.slot_table`)."""
 
 
 @intrinsic
@@ -361,9 +333,8 @@ def _histogram_counts(grid, Kf, bins, *, half_zone, chunk, progress):
     nthreads = numba.get_num_threads()
     # row groups handed out dynamically (one at a time): a thread on a busy core does not hold up the call
     ngroups = max(nthreads, min(GROUPS_PER_THREAD * nthreads, (1 << 22) // (bins.bins + 2)))
-    key_lo = int(np.float64(math.exp(2 * bins.log_lo) * 0.5).view(np.int64)) >> SHIFT
-    key_hi = int(np.float64(math.exp(2 * bins.log_hi) * 2.0).view(np.int64)) >> SHIFT
-    table = _slot_table(key_lo, key_hi, s, t, B)
+    key_lo, table = slot_table(s, t, B)  # no max_cells: never None
+    key_hi = key_lo + table.size - 1
     mq, mc = sum_margin(Kf, d) if d == 3 else (0.0, 0.0)
     c = Counts.empty(bins)
     per_call = max(1 << 14, CALL_POINTS * 4 // (4 + othb.size + rowb.size // 8))
