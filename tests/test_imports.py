@@ -128,3 +128,21 @@ def test_import_is_light():
     out = _run("import sys, yieldphonon, yieldphonon.numeric, yieldphonon.model; "
                "print(sorted(m for m in ('sympy', 'matplotlib', 'scipy', 'mpmath', 'numba', 'lammps') if m in sys.modules))")
     assert out == "[]"
+
+
+def test_bravais_commands_do_not_import_the_basis_crystals():
+    """A command on a Bravais crystal never loads the crystals with a basis (their modules are ~10 ms of start-up);
+    ``is_basis_model`` tells the two apart without importing them."""
+    out = _run(
+        "import sys, io, contextlib\n"
+        "from yieldphonon.cli import main\n"
+        "f = io.StringIO()\n"
+        "with contextlib.redirect_stdout(f), contextlib.redirect_stderr(f):\n"
+        "    rcs = [main(['vdos', '--h', '0.05', '--dgamma', '1e-8', '--N', '16', '--json']),\n"
+        "           main(['yield', '--h', '0.05', '--json'])]\n"
+        "print(rcs, sorted(m for m in sys.modules if 'basis' in m))\n"
+        "from yieldphonon.model import BasisModel, Model, is_basis_model\n"
+        "print(is_basis_model(Model('triangular', 'hertz', h=0.05)), is_basis_model(BasisModel('hcp', 'hertz', h=0.05)),"
+        " is_basis_model('hcp'))"
+    )
+    assert out.splitlines() == ["[0, 0] []", "False True False"]

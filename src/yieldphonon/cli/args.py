@@ -207,7 +207,7 @@ BASIS_COMMANDS = "crystal, yield, dispersion map|angle|line|collapse|path, vdos,
 def model_from_args(args, basis=False, **overrides):
     """The :class:`~yieldphonon.model.Model` of the model flags (user potentials compiled here); a
     :class:`~yieldphonon.model.BasisModel` for a lattice with a basis where the command takes one (``basis``)."""
-    from yieldphonon.model import BASIS_LATTICES, BasisModel, Model
+    from yieldphonon.model import LATTICES, Model
 
     kw = {"lattice": args.lattice, "potential": args.potential, "orientation": args.orientation,
           "loading": args.loading, "sense": args.sense, "gamma_max": args.gamma_max}
@@ -217,13 +217,24 @@ def model_from_args(args, basis=False, **overrides):
         kw["h"] = args.h
     kw.update(overrides)
     with flags():
-        if isinstance(kw["lattice"], str) and kw["lattice"] in BASIS_LATTICES:
+        lattice = kw["lattice"]
+        if isinstance(lattice, str) and lattice not in LATTICES and _has_basis(lattice):
+            from yieldphonon.model import BASIS_LATTICES
+            from yieldphonon.model.basis_model import BasisModel
+
             if not basis:
-                raise ParameterError("--lattice", f"{kw['lattice']} has a basis ({BASIS_LATTICES[kw['lattice']].n_sites}"
+                raise ParameterError("--lattice", f"{lattice} has a basis ({BASIS_LATTICES[lattice].n_sites}"
                                                   f" particles per cell); crystals with a basis work in "
                                                   f"`{BASIS_COMMANDS}` so far (and in Python: yp.model.BasisModel)")
+
             return BasisModel(**kw)
         return Model(**kw)
+
+
+def _has_basis(name) -> bool:
+    from yieldphonon.model import BASIS_LATTICES  # on first use: a Bravais crystal does not load them
+
+    return name in BASIS_LATTICES
 
 
 def add_strain_args(p, required=True, many=False, zero_dgamma=False):

@@ -5,6 +5,8 @@ set and carries the potential's kernels. See :mod:`.model`. Crystals with severa
 (hcp, binary crystals): :class:`BasisModel` (:mod:`.basis`, :mod:`.basis_model`).
 """
 
+import sys
+
 from yieldphonon._lazy import lazy
 from yieldphonon.model.lattices import LATTICES, Lattice, get_lattice
 from yieldphonon.model.loading import Loading, parse_loading
@@ -18,4 +20,10 @@ __getattr__, __dir__ = lazy("yieldphonon.model", {"BASIS_LATTICES": "basis", "Ba
 
 __all__ = ["GAMMA_MAX", "LATTICES", "BASIS_LATTICES", "BUILTIN", "BasisLattice", "BasisModel", "Lattice", "Loading",
            "Model", "Orientation", "Potential", "custom", "from_toml", "get_basis_lattice", "get_lattice",
-           "get_potential", "parse_loading", "parse_orientation"]
+           "get_potential", "is_basis_model", "parse_loading", "parse_orientation"]
+
+
+def is_basis_model(obj) -> bool:
+    """Whether ``obj`` is a :class:`BasisModel`, without importing its module (no instance exists before it is)."""
+    mod = sys.modules.get("yieldphonon.model.basis_model")
+    return mod is not None and isinstance(obj, mod.BasisModel)

@@ -31,7 +31,6 @@ a user potential
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import os
 import re
 from dataclasses import dataclass, field
@@ -122,6 +121,8 @@ class Potential:
 
     def digest(self) -> str:
         """sha256 of :meth:`definition`."""
+        import hashlib  # on first use: 4 ms of start-up that most commands do not need
+
         return hashlib.sha256(self.definition().encode()).hexdigest()
 
     def describe(self) -> dict:

@@ -55,6 +55,7 @@ import numpy as np
 
 from yieldphonon._timing import logged
 from yieldphonon.errors import ParameterError, YieldphononError, check_finite, check_int
+from yieldphonon.model import is_basis_model
 from yieldphonon.model.values import read_only as _read_only
 from yieldphonon.numeric.spectrum import frequency, omega2
 from yieldphonon.numeric.strain import strain_axis
@@ -91,15 +92,9 @@ def tex_label(label) -> str:
     return f"${head}_{{{sub}}}$" if sub else f"${head}$"
 
 
-def _is_basis(model) -> bool:
-    from yieldphonon.model.basis_model import BasisModel
-
-    return isinstance(model, BasisModel)
-
-
 def _spglib_cell(model) -> tuple:
     """(lattice rows, fractional positions, species numbers) of the unsheared crystal for spglib / seekpath."""
-    if _is_basis(model):
+    if is_basis_model(model):
         lat = model.lattice
         return (model.primitive_vectors(0.0).tolist(), [[float(x) for x in p] for p in lat.positions],
                 [int(x) + 1 for x in lat.species])
@@ -136,7 +131,7 @@ def _seekpath(model) -> PathSpec:
 
 def _fixed_2d(model) -> PathSpec:
     B = model.reciprocal_vectors(0.0)
-    g = (model.lattice.lattice if _is_basis(model) else model.lattice).gram_float  # the cell's shape
+    g = (model.lattice.lattice if is_basis_model(model) else model.lattice).gram_float  # the cell's shape
     n1, n2 = math.sqrt(g[0, 0]), math.sqrt(g[1, 1])
     cosine = g[0, 1] / (n1 * n2)
     if abs(n1 - n2) <= 1e-9 * n1 and abs(abs(cosine) - 0.5) <= 1e-9:
@@ -394,7 +389,7 @@ def band_path(model, *, gamma=None, dgamma=None, path=None, points=51, special=N
     from yieldphonon.model.model import check_model
     from yieldphonon.numeric.dispersion import strains as _strains
 
-    basis = _is_basis(model)
+    basis = is_basis_model(model)
     if not basis:
         model = check_model(model)
     points = check_int("points", points, minimum=2, maximum=MAX_POINTS)

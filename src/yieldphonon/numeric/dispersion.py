@@ -39,12 +39,13 @@ import numpy as np
 
 from yieldphonon._timing import logged
 from yieldphonon.errors import NoYieldError, ParameterError, check_finite, check_int
+from yieldphonon.model import is_basis_model
 from yieldphonon.numeric import series
 from yieldphonon.numeric.curves import Angular, SoftLine
 from yieldphonon.outputs import Described
 from yieldphonon.numeric.asymptotics import near_yield
 from yieldphonon.numeric.spectrum import frequency, omega2
-from yieldphonon.numeric.strain import _is_basis, resolve_strain, strain_axis
+from yieldphonon.numeric.strain import resolve_strain, strain_axis
 from yieldphonon.numeric.zone import zone_polygon
 
 __all__ = ["DispersionMap", "dispersion_map", "angular", "along_soft_direction", "Collapse", "collapse",
@@ -211,7 +212,7 @@ def along_soft_direction(model, *, k=None, gamma=None, dgamma=None, direction=No
     kk = np.logspace(-4, np.log10(np.pi), 200) if k is None else np.atleast_1d(np.asarray(check_finite("k", k), dtype=float))
     if np.any(kk <= 0) or kk.size > 100_000:
         raise ParameterError("k", "must be > 0 (at most 1e5 values)")
-    if precise and _is_basis(model):
+    if precise and is_basis_model(model):
         raise ParameterError("precise", "the mpmath path is for Bravais crystals (a crystal with a basis: float64)")
     u = _near(model).u_c if direction is None else np.asarray(check_finite("direction", direction), dtype=float)
     u = u / np.linalg.norm(u)
@@ -325,7 +326,7 @@ def collapse(model, hs=None, dgammas=(1e-9, 1e-10, 1e-11), *, x=None, k_max=0.2)
         deviation would measure the zone, not the asymptotics.
     """
     models = [model] if hs is None else [model.with_(h=float(h)) for h in np.atleast_1d(hs)]
-    tab = None if _is_basis(models[0]) else series.for_model(models[0])
+    tab = None if is_basis_model(models[0]) else series.for_model(models[0])
     px, py = (float(v) for v in series.collapse_powers(models[0].potential.name)) if tab else (0.0, 0.0)
     xs = (np.logspace(-2, 1, 60) if tab else np.logspace(-1, 3, 60)) if x is None else np.atleast_1d(
         np.asarray(check_finite("x", x), dtype=float))
@@ -376,7 +377,7 @@ def _lowest(model, K, gamma, st=None) -> np.ndarray:
     For a basis, values not resolved above the rounding of D(k) (:data:`BASIS_ROUNDING`) are NaN, and the
     strain ``st`` (a :class:`~yieldphonon.numeric.strain.Strain`) gets a warning saying how many.
     """
-    if not _is_basis(model):
+    if not is_basis_model(model):
         return omega2(model, K, gamma)[..., 0]
     from yieldphonon.numeric.basis.dynmat import omega2 as basis_omega2
 
@@ -395,7 +396,7 @@ def _lowest(model, K, gamma, st=None) -> np.ndarray:
 def _near(model):
     """The near-yield analysis: :func:`near_yield`, or the relaxed crystal's for a basis (NoYieldError if its
     long-wave criterion is not the first to fail)."""
-    if _is_basis(model):
+    if is_basis_model(model):
         from yieldphonon.numeric.basis.nearyield import basis_near_yield
 
         return basis_near_yield(model)
@@ -405,7 +406,7 @@ def _near(model):
 def _theta_c(model) -> float | None:
     """theta_c of the yield point (2D: the polar angle of u_c in [0, pi)), None without one (for a basis: unless
     the relaxed long-wave criterion fails first)."""
-    if _is_basis(model):
+    if is_basis_model(model):
         from yieldphonon.numeric.basis.criteria import basis_stability
 
         r = basis_stability(model)

@@ -155,9 +155,9 @@ def eigenmode(model, cells, k, *, gamma, branch=0) -> Eigenmode:
         :data:`~yieldphonon.numeric.modefile.MAX_ATOMS` particles (refused before anything is allocated), a strain
         outside the model's range.
     """
-    from yieldphonon.numeric.strain import _is_basis
+    from yieldphonon.model import is_basis_model
 
-    if _is_basis(model):
+    if is_basis_model(model):
         return _basis_eigenmode(model, cells, k, gamma, branch)
     k = wave_vectors(model, k)
     if k.shape != (model.dim,):

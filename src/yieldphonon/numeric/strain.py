@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from yieldphonon.errors import ParameterError, check_finite
+from yieldphonon.model import is_basis_model
 
 __all__ = ["Strain", "resolve_strain", "strain_axis"]
 
@@ -112,7 +113,7 @@ def resolve_strain(model, gamma=None, dgamma=None, reference="continuum", cells=
         check_finite(gname, gamma)
         g = float(gamma)
         model.check_gamma(g, gname)
-        if _is_basis(model):  # at rest or against the sense nothing on the path is passed: no criteria needed
+        if is_basis_model(model):  # at rest or against the sense nothing on the path is passed: no criteria needed
             gc, past, what = _basis_reference(model, reference, cells) if s * g > 0 else (None, None, None)
             if past is not None and s * (g - past) > 0:
                 warnings.append(f"{gname} = {g:.6g} is past the first instability of the relaxed crystal ({what} at "
@@ -131,14 +132,14 @@ def resolve_strain(model, gamma=None, dgamma=None, reference="continuum", cells=
     if not (dg > 0 or (zero_ok and dg == 0)):
         raise ParameterError(dname, f"must be > {'= ' if zero_ok else ''}0 (the distance below yield; past yield give "
                                     f"{gname}), got {dgamma!r}")
-    gc = _basis_gamma_c(model, reference, cells, names) if _is_basis(model) else _gamma_c(model, reference, cells)
+    gc = _basis_gamma_c(model, reference, cells, names) if is_basis_model(model) else _gamma_c(model, reference, cells)
     if dg > abs(gc):
         raise ParameterError(dname, f"must be at most |gamma_c| = {abs(gc):.6g} (it is measured from the yield "
                                     f"strain towards gamma = 0), got {dgamma!r}")
     g = gc - s * dg
     model.check_gamma(g, dname)
     realised = s * (gc - g)
-    rel = _basis_error(model, reference, cells) if _is_basis(model) else _gamma_c_error(model, reference, cells)
+    rel = _basis_error(model, reference, cells) if is_basis_model(model) else _gamma_c_error(model, reference, cells)
     err = EPS * abs(g) + (rel * abs(gc))
     if dg > 0.5 * abs(gc):
         warnings.append(f"{dname} = {dg:.3g} is far from yield (more than half of |gamma_c| = {abs(gc):.3g}): "
@@ -172,12 +173,6 @@ def _gamma_c_error(model, reference, cells):
 
     e = continuum_yield(model).error
     return e if math.isfinite(e) else 1.0
-
-
-def _is_basis(model) -> bool:
-    from yieldphonon.model.basis_model import BasisModel
-
-    return isinstance(model, BasisModel)
 
 
 def _basis_stability(model, reference, cells):
