@@ -21,7 +21,7 @@ fails first (else refused, naming the one that fails first: give --gamma), or wi
 lattice from the periodic crystal's (--N or --cells, default 6); the law is the relaxed crystal's.
 
 Limits: at most 1e9 cells (time), 1e6 bins; memory is bounded (blocks) whatever N.
-Time: 4000 x 4000 (32 M modes) ~0.2 s (2D, histogram); 3D 128^3 ~2 s, 256^3 ~15 s.
+Time: 4000 x 4000 (32 M modes) ~0.15 s (2D, histogram); 3D 128^3 ~2 s, 256^3 ~15 s.
 
 JSON keys: model, gamma, dgamma, method, backend, supercell, k_points, modes, negative_modes,
 zero_modes, below, above, integral, omega_range, bins, fit_range, low_omega_exponent, law,
