@@ -32,6 +32,18 @@ __all__ = ["BondArrays", "bond_arrays", "bond_arrays_mp", "geometry", "bond_bloc
 EPS = np.finfo(float).eps
 
 
+@dataclass(frozen=True)
+class _Columns:
+    """:class:`BondArrays` fields with trailing unit axes (:meth:`BondArrays.columns`)."""
+
+    lin: np.ndarray
+    quad: np.ndarray
+    an: np.ndarray
+    gap0: np.ndarray
+    e: np.ndarray
+    Ge: np.ndarray
+
+
 @dataclass(frozen=True, eq=False)
 class BondArrays:
     """The model's bonds as arrays (float64, or object arrays of mpf).
@@ -68,6 +80,21 @@ class BondArrays:
     def gap0(self) -> np.ndarray:
         """r_c - a - a (|e| - 1), shape (nb,): the gaps at rest."""
         return self.deficit - self.a * self.nm1
+
+    def columns(self, k) -> _Columns:
+        """The per-bond arrays with ``k`` trailing unit axes, for :func:`geometry` on a batch of rank ``k``."""
+        return self._columns1 if k == 1 else self._make_columns(k)
+
+    @cached_property
+    def _columns1(self) -> _Columns:
+        return self._make_columns(1)
+
+    def _make_columns(self, k) -> _Columns:
+        u = (1,) * k
+        nb, d = self.e.shape
+        return _Columns(lin=self.lin.reshape((nb,) + u), quad=self.quad.reshape((nb,) + u),
+                        an=self.an.reshape((nb,) + u), gap0=self.gap0.reshape((nb,) + u),
+                        e=self.e.reshape((nb, d) + u), Ge=self.Ge.reshape((nb, d) + u))
 
     def pair(self, xi) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(phi, dphi, ddphi, dddphi) of the gaps ``xi`` with the right backend."""
@@ -152,13 +179,24 @@ def geometry(ba: BondArrays, gamma) -> tuple[np.ndarray, np.ndarray, np.ndarray,
     w : ndarray, shape (..., nb)
         |R|^2 / |R(0)|^2 - 1.
     """
-    g = np.asarray(gamma, dtype=object if ba.precise else float)[..., None]
-    w = g * (ba.lin + g * ba.quad)
+    g = np.asarray(gamma, dtype=object if ba.precise else float)
+    if g.ndim == 0:
+        w = g * (ba.lin + g * ba.quad)
+        s = _sqrt(1 + w)
+        R = ba.a * (ba.e + g * ba.Ge)
+        return R, ba.an * s, ba.gap0 - ba.an * w / (1 + s), w
+    # a batch: computed bond-major, (nb, ...) and (nb, d, ...), so that every operation runs along the strains
+    # (NumPy's cost on short trailing axes is per element); returned as (..., nb) and (..., nb, d) views, the
+    # same values
+    col = ba.columns(g.ndim)
+    w = g * (col.lin + g * col.quad)
     s = _sqrt(1 + w)
-    R = ba.a * (ba.e + g[..., None] * ba.Ge)
-    r = ba.an * s
-    xi = ba.gap0 - ba.an * w / (1 + s)
-    return R, r, xi, w
+    R = ba.a * (col.e + col.Ge * g)
+    r = col.an * s
+    xi = col.gap0 - col.an * w / (1 + s)
+    k = g.ndim
+    last, last2 = tuple(range(1, k + 1)) + (0,), tuple(range(2, k + 2)) + (0, 1)
+    return R.transpose(last2), r.transpose(last), xi.transpose(last), w.transpose(last)
 
 
 _EYE = {d: np.eye(d) for d in (1, 2, 3)}
