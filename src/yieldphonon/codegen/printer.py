@@ -41,13 +41,18 @@ class KernelNumPyPrinter(NumPyPrinter):
         """
         args = list(expr.args)
         if args[-1].cond == True:  # noqa: E712 (SymPy's true)
-            out = self._print(args[-1].expr)
+            out = self._branch(args[-1].expr)
             args = args[:-1]
         else:
             out = "numpy.nan"
         for e, c in reversed(args):
-            out = f"numpy.where({self._print(c)}, {self._print(e)}, {out})"
+            out = f"numpy.where({self._print(c)}, {self._branch(e)}, {out})"
         return out
+
+    def _branch(self, e):
+        """A branch of a Piecewise; a number as a float literal (a float array, and ``where`` casts nothing: ~3 k
+        instructions a call)."""
+        return repr(float(e)) if e.is_Number else self._print(e)
 
 
 class KernelMpmathPrinter(MpmathPrinter):

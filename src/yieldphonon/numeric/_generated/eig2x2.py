@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-eig2x2
-# body-sha256 df6f1a9c2790c586466d62b022d1590870f854c829ba6b80092b6e5428b95198
+# body-sha256 dfb4131d8a4095d5059d0d04e4d2df442de0b92ac0917a5805005782c0ab6905
 """Stable eigen-pairs of a symmetric 2x2 matrix. (numpy)
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -22,6 +22,13 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
+    a = args[0]
+    if len(args) == 1 and type(a) is numpy.ndarray and a.shape:  # the common case, checked without numpy.shape
+        for o in outs:
+            if type(o) is not numpy.ndarray or o.shape != a.shape:
+                break
+        else:
+            return tuple(outs)
     shape = numpy.shape(args[0]) if len(args) == 1 else numpy.broadcast_shapes(*(numpy.shape(a) for a in args))
     if shape and all(numpy.shape(o) == shape for o in outs):
         return tuple(outs)
@@ -84,10 +91,10 @@ def eigvec_pm(Lxx, Lxy, Lyy):
         x8 = Lyy + x4
         x9 = x2 + x8**2
         x10 = numpy.logical_and.reduce((numpy.greater_equal(x6, x9),numpy.greater(x6, 0)))
-        x11 = numpy.where(numpy.greater(Lxy*x5 + Lxy*x8, 0), -1, 1)/numpy.sqrt(x9)
+        x11 = numpy.where(numpy.greater(Lxy*x5 + Lxy*x8, 0), -1.0, 1.0)/numpy.sqrt(x9)
         x12 = numpy.greater(x9, 0)
-        x13 = numpy.where(x3, 1, numpy.where(x10, -Lxy*x7, numpy.where(x12, x11*x8, 1)))
-        x14 = numpy.where(x3, 0, numpy.where(x10, x5*x7, numpy.where(x12, -Lxy*x11, 0)))
+        x13 = numpy.where(x3, 1.0, numpy.where(x10, -Lxy*x7, numpy.where(x12, x11*x8, 1.0)))
+        x14 = numpy.where(x3, 0.0, numpy.where(x10, x5*x7, numpy.where(x12, -Lxy*x11, 0.0)))
         Umx = x13
         Umy = x14
         Upx = -x14

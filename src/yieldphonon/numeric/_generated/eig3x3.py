@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-eig3x3
-# body-sha256 55cd1066ea1c8abe77f4a20ee75e51a8957bd4f5bb8f899a69c4c844ad745883
+# body-sha256 bfa638abd58111801af7ef7bb17c8f69e47c602eb9fd6472ce5a6603b26264e4
 """Eigen-pairs of a symmetric 3x3 matrix (closed form). (numpy)
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -22,6 +22,13 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
+    a = args[0]
+    if len(args) == 1 and type(a) is numpy.ndarray and a.shape:  # the common case, checked without numpy.shape
+        for o in outs:
+            if type(o) is not numpy.ndarray or o.shape != a.shape:
+                break
+        else:
+            return tuple(outs)
     shape = numpy.shape(args[0]) if len(args) == 1 else numpy.broadcast_shapes(*(numpy.shape(a) for a in args))
     if shape and all(numpy.shape(o) == shape for o in outs):
         return tuple(outs)
@@ -129,23 +136,23 @@ def eigvals3(Axx, Ayy, Azz, Axy, Ayz, Axz):
         x33 = numpy.logical_and.reduce((numpy.greater_equal(x27, x30),numpy.greater(x27, 0)))
         x34 = 1/numpy.sqrt(x30)
         x35 = numpy.greater(x30, 0)
-        vx = numpy.where(x31, x16*x22, numpy.where(x33, x25*x32, numpy.where(x35, x29*x34, 1)))
-        vy = numpy.where(x31, x18*x22, numpy.where(x33, x26*x32, numpy.where(x35, x28*x34, 0)))
-        vz = numpy.where(x31, x20*x22, numpy.where(x33, x23*x32, numpy.where(x35, x16*x34, 0)))
+        vx = numpy.where(x31, x16*x22, numpy.where(x33, x25*x32, numpy.where(x35, x29*x34, 1.0)))
+        vy = numpy.where(x31, x18*x22, numpy.where(x33, x26*x32, numpy.where(x35, x28*x34, 0.0)))
+        vz = numpy.where(x31, x20*x22, numpy.where(x33, x23*x32, numpy.where(x35, x16*x34, 0.0)))
         x36 = abs(vx)
         x37 = abs(vy)
         x38 = abs(vz)
         x39 = numpy.logical_and.reduce((numpy.less_equal(x36, x37),numpy.less_equal(x36, x38)))
         x40 = numpy.less_equal(x37, x38)
-        rx = numpy.where(x39, 0, numpy.where(x40, -vz, vy))
-        ry = numpy.where(x39, vz, numpy.where(x40, 0, -vx))
-        rz = numpy.where(x39, -vy, numpy.where(x40, vx, 0))
+        rx = numpy.where(x39, 0.0, numpy.where(x40, -vz, vy))
+        ry = numpy.where(x39, vz, numpy.where(x40, 0.0, -vx))
+        rz = numpy.where(x39, -vy, numpy.where(x40, vx, 0.0))
         x41 = numpy.sqrt(rx**2 + ry**2 + rz**2)
         x42 = x41**(-1.0)
         x43 = numpy.greater(x41, 0)
-        px = numpy.where(x43, rx*x42, 0)
-        py = numpy.where(x43, ry*x42, 1)
-        pz = numpy.where(x43, rz*x42, 0)
+        px = numpy.where(x43, rx*x42, 0.0)
+        py = numpy.where(x43, ry*x42, 1.0)
+        pz = numpy.where(x43, rz*x42, 0.0)
         x44 = Axx*px + Axy*py + Axz*pz
         x45 = Axy*px + Ayy*py + Ayz*pz
         x46 = Axz*px + Ayz*py + Azz*pz
@@ -220,23 +227,23 @@ def eigh3(Axx, Ayy, Azz, Axy, Ayz, Axz):
         x33 = numpy.logical_and.reduce((numpy.greater_equal(x27, x30),numpy.greater(x27, 0)))
         x34 = 1/numpy.sqrt(x30)
         x35 = numpy.greater(x30, 0)
-        vx = numpy.where(x31, x16*x22, numpy.where(x33, x25*x32, numpy.where(x35, x29*x34, 1)))
-        vy = numpy.where(x31, x18*x22, numpy.where(x33, x26*x32, numpy.where(x35, x28*x34, 0)))
-        vz = numpy.where(x31, x20*x22, numpy.where(x33, x23*x32, numpy.where(x35, x16*x34, 0)))
+        vx = numpy.where(x31, x16*x22, numpy.where(x33, x25*x32, numpy.where(x35, x29*x34, 1.0)))
+        vy = numpy.where(x31, x18*x22, numpy.where(x33, x26*x32, numpy.where(x35, x28*x34, 0.0)))
+        vz = numpy.where(x31, x20*x22, numpy.where(x33, x23*x32, numpy.where(x35, x16*x34, 0.0)))
         x36 = abs(vx)
         x37 = abs(vy)
         x38 = abs(vz)
         x39 = numpy.logical_and.reduce((numpy.less_equal(x36, x37),numpy.less_equal(x36, x38)))
         x40 = numpy.less_equal(x37, x38)
-        rx = numpy.where(x39, 0, numpy.where(x40, -vz, vy))
-        ry = numpy.where(x39, vz, numpy.where(x40, 0, -vx))
-        rz = numpy.where(x39, -vy, numpy.where(x40, vx, 0))
+        rx = numpy.where(x39, 0.0, numpy.where(x40, -vz, vy))
+        ry = numpy.where(x39, vz, numpy.where(x40, 0.0, -vx))
+        rz = numpy.where(x39, -vy, numpy.where(x40, vx, 0.0))
         x41 = numpy.sqrt(rx**2 + ry**2 + rz**2)
         x42 = x41**(-1.0)
         x43 = numpy.greater(x41, 0)
-        px = numpy.where(x43, rx*x42, 0)
-        py = numpy.where(x43, ry*x42, 1)
-        pz = numpy.where(x43, rz*x42, 0)
+        px = numpy.where(x43, rx*x42, 0.0)
+        py = numpy.where(x43, ry*x42, 1.0)
+        pz = numpy.where(x43, rz*x42, 0.0)
         x44 = Axx*px + Axy*py + Axz*pz
         x45 = Axy*px + Ayy*py + Ayz*pz
         x46 = Axz*px + Ayz*py + Azz*pz
@@ -261,11 +268,11 @@ def eigh3(Axx, Ayy, Azz, Axy, Ayz, Axz):
         x60 = Mqq + x56
         x61 = x54 + x60**2
         x62 = numpy.logical_and.reduce((numpy.greater_equal(x58, x61),numpy.greater(x58, 0)))
-        x63 = numpy.where(numpy.greater(Mpq*x57 + Mpq*x60, 0), -1, 1)/numpy.sqrt(x61)
+        x63 = numpy.where(numpy.greater(Mpq*x57 + Mpq*x60, 0), -1.0, 1.0)/numpy.sqrt(x61)
         x64 = numpy.greater(x61, 0)
-        x65 = numpy.where(x55, 1, numpy.where(x62, -Mpq*x59, numpy.where(x64, x60*x63, 1)))
+        x65 = numpy.where(x55, 1.0, numpy.where(x62, -Mpq*x59, numpy.where(x64, x60*x63, 1.0)))
         x66 = -py*vz + pz*vy
-        x67 = numpy.where(x55, 0, numpy.where(x62, x57*x59, numpy.where(x64, -Mpq*x63, 0)))
+        x67 = numpy.where(x55, 0.0, numpy.where(x62, x57*x59, numpy.where(x64, -Mpq*x63, 0.0)))
         x68 = px*x65 + x66*x67
         x69 = px*vz - pz*vx
         x70 = py*x65 + x67*x69

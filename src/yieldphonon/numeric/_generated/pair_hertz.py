@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-hertz
-# body-sha256 c8d758884bb57b46eec2e8df48586db54bfba743da3873288a63ec177f10cef5
+# body-sha256 b926d477d4473bb5f0dfccc514c2851a0ecb64f7a7dcfcdcaaba66e911fbfa07
 """Pair kernel of the 'hertz' potential (numpy); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -22,6 +22,13 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
+    a = args[0]
+    if len(args) == 1 and type(a) is numpy.ndarray and a.shape:  # the common case, checked without numpy.shape
+        for o in outs:
+            if type(o) is not numpy.ndarray or o.shape != a.shape:
+                break
+        else:
+            return tuple(outs)
     shape = numpy.shape(args[0]) if len(args) == 1 else numpy.broadcast_shapes(*(numpy.shape(a) for a in args))
     if shape and all(numpy.shape(o) == shape for o in outs):
         return tuple(outs)
@@ -58,8 +65,8 @@ def pair(xi):
         x0 = numpy.maximum(xi, 0.0)
         x1 = numpy.greater(xi, 0)
         x2 = numpy.sqrt(x0)
-        phi = numpy.where(x1, (2/5)*x0**(5/2), 0)
-        dphi = numpy.where(x1, -x0**(3/2), 0)
-        ddphi = numpy.where(x1, (3/2)*x2, 0)
-        dddphi = numpy.where(x1, -(3/4)/x2, 0)
+        phi = numpy.where(x1, (2/5)*x0**(5/2), 0.0)
+        dphi = numpy.where(x1, -x0**(3/2), 0.0)
+        ddphi = numpy.where(x1, (3/2)*x2, 0.0)
+        dddphi = numpy.where(x1, -(3/4)/x2, 0.0)
     return _shaped((phi, dphi, ddphi, dddphi,), xi)

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-hooke
-# body-sha256 0bc33d320ef10a33322902c6a23d87cebe60cc69b7d402974e091f5577d198d7
+# body-sha256 7bc2c90c20a5aff8e58039ce14f55106b7d12fb7161018363231740708bcb8da
 """Pair kernel of the 'hooke' potential (numpy); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -22,6 +22,13 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
+    a = args[0]
+    if len(args) == 1 and type(a) is numpy.ndarray and a.shape:  # the common case, checked without numpy.shape
+        for o in outs:
+            if type(o) is not numpy.ndarray or o.shape != a.shape:
+                break
+        else:
+            return tuple(outs)
     shape = numpy.shape(args[0]) if len(args) == 1 else numpy.broadcast_shapes(*(numpy.shape(a) for a in args))
     if shape and all(numpy.shape(o) == shape for o in outs):
         return tuple(outs)
@@ -57,8 +64,8 @@ def pair(xi):
     with numpy.errstate(invalid="ignore", divide="ignore", over="ignore"):
         x0 = numpy.maximum(xi, 0.0)
         x1 = numpy.greater(xi, 0)
-        phi = numpy.where(x1, (1/2)*x0**2, 0)
-        dphi = numpy.where(x1, -x0, 0)
-        ddphi = numpy.where(x1, 1, 0)
+        phi = numpy.where(x1, (1/2)*x0**2, 0.0)
+        dphi = numpy.where(x1, -x0, 0.0)
+        ddphi = numpy.where(x1, 1.0, 0.0)
         dddphi = 0
     return _shaped((phi, dphi, ddphi, dddphi,), xi)

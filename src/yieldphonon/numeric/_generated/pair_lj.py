@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-lj
-# body-sha256 c6be583ab81e5f94b7250b33f6082c8688a225aa5bbbfe106631d1c38c87c81f
+# body-sha256 697c1ea56be7e3ad1fe48d3ffebbb8007a713c008b36a771f456b5958385ec09
 """Pair kernel of the 'lj' potential (numpy); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -22,6 +22,13 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
+    a = args[0]
+    if len(args) == 1 and type(a) is numpy.ndarray and a.shape:  # the common case, checked without numpy.shape
+        for o in outs:
+            if type(o) is not numpy.ndarray or o.shape != a.shape:
+                break
+        else:
+            return tuple(outs)
     shape = numpy.shape(args[0]) if len(args) == 1 else numpy.broadcast_shapes(*(numpy.shape(a) for a in args))
     if shape and all(numpy.shape(o) == shape for o in outs):
         return tuple(outs)
@@ -60,8 +67,8 @@ def pair(xi, rc):
         x0 = rc - numpy.maximum(xi, 0.0)
         x1 = x0**(-6.0)
         x2 = numpy.greater(xi, 0)
-        phi = numpy.where(x2, -4*x1 + 4/x0**12 + 4/rc**6 - 4/rc**12, 0)
-        dphi = numpy.where(x2, 24/x0**7 - 48/x0**13, 0)
-        ddphi = numpy.where(x2, (624*x1 - 168)/x0**8, 0)
-        dddphi = numpy.where(x2, (1344 - 8736*x1)/x0**9, 0)
+        phi = numpy.where(x2, -4*x1 + 4/x0**12 + 4/rc**6 - 4/rc**12, 0.0)
+        dphi = numpy.where(x2, 24/x0**7 - 48/x0**13, 0.0)
+        ddphi = numpy.where(x2, (624*x1 - 168)/x0**8, 0.0)
+        dddphi = numpy.where(x2, (1344 - 8736*x1)/x0**9, 0.0)
     return _shaped((phi, dphi, ddphi, dddphi,), xi, rc)

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-powerlaw
-# body-sha256 de4747e51f5bf5aba9c68ea23120969951176d386090cf1ce7582eb61aac6472
+# body-sha256 9f6b4699aed01de0b10f370c6351cfebf1b6ad08c7173762fecde441a600b167
 """Pair kernel of the 'powerlaw' potential (numpy); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -22,6 +22,13 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
+    a = args[0]
+    if len(args) == 1 and type(a) is numpy.ndarray and a.shape:  # the common case, checked without numpy.shape
+        for o in outs:
+            if type(o) is not numpy.ndarray or o.shape != a.shape:
+                break
+        else:
+            return tuple(outs)
     shape = numpy.shape(args[0]) if len(args) == 1 else numpy.broadcast_shapes(*(numpy.shape(a) for a in args))
     if shape and all(numpy.shape(o) == shape for o in outs):
         return tuple(outs)
@@ -60,8 +67,8 @@ def pair(xi, alpha):
         x0 = alpha + 1
         x1 = numpy.maximum(xi, 0.0)
         x2 = numpy.greater(xi, 0)
-        phi = numpy.where(x2, x1**x0/x0, 0)
-        dphi = numpy.where(x2, -x1**alpha, 0)
-        ddphi = numpy.where(x2, alpha*x1**(alpha - 1), 0)
-        dddphi = numpy.where(x2, x1**(alpha - 2)*(3*alpha - x0**2 + 1), 0)
+        phi = numpy.where(x2, x1**x0/x0, 0.0)
+        dphi = numpy.where(x2, -x1**alpha, 0.0)
+        ddphi = numpy.where(x2, alpha*x1**(alpha - 1), 0.0)
+        dddphi = numpy.where(x2, x1**(alpha - 2)*(3*alpha - x0**2 + 1), 0.0)
     return _shaped((phi, dphi, ddphi, dddphi,), xi, alpha)

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-wca
-# body-sha256 7cd5d4acc6d417e2ce85fa6f9030bf61e15bf3696e2b9a56bd002136d3fcc259
+# body-sha256 30cf9c8055beaaadf5ed58dbf1d15cf6656e6b154635d86c22786dabfb6529f7
 """Pair kernel of the 'wca' potential (numpy); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -22,6 +22,13 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
+    a = args[0]
+    if len(args) == 1 and type(a) is numpy.ndarray and a.shape:  # the common case, checked without numpy.shape
+        for o in outs:
+            if type(o) is not numpy.ndarray or o.shape != a.shape:
+                break
+        else:
+            return tuple(outs)
     shape = numpy.shape(args[0]) if len(args) == 1 else numpy.broadcast_shapes(*(numpy.shape(a) for a in args))
     if shape and all(numpy.shape(o) == shape for o in outs):
         return tuple(outs)
@@ -58,8 +65,8 @@ def pair(xi):
         x0 = -numpy.maximum(xi, 0.0) + 2**(1/6)
         x1 = x0**(-6.0)
         x2 = numpy.greater(xi, 0)
-        phi = numpy.where(x2, -4*x1 + 1 + 4/x0**12, 0)
-        dphi = numpy.where(x2, 24/x0**7 - 48/x0**13, 0)
-        ddphi = numpy.where(x2, (624*x1 - 168)/x0**8, 0)
-        dddphi = numpy.where(x2, (1344 - 8736*x1)/x0**9, 0)
+        phi = numpy.where(x2, -4*x1 + 1 + 4/x0**12, 0.0)
+        dphi = numpy.where(x2, 24/x0**7 - 48/x0**13, 0.0)
+        ddphi = numpy.where(x2, (624*x1 - 168)/x0**8, 0.0)
+        dddphi = numpy.where(x2, (1344 - 8736*x1)/x0**9, 0.0)
     return _shaped((phi, dphi, ddphi, dddphi,), xi)
