@@ -52,12 +52,15 @@ def eigvalsh(L) -> np.ndarray:
         out = fn(*_entries(L))
         return np.stack([np.asarray(o, dtype=object) for o in out], axis=-1)
     if d == 2:
-        wm, wp = _mod("eig2x2").omega2_pm(*_entries(L))
-        return np.stack([np.asarray(wm, dtype=float), np.asarray(wp, dtype=float)], axis=-1)
-    if d == 3:
-        l1, l2, l3 = _mod("eig3x3").eigvals3(*_entries(L))
-        return np.stack([np.asarray(l1, dtype=float), np.asarray(l2, dtype=float), np.asarray(l3, dtype=float)], axis=-1)
-    raise ValueError(f"eigvalsh: d = {d} (2 or 3 only)")
+        ws = _mod("eig2x2").omega2_pm(*_entries(L))
+    elif d == 3:
+        ws = _mod("eig3x3").eigvals3(*_entries(L))
+    else:
+        raise ValueError(f"eigvalsh: d = {d} (2 or 3 only)")
+    out = np.empty(L.shape[:-1])  # filled column by column (np.stack costs ~5 times more on small stacks)
+    for j, w in enumerate(ws):
+        out[..., j] = w
+    return out
 
 
 def screen_min(Lf, d) -> np.ndarray:

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-eig3x3
-# body-sha256 bfa638abd58111801af7ef7bb17c8f69e47c602eb9fd6472ce5a6603b26264e4
+# body-sha256 e787b5014c007135241bd1f8253c903cc3deff8662bf91ab5c979867a585fa0c
 """Eigen-pairs of a symmetric 3x3 matrix (closed form). (numpy)
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -22,10 +22,10 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
-    a = args[0]
-    if len(args) == 1 and type(a) is numpy.ndarray and a.shape:  # the common case, checked without numpy.shape
-        for o in outs:
-            if type(o) is not numpy.ndarray or o.shape != a.shape:
+    first = args[0].shape if type(args[0]) is numpy.ndarray else ()
+    if first:  # the common case, checked without numpy.shape: arguments and outputs arrays of one shape
+        for x in args[1:] + tuple(outs):
+            if type(x) is not numpy.ndarray or x.shape != first:
                 break
         else:
             return tuple(outs)

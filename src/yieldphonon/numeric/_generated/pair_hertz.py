@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-hertz
-# body-sha256 b926d477d4473bb5f0dfccc514c2851a0ecb64f7a7dcfcdcaaba66e911fbfa07
+# body-sha256 0ee3706882fdb1f8cb5c05af695673d6534d1683bf4092cb252e5249e66c4e9a
 """Pair kernel of the 'hertz' potential (numpy); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -22,10 +22,10 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
-    a = args[0]
-    if len(args) == 1 and type(a) is numpy.ndarray and a.shape:  # the common case, checked without numpy.shape
-        for o in outs:
-            if type(o) is not numpy.ndarray or o.shape != a.shape:
+    first = args[0].shape if type(args[0]) is numpy.ndarray else ()
+    if first:  # the common case, checked without numpy.shape: arguments and outputs arrays of one shape
+        for x in args[1:] + tuple(outs):
+            if type(x) is not numpy.ndarray or x.shape != first:
                 break
         else:
             return tuple(outs)

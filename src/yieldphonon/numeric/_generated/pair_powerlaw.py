@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-powerlaw
-# body-sha256 9f6b4699aed01de0b10f370c6351cfebf1b6ad08c7173762fecde441a600b167
+# body-sha256 b40e912fe6c1af21250313a023bdedd1418d991fa80604c0f202ef4ed389a60c
 """Pair kernel of the 'powerlaw' potential (numpy); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -22,10 +22,10 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
-    a = args[0]
-    if len(args) == 1 and type(a) is numpy.ndarray and a.shape:  # the common case, checked without numpy.shape
-        for o in outs:
-            if type(o) is not numpy.ndarray or o.shape != a.shape:
+    first = args[0].shape if type(args[0]) is numpy.ndarray else ()
+    if first:  # the common case, checked without numpy.shape: arguments and outputs arrays of one shape
+        for x in args[1:] + tuple(outs):
+            if type(x) is not numpy.ndarray or x.shape != first:
                 break
         else:
             return tuple(outs)

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-pair-wca
-# body-sha256 30cf9c8055beaaadf5ed58dbf1d15cf6656e6b154635d86c22786dabfb6529f7
+# body-sha256 433c427a935c175b1de37b454a8c6fc9f4a400c712a2516567403fca21f98885
 """Pair kernel of the 'wca' potential (numpy); units d = kappa = 1.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -22,10 +22,10 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
-    a = args[0]
-    if len(args) == 1 and type(a) is numpy.ndarray and a.shape:  # the common case, checked without numpy.shape
-        for o in outs:
-            if type(o) is not numpy.ndarray or o.shape != a.shape:
+    first = args[0].shape if type(args[0]) is numpy.ndarray else ()
+    if first:  # the common case, checked without numpy.shape: arguments and outputs arrays of one shape
+        for x in args[1:] + tuple(outs):
+            if type(x) is not numpy.ndarray or x.shape != first:
                 break
         else:
             return tuple(outs)

@@ -2,7 +2,7 @@
 # Regenerate with `yieldphonon codegen`; `yieldphonon codegen --check` tests it is current.
 # sympy 1.14.0
 # key builtin-vdos-law
-# body-sha256 11297c20bfddf3a5de3d117d0a8b10763e3a560da393b775a04c41e9899cebfc
+# body-sha256 debf37f8d6bcf8f26373a4d19cd66c31a721ef42764a2eb41610a5a2ad595c21
 """Low-frequency VDOS law at the yield point.
 
 Generated from the SymPy derivation in yieldphonon.symbolic; do not edit.
@@ -22,10 +22,10 @@ def _safe_div(a, b):
 
 def _shaped(outs, *args):
     """Broadcast every output to the common shape of the arguments (0-d -> float)."""
-    a = args[0]
-    if len(args) == 1 and type(a) is numpy.ndarray and a.shape:  # the common case, checked without numpy.shape
-        for o in outs:
-            if type(o) is not numpy.ndarray or o.shape != a.shape:
+    first = args[0].shape if type(args[0]) is numpy.ndarray else ()
+    if first:  # the common case, checked without numpy.shape: arguments and outputs arrays of one shape
+        for x in args[1:] + tuple(outs):
+            if type(x) is not numpy.ndarray or x.shape != first:
                 break
         else:
             return tuple(outs)
