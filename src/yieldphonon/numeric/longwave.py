@@ -476,7 +476,10 @@ def circle_min_lambda(T) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     phi, L = circle_minima(T)
     w = eigvalsh(L)
     th = 0.5 * phi
-    return w[:, 0], np.stack([np.cos(th), np.sin(th)], -1), w
+    u = np.empty((len(th), 2))
+    np.cos(th, out=u[:, 0])
+    np.sin(th, out=u[:, 1])
+    return w[:, 0], u, w
 
 
 def circle_local(T, Tp, u) -> tuple[float, np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]:
