@@ -218,3 +218,26 @@ def test_property_never_above_a_dense_grid(row, e):
 def test_nan_and_inf_coefficients_give_nan_not_an_exception(bad):
     c, s = circle.argmin_rows(np.array([[0.0, 1.0, bad, 0.5, 0.2]]))
     assert not (np.isfinite(c[0]) and np.isfinite(s[0]))
+
+
+@pytest.mark.parametrize("make", [lambda: Model("triangular", "hertz", h=0.05), lambda: Model("triangular", "lj:2.5"),
+                                  lambda: Model("square", "hooke", h=0.3), lambda: Model("triangular", "hertz", h=1e-9,
+                                                                                          sense="negative")])
+def test_det_trig_coefficients_are_det_and_its_polar_form_on_the_circle(make, rng):
+    """The trigonometric coefficients of det Lambda_2(phi) (and of its polar form with a second tensor) equal
+    det(A + B cos phi + C sin phi) at 64 directions, for package tensors and random symmetric ones, to rounding."""
+    m = make()
+    T = Ellipticity(m).tensors(m.sense * np.linspace(0.0, 0.1, 40))
+    Y = circle_coefficients(T[::-1])
+    phi = np.linspace(0.0, 2 * np.pi, 64, endpoint=False)
+    c, s = np.cos(phi), np.sin(phi)
+    for X, Z in ((circle_coefficients(T), Y), (rng.standard_normal((30, 3, 2, 2)), rng.standard_normal((30, 3, 2, 2)))):
+        X, Z = X + np.swapaxes(X, -1, -2), Z + np.swapaxes(Z, -1, -2)  # symmetric (package ones stay the same x 2)
+        L = X[:, None, 0] + X[:, None, 1] * c[None, :, None, None] + X[:, None, 2] * s[None, :, None, None]
+        M = Z[:, None, 0] + Z[:, None, 1] * c[None, :, None, None] + Z[:, None, 2] * s[None, :, None, None]
+        det = L[..., 0, 0] * L[..., 1, 1] - L[..., 0, 1] ** 2
+        polar = 0.5 * (L[..., 0, 0] * M[..., 1, 1] + L[..., 1, 1] * M[..., 0, 0]) - L[..., 0, 1] * M[..., 0, 1]
+        for coef, ref, sc in ((_det_trig(X), det, np.abs(X).max() ** 2), (_det_trig(X, Z), polar,
+                                                                        np.abs(X).max() * np.abs(Z).max())):
+            f = coef[:, :1] + coef[:, 1:2] * c + coef[:, 2:3] * s + coef[:, 3:4] * np.cos(2 * phi) + coef[:, 4:5] * np.sin(2 * phi)
+            assert np.max(np.abs(f - ref)) <= 64 * EPS * sc

@@ -418,6 +418,11 @@ _TRIG[[1, 3], 1] = 1.0  # (1, cos phi, sin phi, cos 2phi, sin 2phi) by cos^2 = (
 _TRIG[[2, 6], 2] = 1.0
 _TRIG[[4, 8], 3] = 0.5, -0.5
 _TRIG[[5, 7], 4] = 0.5
+_ENTRIES = np.array([0, 4, 8, 1, 5, 9, 3, 7, 11])
+"""The entries (xx of A, B, C; xy of A, B, C; yy of A, B, C) of the flattened (A, B, C) (..., 12)."""
+_FORM_TRIG = np.einsum("kl,ijt->kiljt", _FORM[np.ix_([0, 1, 3], [0, 1, 3])], _TRIG.reshape(3, 3, 5)).reshape(81, 5)
+"""The trigonometric coefficients as one quadratic form: d_t = sum_pq x_p y_q _FORM_TRIG[9 p + q, t] over the
+:data:`_ENTRIES` x, y of two triples (the polar form :data:`_FORM` on entries (xx, xy, yy), then :data:`_TRIG`)."""
 
 
 def circle_coefficients(T) -> np.ndarray:
@@ -438,10 +443,10 @@ def _det_trig(X, Y=None):
     of X with itself; its derivative along Y is twice it).
     """
     lead = X.shape[:-3]
-    P = X.reshape(lead + (3, 4))
-    Q = P if Y is None else Y.reshape(lead + (3, 4))
-    S = (P @ _FORM) @ np.swapaxes(Q, -1, -2)  # (..., 3, 3)
-    return S.reshape(lead + (9,)) @ _TRIG
+    x = X.reshape(lead + (12,))[..., _ENTRIES]
+    y = x if Y is None else Y.reshape(lead + (12,))[..., _ENTRIES]
+    # one matrix product over the stack (a product per tensor, as in S = P W Q^T, costs twice as much at 76)
+    return (x[..., :, None] * y[..., None, :]).reshape(lead + (81,)) @ _FORM_TRIG
 
 
 def circle_minima(T) -> tuple[np.ndarray, np.ndarray]:
