@@ -102,6 +102,18 @@ phi, dphi, ddphi, dddphi : float or ndarray
     return KernelSpec("pair", [XI, *params], outs, doc=doc)
 
 
+def stiffness_spec(pair: KernelSpec) -> KernelSpec:
+    """``pair_stiffness``: dphi and ddphi of a ``pair`` spec alone (what the stiffness blocks K need; NumPy only)."""
+    doc = """dphi/dr and d2phi/dr2 at the gap xi = r_c - r (zero where xi <= 0): the outputs of ``pair`` that the
+stiffness blocks K need, without phi and dddphi.
+
+Returns
+-------
+dphi, ddphi : float or ndarray
+"""
+    return KernelSpec("pair_stiffness", pair.args, pair.outputs[1:3], doc=doc, mpmath=False)
+
+
 def _stable_pair(tr, det, disc_root):
     """(lo, hi) roots of x^2 - tr x + det = 0 without cancellation, disc_root = sqrt(tr^2 - 4 det) >= 0.
 

@@ -28,7 +28,7 @@ import sympy as sp
 from yieldphonon._header import header
 from yieldphonon._io import atomic_write
 from yieldphonon.codegen.generator import Generator
-from yieldphonon.codegen.kernels import eig2x2_specs, eig3x3_specs, pair_spec
+from yieldphonon.codegen.kernels import eig2x2_specs, eig3x3_specs, pair_spec, stiffness_spec
 from yieldphonon.model.kernels import BUILTIN_KERNELS, GENERATOR_VERSION
 from yieldphonon.model.potentials import BUILTIN, get_potential
 
@@ -55,7 +55,8 @@ def pair_modules(kernel, potential=None, key=None):
     out = []
     for backend, suffix in (("numpy", ""), ("mpmath", "_mp")):
         title = f"Pair kernel of the {name!r} potential ({backend}); units d = kappa = 1."
-        text = Generator(backend).module_source([spec], title=title, key=key + suffix, kind="pair", constants=consts)
+        text = Generator(backend).module_source([spec, stiffness_spec(spec)], title=title, key=key + suffix, kind="pair",
+                                                constants=consts)
         out.append((f"{base}{suffix}.py", text))
     return out
 

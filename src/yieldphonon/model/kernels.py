@@ -7,7 +7,8 @@ the first time a model uses it (:data:`COMPILER`, SymPy), into the per-user
 cache under a key made of its definition and the generator version; loading
 them afterwards needs no SymPy. Each module defines ``pair(xi, *params)``
 returning (phi, dphi/dr, d2phi/dr2, d3phi/dr3) of the gap xi = r_c - r
-(zero for xi <= 0), units d = kappa = 1.
+(zero for xi <= 0), units d = kappa = 1, and the NumPy one ``pair_stiffness(xi, *params)``, its
+(dphi/dr, d2phi/dr2) alone.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from yieldphonon.errors import ParameterError
 
 __all__ = ["PairKernel", "pair_kernel", "register", "user_module_name", "GENERATOR_VERSION", "BUILTIN_KERNELS"]
 
-GENERATOR_VERSION = 3
+GENERATOR_VERSION = 4
 """Bumped whenever the generated code changes meaning (keys the user-kernel cache)."""
 BUILTIN_KERNELS = ("hertz", "hooke", "wca", "powerlaw", "lj")
 
@@ -49,6 +50,10 @@ class PairKernel:
     def pair(self, xi):
         """(phi, dphi, ddphi, dddphi) at gaps ``xi`` (array), zero where xi <= 0."""
         return self.module.pair(xi, *self.params)
+
+    def stiffness(self, xi):
+        """(dphi, ddphi) at gaps ``xi`` (array): what the blocks K need (:func:`pair` without phi and dddphi)."""
+        return self.module.pair_stiffness(xi, *self.params)
 
     def pair_mp(self, xi):
         """The same at one mpmath gap ``xi`` (parameters as exact mpf at the working precision)."""

@@ -83,7 +83,7 @@ class Ellipticity:
     def tensors(self, gammas, gaps=False):
         """T at strains ``gammas`` (n,), shape (n, d, d, d, d); with ``gaps``, (T, the bond gaps xi (n, nb))."""
         R, r, xi, _ = geometry(self.ba, gammas)
-        _, dphi, ddphi, _ = self.ba.pair(xi)
+        dphi, ddphi = self.ba.stiffness(xi)
         K = blocks_from(R, r, np.asarray(dphi), np.asarray(ddphi))
         T = lam2_tensor(R, K)
         return (T, xi) if gaps else T

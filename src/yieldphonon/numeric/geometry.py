@@ -103,6 +103,12 @@ class BondArrays:
         f = np.frompyfunc(self.kernel.pair_mp, 1, 4)
         return f(xi)
 
+    def stiffness(self, xi) -> tuple[np.ndarray, np.ndarray]:
+        """(dphi, ddphi) of the gaps ``xi``: what :func:`blocks_from` needs (float64 without phi and dddphi)."""
+        if not self.precise:
+            return self.kernel.stiffness(xi)
+        return self.pair(xi)[1:3]
+
 
 @lru_cache(maxsize=64)
 def bond_arrays(model) -> BondArrays:
@@ -220,7 +226,7 @@ def blocks_from(R, r, dphi, ddphi) -> np.ndarray:
 def bond_blocks(ba: BondArrays, gamma) -> np.ndarray:
     """K_R of every bond pair at strains ``gamma``, shape (..., nb, d, d) (zero for open bonds)."""
     R, r, xi, _ = geometry(ba, gamma)
-    _, dphi, ddphi, _ = ba.pair(xi)
+    dphi, ddphi = ba.stiffness(xi)
     return blocks_from(R, r, np.asarray(dphi), np.asarray(ddphi))
 
 
