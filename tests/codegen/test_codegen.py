@@ -56,6 +56,23 @@ def test_pair_kernels_equal_their_sympy_source_at_30_digits(name, rng):
             assert abs(float(gm[j]) - want) <= 1e-15 * abs(want) + 1e-28 * scale + 1e-300, (name, x, j, "mp")
 
 
+@pytest.mark.parametrize("name", ["hertz", "hooke", "wca", "powerlaw:5/2", "powerlaw:6", "lj:2.5", "lj:5"])
+def test_pair_stiffness_is_pairs_dphi_and_ddphi(name, rng):
+    """``pair_stiffness`` (the stiffness blocks' kernel) gives pair's (dphi, ddphi): the same bits where its CSE is
+    the same, within 4 ulps of the largest term otherwise, zero where xi <= 0, NaN for NaN, over the whole range."""
+    k = pair_kernel(get_potential(name))
+    xi = np.concatenate([rng.uniform(-0.2, 0.4, 400), 10.0 ** -np.arange(1, 300, 7), [0.0, -0.0, 5e-324, -1e300]])
+    full, stiff = k.pair(xi), k.stiffness(xi)
+    for a, b in zip(full[1:3], stiff):
+        assert b.shape == xi.shape and b.dtype == np.float64
+        np.testing.assert_allclose(b, a, rtol=8 * np.finfo(float).eps, atol=0)
+        assert np.all(b[xi <= 0] == 0)
+    nan = np.array([np.nan])
+    for a, b in zip(k.pair(nan)[1:3], k.stiffness(nan)):
+        np.testing.assert_array_equal(a, b)
+    assert all(np.shape(x) == () for x in k.stiffness(0.05))
+
+
 def test_committed_kernels_are_current():
     res = subprocess.run([sys.executable, "-m", "yieldphonon", "codegen", "--check"], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
