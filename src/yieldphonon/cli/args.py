@@ -218,23 +218,18 @@ def model_from_args(args, basis=False, **overrides):
     kw.update(overrides)
     with flags():
         lattice = kw["lattice"]
-        if isinstance(lattice, str) and lattice not in LATTICES and _has_basis(lattice):
+        if isinstance(lattice, str) and lattice not in LATTICES:  # a crystal with a basis (loaded only then)?
             from yieldphonon.model import BASIS_LATTICES
-            from yieldphonon.model.basis_model import BasisModel
 
-            if not basis:
-                raise ParameterError("--lattice", f"{lattice} has a basis ({BASIS_LATTICES[lattice].n_sites}"
-                                                  f" particles per cell); crystals with a basis work in "
-                                                  f"`{BASIS_COMMANDS}` so far (and in Python: yp.model.BasisModel)")
+            if lattice in BASIS_LATTICES:
+                if not basis:
+                    raise ParameterError("--lattice", f"{lattice} has a basis ({BASIS_LATTICES[lattice].n_sites}"
+                                                      f" particles per cell); crystals with a basis work in "
+                                                      f"`{BASIS_COMMANDS}` so far (and in Python: yp.model.BasisModel)")
+                from yieldphonon.model.basis_model import BasisModel
 
-            return BasisModel(**kw)
+                return BasisModel(**kw)
         return Model(**kw)
-
-
-def _has_basis(name) -> bool:
-    from yieldphonon.model import BASIS_LATTICES  # on first use: a Bravais crystal does not load them
-
-    return name in BASIS_LATTICES
 
 
 def add_strain_args(p, required=True, many=False, zero_dgamma=False):

@@ -17,7 +17,7 @@ with ``np.bincount``. In 2D the closed form is the reference itself, and the
 slot is looked up from the top bits of omega^2 in
 :func:`~yieldphonon.numeric.vdos.bins.slot_table` (the log formula only on
 the cells a bin edge cuts, ~0.5 % of the modes): the same slots bit for bit,
-at 40 % of the cost of the log (whose ~5 ns a value was a third of the count). In 3D the
+at about half the cost of the log (whose ~5 ns a value was a third of the count). In 3D the
 fast trigonometric form comes with an error bound err (plus the rounding of
 Lambda's summation, :func:`~yieldphonon.numeric.vdos.blockeig.sum_margin`,
 so that the decision does not depend on how Lambda was summed): an eigenvalue whose
