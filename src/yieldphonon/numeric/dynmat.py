@@ -99,12 +99,15 @@ def lam_from_factors(st: State, f) -> np.ndarray:
     return (f.reshape(-1, f.shape[-1]) @ st.K.reshape(st.K.shape[0], d * d)).reshape(f.shape[:-1] + (d, d))
 
 
-def _bond_sum(P, K):
+def _bond_sum(P, K, strains_last=False):
     """sum_b P_b (x) K_b for P (..., nb, d, d) and K (..., nb, d, d): shape (..., d, d, d, d) [j, l, i, k].
 
     A stack of states by one batched matrix product of the flattened blocks (3-6x einsum); one state and
-    mpmath objects by einsum (faster for a single small bond set).
+    mpmath objects by einsum (faster for a single small bond set). ``strains_last``: P, K (nb, d, d, n) give
+    (d, d, d, d, n), by one broadcast product summed over the bonds (every operation along the strains).
     """
+    if strains_last:
+        return (P[:, :, :, None, None] * K[:, None, None]).sum(axis=0)
     if P.ndim == 3 or P.dtype == object or K.dtype == object:
         return np.einsum("...bjl,...bik->...jlik", P, K)
     nb, d = P.shape[-3], P.shape[-1]
@@ -113,8 +116,14 @@ def _bond_sum(P, K):
     return out.reshape(lead + (d,) * 4)
 
 
-def lam2_tensor(R, K) -> np.ndarray:
-    """T_jl (i, k) = sum_R R_j R_l K_R,ik, shape (..., d, d, d, d) for R (..., nb, d) and K (..., nb, d, d)."""
+def lam2_tensor(R, K, strains_last=False) -> np.ndarray:
+    """T_jl (i, k) = sum_R R_j R_l K_R,ik, shape (..., d, d, d, d) for R (..., nb, d) and K (..., nb, d, d).
+
+    ``strains_last``: R (nb, d, n) and K (nb, d, d, n) (:func:`~yieldphonon.numeric.geometry.geometry_columns`),
+    T (d, d, d, d, n).
+    """
+    if strains_last:
+        return _bond_sum(R[:, :, None] * R[:, None, :], K, True)
     return _bond_sum(R[..., :, None] * R[..., None, :], K)
 
 

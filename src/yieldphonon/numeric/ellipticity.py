@@ -20,9 +20,9 @@ import numpy as np
 from yieldphonon.errors import NoYieldError
 from yieldphonon.numeric.dynmat import State, dgamma_omega2, lam2_tensor, lam2_tensor_dgamma, state
 from yieldphonon.numeric.eigen import screen_min
-from yieldphonon.numeric.geometry import EPS, blocks_from, bond_arrays, cutoff_crossings, geometry
-from yieldphonon.numeric.longwave import (SoftDirection, _grid_outer, circle_local, circle_min_lambda, circle_minima,
-                                          local_expansion, min_over_sphere, screen)
+from yieldphonon.numeric.geometry import EPS, blocks_from, bond_arrays, cutoff_crossings, geometry, geometry_columns
+from yieldphonon.numeric.lambda2_2d import circle_coefficients, circle_local, circle_minima, min_lambda_columns
+from yieldphonon.numeric.longwave import SoftDirection, _grid_outer, local_expansion, min_over_sphere, screen
 
 __all__ = ["Point", "Ellipticity", "ellipticity", "rest_direction", "UnstableAtRest", "unstable_at_rest",
            "residual_tol", "SCREEN_GRID_3D"]
@@ -80,22 +80,42 @@ class Ellipticity:
         d = self.dim
         self._scale0 = float(np.abs(_grid_outer(d, 90 if d == 3 else 36) @ T0.reshape(d * d, d * d)).max())
 
-    def tensors(self, gammas, gaps=False):
-        """T at strains ``gammas`` (n,), shape (n, d, d, d, d); with ``gaps``, (T, the bond gaps xi (n, nb))."""
+    def tensors(self, gammas, gaps=False, strains_last=False):
+        """T at strains ``gammas`` (n,), shape (n, d, d, d, d); with ``gaps``, (T, the bond gaps xi (n, nb)).
+
+        ``strains_last``: T (d, d, d, d, n), computed in that layout throughout (the 2D scan's).
+        """
+        if strains_last:
+            R, r, xi, _ = geometry_columns(self.ba, gammas)
+            dphi, ddphi = self.ba.stiffness(xi)
+            T = lam2_tensor(R, blocks_from(R, r, np.asarray(dphi), np.asarray(ddphi), True), True)
+            return (T, xi.T) if gaps else T
         R, r, xi, _ = geometry(self.ba, gammas)
         dphi, ddphi = self.ba.stiffness(xi)
         K = blocks_from(R, r, np.asarray(dphi), np.asarray(ddphi))
         T = lam2_tensor(R, K)
         return (T, xi) if gaps else T
 
+    def circle(self, gammas, gaps=False):
+        """2D: (A, B, C) of Lambda_2 at strains ``gammas`` (n,), strains last (3, 2, 2, n) (with ``gaps``, and xi
+        (n, nb)); :func:`~yieldphonon.numeric.lambda2_2d.circle_coefficients` of :meth:`tensors`."""
+        T, xi = self.tensors(gammas, gaps=True, strains_last=True)
+        X = circle_coefficients(T, strains_last=True)
+        return (X, xi) if gaps else X
+
     def screen_tensors(self, Tf) -> tuple[np.ndarray, np.ndarray]:
         """(E, u) for a stack of flattened tensors (n, d*d, d*d): exact in 2D, polished on the coarse grid in 3D."""
         d = self.dim
         Ts = Tf.reshape((len(Tf),) + (d,) * 4)
         if d == 2:
-            lam, U, _ = circle_min_lambda(Ts)
-            return lam, U
+            return self.screen_circle(circle_coefficients(Ts).transpose(1, 2, 3, 0))
         return screen(Ts, SCREEN_GRID_3D)
+
+    @staticmethod
+    def screen_circle(X) -> tuple[np.ndarray, np.ndarray]:
+        """2D: (E (n,), u (n, 2)) exactly for (A, B, C) strains last, X (3, 2, 2, n) (:meth:`circle`)."""
+        lam, U, _ = min_lambda_columns(X)
+        return lam, U
 
     def at(self, gamma, force=None) -> Point:
         """E at one strain by the full global search (warm-started from the previous strain's minimiser in 3D)."""

@@ -20,13 +20,14 @@ Shapes: ``gamma`` (...) gives R (..., nb, d), r and xi (..., nb), K
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 from functools import cached_property, lru_cache
 
 import numpy as np
 
-__all__ = ["BondArrays", "bond_arrays", "bond_arrays_mp", "geometry", "bond_blocks", "gap_error", "gap_error_and_slope",
+__all__ = ["BondArrays", "bond_arrays", "bond_arrays_mp", "geometry", "geometry_columns", "bond_blocks", "gap_error", "gap_error_and_slope",
            "cutoff_crossings", "scan_strains", "sorted_set"]
 
 EPS = np.finfo(float).eps
@@ -191,18 +192,26 @@ def geometry(ba: BondArrays, gamma) -> tuple[np.ndarray, np.ndarray, np.ndarray,
         s = _sqrt(1 + w)
         R = ba.a * (ba.e + g * ba.Ge)
         return R, ba.an * s, ba.gap0 - ba.an * w / (1 + s), w
-    # a batch: computed bond-major, (nb, ...) and (nb, d, ...), so that every operation runs along the strains
-    # (NumPy's cost on short trailing axes is per element); returned as (..., nb) and (..., nb, d) views, the
-    # same values
+    # a batch is computed strains last (geometry_columns) and returned as (..., nb) and (..., nb, d) views
+    R, r, xi, w = geometry_columns(ba, g)
+    k = g.ndim
+    last, last2 = tuple(range(1, k + 1)) + (0,), tuple(range(2, k + 2)) + (0, 1)
+    return R.transpose(last2), r.transpose(last), xi.transpose(last), w.transpose(last)
+
+
+def geometry_columns(ba: BondArrays, gamma) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`geometry` of a batch ``gamma`` (...) in the strains-last layout: R (nb, d, ...), r, xi, w (nb, ...).
+
+    Bond-major and contiguous, so that every operation runs along the strains (NumPy's cost on short trailing
+    axes is per element): the layout of :func:`blocks_from` and
+    :func:`~yieldphonon.numeric.dynmat.lam2_tensor` with ``strains_last``.
+    """
+    g = np.asarray(gamma, dtype=object if ba.precise else float)
     col = ba.columns(g.ndim)
     w = g * (col.lin + g * col.quad)
     s = _sqrt(1 + w)
     R = ba.a * (col.e + col.Ge * g)
-    r = col.an * s
-    xi = col.gap0 - col.an * w / (1 + s)
-    k = g.ndim
-    last, last2 = tuple(range(1, k + 1)) + (0,), tuple(range(2, k + 2)) + (0, 1)
-    return R.transpose(last2), r.transpose(last), xi.transpose(last), w.transpose(last)
+    return R, col.an * s, col.gap0 - col.an * w / (1 + s), w
 
 
 _EYE = {d: np.eye(d) for d in (1, 2, 3)}
@@ -211,16 +220,28 @@ for _e in _EYE.values():
     _e.flags.writeable = False
 
 
-def blocks_from(R, r, dphi, ddphi) -> np.ndarray:
-    """K = (phi'' - phi'/r) nu nu^T + (phi'/r) 1 (eqmain:Kpq for any central potential), shape (..., nb, d, d)."""
-    nu = R / r[..., None]
+_LAYOUT = {False: (Ellipsis,), True: (slice(None),)}
+"""The index prefix of :func:`blocks_from` that reaches the axis after R's d axis: ``...`` for R (..., nb, d),
+``:`` (past the bond axis) for R (nb, d, ...)."""
+
+
+def blocks_from(R, r, dphi, ddphi, strains_last=False) -> np.ndarray:
+    """K = (phi'' - phi'/r) nu nu^T + (phi'/r) 1 (eqmain:Kpq for any central potential), shape (..., nb, d, d).
+
+    ``strains_last``: R (nb, d, ...) and r, dphi, ddphi (nb, ...) (:func:`geometry_columns`), K (nb, d, d, ...).
+    """
+    p = _LAYOUT[strains_last]
+    nu = R / r[p + (None,)]
     t = dphi / r
-    d = R.shape[-1]
+    d = R.shape[1] if strains_last else R.shape[-1]
     if R.dtype == np.float64:
         eye = _EYE[d]
     else:
         eye = np.eye(d, dtype=R.dtype) if R.dtype != object else np.array(np.eye(d), dtype=object)
-    return (ddphi - t)[..., None, None] * nu[..., :, None] * nu[..., None, :] + t[..., None, None] * eye
+    if strains_last:
+        eye = eye.reshape((d, d) + (1,) * (r.ndim - 1))
+    return ((ddphi - t)[p + (None, None)] * nu[p + (slice(None), None)] * nu[p + (None, slice(None))]
+            + t[p + (None, None)] * eye)
 
 
 def bond_blocks(ba: BondArrays, gamma) -> np.ndarray:
@@ -278,16 +299,24 @@ def _crossings_float(ba, sense, gamma_max) -> tuple:
 
 
 def _crossings(ba, sense, gamma_max) -> list[tuple[Any, int, bool]]:
-    c = ba.gap0 / ba.an  # every bond at once (float64 or mpmath objects)
-    W = c * (2 + c)
-    lin, quad = sense * ba.lin, ba.quad
-    disc = lin * lin + 4 * quad * W
-    real = np.asarray(disc >= 0, dtype=bool) & ~(np.asarray(quad == 0, dtype=bool) & np.asarray(lin == 0, dtype=bool))
-    root = _sqrt(np.where(real, disc, 0))
+    # bond by bond in Python numbers (floats or mpf: the same arithmetic as NumPy's, without its cost per call)
+    if ba.precise:
+        import mpmath as mp
+
+        sqrt = mp.sqrt
+    else:
+        sqrt = math.sqrt
     out = []
-    for b in np.nonzero(real)[0].tolist():
-        lin_b, quad_b, W_b = lin[b], quad[b], W[b]
-        q = -(lin_b + (root[b] if lin_b >= 0 else -root[b])) / 2
+    for b, (g0, an, lin_b, quad_b) in enumerate(zip(ba.gap0.tolist(), ba.an.tolist(), ba.lin.tolist(),
+                                                    ba.quad.tolist())):
+        c = g0 / an
+        W_b = c * (2 + c)
+        lin_b = sense * lin_b
+        disc = lin_b * lin_b + 4 * quad_b * W_b
+        if not disc >= 0 or (quad_b == 0 and lin_b == 0):
+            continue
+        root = sqrt(disc)
+        q = -(lin_b + (root if lin_b >= 0 else -root)) / 2
         roots = ([q / quad_b] if quad_b != 0 else []) + ([-W_b / q] if q != 0 else [])
         for x in {float(x): x for x in roots}.values():
             if x > 0 and (gamma_max is None or x <= gamma_max):

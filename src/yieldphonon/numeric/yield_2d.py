@@ -7,7 +7,7 @@ finder (:func:`sign_bounds`, :func:`scan_2d`), and where the scan leaves a brack
 points inside it (one exact batch) gives the root by interpolation (:func:`sampled_root`), in the variable in
 which E is smooth when a Hertz-like contact opens just past the bracket (:func:`_opening_variable`). Every
 strain a decision rests on is evaluated by the exact global search
-(:func:`~yieldphonon.numeric.longwave.circle_minima`).
+(:func:`~yieldphonon.numeric.lambda2_2d.circle_minima`).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import numpy as np
 from yieldphonon.errors import ConvergenceError, NoYieldError
 from yieldphonon.numeric.ellipticity import Point, residual_tol, unstable_at_rest
 from yieldphonon.numeric.geometry import sorted_set
-from yieldphonon.numeric.longwave import _det_trig, circle_coefficients
+from yieldphonon.numeric.lambda2_2d import circle_coefficients, det_trig
 from yieldphonon.numeric.roots import bracketed_root
 
 __all__ = ["sign_bounds", "scan_2d", "sampled_root", "INTERP_NODES", "INTERP_NODES_LOOSE"]
@@ -34,9 +34,11 @@ _GRID_GAP = (2 * np.pi / _N_PHI) ** 2 / 8 * (1 + 1e-9)
 Delta / 2 of a grid point, where det' = 0), with |det''| <= |q1| + 4 |q2| (det = d0 + Re(q1 z + q2 z^2))."""
 
 
-def sign_bounds(Ts) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """E's sign for certain from bounds, for 2D tensors T (n, 2, 2, 2, 2) (no root finding).
+def sign_bounds(X) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """E's sign for certain from bounds, for the (A, B, C) of Lambda_2 at n strains (no root finding).
 
+    ``X`` (3, 2, 2, n): (A, B, C) strains last (:meth:`~yieldphonon.numeric.ellipticity.Ellipticity.circle`), or
+    2D tensors T (n, 2, 2, 2, 2).
     Returns (positive, negative, lower, marker, u), each (n,) but ``u`` (n, 2): ``positive`` where E > 0 for
     certain, ``lower`` = (a lower bound of min det) / (the largest tr) there, a lower bound of E (lambda_min >=
     det / tr for a positive definite 2 x 2 matrix);
@@ -50,19 +52,21 @@ def sign_bounds(Ts) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.
     and tr >= t0 - |(t1, t2)|: both > 0 certify E > 0; det < 0 along a direction gives Lambda_2 a negative
     eigenvalue there.
     """
-    X = circle_coefficients(Ts)
-    dc = _det_trig(X)
-    tr = X[:, :, 0, 0] + X[:, :, 1, 1]  # tr Lambda_2 = tr A + tr B cos phi + tr C sin phi
-    tr0 = tr[:, 0]
-    tr_amp = np.hypot(tr[:, 1], tr[:, 2])
+    if X.ndim == 5:
+        X = circle_coefficients(X).transpose(1, 2, 3, 0)
+    dc = det_trig(X, strains_last=True)  # (5, n)
+    tr = X[:, 0, 0] + X[:, 1, 1]  # (3, n): tr Lambda_2 = tr A + tr B cos phi + tr C sin phi
+    tr0 = tr[0]
+    tr_amp = np.hypot(tr[1], tr[2])
     tr_min = tr0 - tr_amp
-    a1, a2 = np.hypot(dc[:, 1], dc[:, 2]), np.hypot(dc[:, 3], dc[:, 4])
-    lb = dc[:, 0] - a1 - a2
-    ub = np.full(len(dc), np.inf)
-    u = np.full((len(dc), 2), np.nan)
+    a1, a2 = np.hypot(dc[1], dc[2]), np.hypot(dc[3], dc[4])
+    lb = dc[0] - a1 - a2
+    n = len(lb)
+    ub = np.full(n, np.inf)
+    u = np.full((n, 2), np.nan)
     rest = np.nonzero(~(lb > 0))[0]  # the directions only where the trigonometric bound leaves the sign open
     if rest.size:
-        on_grid = dc[rest] @ _TRIG_GRID
+        on_grid = dc[:, rest].T @ _TRIG_GRID
         k = np.argmin(on_grid, axis=1)
         ub[rest] = on_grid[np.arange(len(rest)), k]
         lb[rest] = np.maximum(lb[rest], ub[rest] - _GRID_GAP * (a1[rest] + 4 * a2[rest]))
@@ -105,21 +109,22 @@ def scan_2d(E, model, grid):
     for j, k in ((0, split), (split, n)):
         if j == k:
             continue
-        Ts = E.tensors(grid[j:k])
+        T = E.tensors(grid[j:k], strains_last=True)
         if j == 0:
-            E.set_rest(Ts[0])  # grid[0] = 0
-        i = _scan_part(E, model, Ts, j, vals, dirs, exact)
+            E.set_rest(T[..., 0])  # grid[0] = 0
+        i = _scan_part(E, model, circle_coefficients(T, strains_last=True), j, vals, dirs, exact)
         if i is not None:
             return grid, (vals, dirs, exact), i
     raise NoYieldError("gamma", f"no long-wave softening of {model.label} for |gamma| <= {model.gamma_max:g} "
                                 f"(min over directions of lambda_min(Lambda_2) stays > 0)")
 
 
-def _scan_part(E, model, Ts, j, vals, dirs, exact):
-    """:func:`scan_2d` on the strains j, j + 1, ... of the tensors ``Ts``: the index of the first E <= 0, or None."""
-    n = len(Ts)
-    V, D, X = vals[j:j + n], dirs[j:j + n], exact[j:j + n]  # views: filled in place
-    certified, negative, lower, marker, D[:] = sign_bounds(Ts)
+def _scan_part(E, model, X, j, vals, dirs, exact):
+    """:func:`scan_2d` on the strains j, j + 1, ... of (A, B, C) strains last ``X`` (3, 2, 2, n): the index of
+    the first E <= 0, or None."""
+    n = X.shape[-1]
+    V, D, Q = vals[j:j + n], dirs[j:j + n], exact[j:j + n]  # views: filled in place
+    certified, negative, lower, marker, D[:] = sign_bounds(X)
     V[certified] = lower[certified]
     V[negative] = marker[negative]
     if j == 0 and negative[0]:
@@ -129,12 +134,11 @@ def _scan_part(E, model, Ts, j, vals, dirs, exact):
     todo = np.nonzero(~certified[:first_neg] & ~negative[:first_neg])[0]
     if j == 0 and not (certified[0] and V[0] > 1e-12 * E.scale0):
         todo = sorted_set([0], todo).astype(int)
-    Tf = Ts.reshape(n, 4, 4)
     i0, size = 0, 5
     while i0 < len(todo):  # exact, in batches growing from 5
         idx = todo[i0:i0 + size]
-        V[idx], D[idx] = E.screen_tensors(Tf[idx])
-        X[idx] = True
+        V[idx], D[idx] = E.screen_circle(X[..., idx])
+        Q[idx] = True
         if j == 0 and idx[0] == 0 and not V[0] > 1e-12 * E.scale0:
             raise unstable_at_rest(model)
         hit = np.nonzero(V[idx] <= 0)[0]
@@ -231,7 +235,7 @@ def sampled_root(E, lo, hi, rtol):
 
     How it works: E at :data:`INTERP_NODES` Chebyshev points between the ends (and at an end the scan knows
     only by its sign) in one exact batch (the global search at every one:
-    :func:`~yieldphonon.numeric.longwave.circle_min_lambda`); the first sign change
+    :func:`~yieldphonon.numeric.lambda2_2d.min_lambda_columns`); the first sign change
     among them narrows the bracket (a crossing and a recrossing inside the old one would show here). The
     root is interpolated (the polynomial through the run of samples in one valley around the sign change,
     in the variable of :func:`_opening_variable` where a contact opens just past the bracket; the secant
@@ -242,9 +246,8 @@ def sampled_root(E, lo, hi, rtol):
     t = _CHEBYSHEV[INTERP_NODES if rtol <= 1e-10 else INTERP_NODES_LOOSE]
     nodes = lo.gamma + t * (hi.gamma - lo.gamma)
     nodes[0], nodes[-1] = lo.gamma, hi.gamma
-    d = E.dim
-    T, xi = E.tensors(nodes, gaps=True)
-    vals, dirs = E.screen_tensors(T.reshape(len(nodes), d * d, d * d))
+    X, xi = E.circle(nodes, gaps=True)
+    vals, dirs = E.screen_circle(X)
     pts = [Point(g, v, u=u) for g, v, u in zip(nodes.tolist(), vals.tolist(), dirs)]
     for i, end in ((0, lo), (-1, hi)):  # an end known exactly stays (a crossing's one-sided state, from E.at)
         if end.exact:
