@@ -82,6 +82,11 @@ class BondArrays:
         """r_c - a - a (|e| - 1), shape (nb,): the gaps at rest."""
         return self.deficit - self.a * self.nm1
 
+    @cached_property
+    def gap_terms0(self) -> np.ndarray:
+        """|r_c - a| + a ||e| - 1|, shape (nb,): the strain-independent terms of :func:`gap_error`."""
+        return abs(self.deficit) + self.a * np.abs(self.nm1)
+
     def columns(self, k) -> _Columns:
         """The per-bond arrays with ``k`` trailing unit axes, for :func:`geometry` on a batch of rank ``k``."""
         return self._columns1 if k == 1 else self._make_columns(k)
@@ -266,9 +271,11 @@ def gap_error_and_slope(ba: BondArrays, gamma, dgamma_abs=0.0) -> tuple[np.ndarr
     g = np.asarray(gamma, dtype=float)[..., None]
     w = g * (ba.lin + g * ba.quad)
     s = np.sqrt(1 + w)
-    terms = abs(ba.deficit) + ba.a * np.abs(ba.nm1) + ba.an * np.abs(w) / (1 + s)
+    err = 8 * EPS * (ba.gap_terms0 + ba.an * np.abs(w) / (1 + s))
     slope = -ba.an * (ba.lin + 2 * ba.quad * g) / (2 * s)
-    return 8 * EPS * terms + np.abs(slope) * np.asarray(dgamma_abs, dtype=float)[..., None], slope
+    if not (isinstance(dgamma_abs, (int, float)) and dgamma_abs == 0):
+        err = err + np.abs(slope) * np.asarray(dgamma_abs, dtype=float)[..., None]
+    return err, slope
 
 
 def cutoff_crossings(ba: BondArrays, sense=1, gamma_max=None) -> list[tuple[Any, int, bool]]:  # |gamma|: float or mpf

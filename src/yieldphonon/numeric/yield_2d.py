@@ -157,11 +157,6 @@ _CHEBYSHEV = {n: np.concatenate([[0.0], 0.5 * (1 - np.cos(np.pi * (2 * np.arange
 """The sample positions in [0, 1] of the bracket: its ends and the n Chebyshev points between them."""
 
 
-def _same_valley(p, q) -> bool:
-    """Whether two sampled points' soft directions agree (+-u is one direction): E is smooth between them."""
-    return p.u is not None and q.u is not None and abs(float(np.dot(p.u, q.u))) > 0.99
-
-
 def _barycentric(x):
     """The interpolating polynomials on the abscissae ``x``: a callable (f, y) -> (p(y), p'(y)) for the values f_i
     at x_i (barycentric form, x scaled to [0, 1]; p' = sum_i w_i (p - f_i) / (y - x_i)^2 / sum_i w_i / (y - x_i))."""
@@ -214,18 +209,22 @@ def _opening_variable(E, lo, hi, xi):
 
 
 def _polynomial_root(pts, a, b, x=None) -> float:
-    """The strain in (a, b) where the polynomial through the samples ``pts`` vanishes.
+    """The strain in (a, b) where the polynomial through the samples ``pts`` (points, a and b among them) vanishes
+    (:func:`_samples_root` of their strains and values)."""
+    return _samples_root([q.gamma for q in pts], [q.value for q in pts], pts.index(a), pts.index(b), x)
+
+
+def _samples_root(gs, f, ia, ib, x=None) -> float:
+    """The strain between samples ``ia`` and ``ib`` where the polynomial through the samples (strains ``gs``,
+    values ``f``, lists) vanishes.
 
     Interpolated in ``x`` (one abscissa per sample; default the strain), the root found there by
     :func:`~yieldphonon.numeric.roots.bracketed_root` (Newton steps on it) and carried back to the strain by the
     polynomial gamma(x) through the same samples.
     """
-    gs = [q.gamma for q in pts]
     x = gs if x is None else np.asarray(x, dtype=float).tolist()
     poly = _barycentric(x)
-    f = [q.value for q in pts]
-    ia, ib = pts.index(a), pts.index(b)
-    xr = bracketed_root(lambda y: poly(f, y), x[ia], x[ib], a.value, b.value, derivative=lambda _, d: d,
+    xr = bracketed_root(lambda y: poly(f, y), x[ia], x[ib], f[ia], f[ib], derivative=lambda _, d: d,
                         method="interpolated root")[0]
     return xr if x is gs else poly(gs, xr)[0]
 
@@ -248,29 +247,41 @@ def sampled_root(E, lo, hi, rtol):
     nodes[0], nodes[-1] = lo.gamma, hi.gamma
     X, xi = E.circle(nodes, gaps=True)
     vals, dirs = E.screen_circle(X)
-    pts = [Point(g, v, u=u) for g, v, u in zip(nodes.tolist(), vals.tolist(), dirs)]
+    gs, fs = nodes.tolist(), vals.tolist()  # the samples as lists (Points only for the two around the root)
+    ends = [None, None]
     for i, end in ((0, lo), (-1, hi)):  # an end known exactly stays (a crossing's one-sided state, from E.at)
         if end.exact:
-            pts[i] = end
+            ends[i] = end
+            fs[i] = end.value
+            dirs[i] = np.nan if end.u is None else end.u
             if end.st is not None:
                 xi[i] = end.st.xi
-    lo, hi = pts[0], pts[-1]
-    if not lo.value > 0 >= hi.value:  # the scan's bounds certify both signs: a failure here is a bug, not a result
-        raise ConvergenceError("continuum yield", f"the bracket [{lo.gamma:.17g}, {hi.gamma:.17g}] has no sign "
-                                                  f"change when evaluated exactly ({lo.value:.3g}, {hi.value:.3g})")
-    j = next(i for i, q in enumerate(pts) if not q.value > 0)  # hi.value <= 0: there is one
-    a, b = pts[j - 1], pts[j]
+    if not fs[0] > 0 >= fs[-1]:  # the scan's bounds certify both signs: a failure here is a bug, not a result
+        raise ConvergenceError("continuum yield", f"the bracket [{gs[0]:.17g}, {gs[-1]:.17g}] has no sign "
+                                                  f"change when evaluated exactly ({fs[0]:.3g}, {fs[-1]:.3g})")
+    n = len(gs)
+
+    def point(i) -> Point:
+        e = ends[0] if i == 0 else ends[1] if i == n - 1 else None
+        return e if e is not None else Point(gs[i], fs[i], u=dirs[i])
+
+    lo, hi = point(0), point(n - 1)
+    j = next(i for i, v in enumerate(fs) if not v > 0)  # fs[-1] <= 0: there is one
+    a, b = point(j - 1), point(j)
     if b.value == 0:
         return E.at(b.gamma), (a, b)
-    lo_i, hi_i = j - 1, j  # the run of samples around the sign change in one valley (the soft direction continuous)
-    while lo_i > 0 and _same_valley(pts[lo_i - 1], pts[lo_i]):
+    # the run of samples around the sign change in one valley (the soft direction continuous: |u_i . u_i+1| > 0.99,
+    # +-u one direction; False for a NaN direction)
+    same = (np.abs(np.einsum("ij,ij->i", dirs[1:], dirs[:-1])) > 0.99).tolist()
+    lo_i, hi_i = j - 1, j
+    while lo_i > 0 and same[lo_i - 1]:
         lo_i -= 1
-    while hi_i < len(pts) - 1 and _same_valley(pts[hi_i], pts[hi_i + 1]):
+    while hi_i < n - 1 and same[hi_i]:
         hi_i += 1
     g = math.nan
-    if _same_valley(a, b):
-        run = pts[lo_i:hi_i + 1]
-        g = _polynomial_root(run, a, b, _opening_variable(E, lo, hi, xi[lo_i:hi_i + 1]))
+    if same[j - 1]:
+        g = _samples_root(gs[lo_i:hi_i + 1], fs[lo_i:hi_i + 1], j - 1 - lo_i, j - lo_i,
+                          _opening_variable(E, lo, hi, xi[lo_i:hi_i + 1]))
     if not min(a.gamma, b.gamma) < g < max(a.gamma, b.gamma):
         g = a.gamma - a.value * (b.gamma - a.gamma) / (b.value - a.value)
     for _ in range(2):  # the interpolated strain, then one Newton step from it (dE/dgamma by Hellmann-Feynman)
