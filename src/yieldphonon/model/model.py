@@ -43,6 +43,14 @@ axes."""
 _P = TypeVar("_P", bound="CrystalPath")
 
 
+@lru_cache(maxsize=64)
+def _builtin_kernel(potential):
+    """The pair kernels of a built-in potential (one per potential and parameters: shared by every model of a map)."""
+    from yieldphonon.model.kernels import pair_kernel
+
+    return pair_kernel(potential)
+
+
 class CrystalPath:
     """What a crystal on a loading path has, with one particle per cell (:class:`Model`) or several
     (:class:`~yieldphonon.model.BasisModel`): its cell, the strain range, copies with changed specs, the label.
@@ -71,11 +79,14 @@ class CrystalPath:
     @cached_property
     def kernel(self):
         """The pair kernels of the potential (a generated module; user potentials must be compiled, and are checked)."""
+        pot = self.potential
+        if pot.kernel != "user":
+            return _builtin_kernel(pot)
         from yieldphonon.model.kernels import pair_kernel
         from yieldphonon.model.validity import check_kernel
 
-        kernel = pair_kernel(self.potential)
-        check_kernel(self.potential, kernel)  # finite where the energy was proved finite
+        kernel = pair_kernel(pot)
+        check_kernel(pot, kernel)  # finite where the energy was proved finite
         return kernel
 
     @cached_property
@@ -213,7 +224,7 @@ class Model(CrystalPath):
             self.bonds: BondSet = enumerate_bonds(self.lattice, self.orientation.Q, self.loading.G, a, rc, gmax)
         except ParameterError as exc:
             raise (exc.renamed(src) if exc.name in ("spacing", "potential") else exc) from None
-        if not np.any(self.bonds.norm_minus_one == 0) and pot.is_contact:
+        if not (self.bonds.norm_minus_one == 0).any() and pot.is_contact:
             raise ParameterError("lattice", "no nearest-neighbour bond found")
         check_potential(self)
         if pot.kernel == "user":  # its kernels, from this process, the cache or the code generator (once)

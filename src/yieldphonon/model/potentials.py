@@ -34,6 +34,7 @@ import dataclasses
 import os
 import re
 from dataclasses import dataclass, field
+from functools import cached_property
 from fractions import Fraction
 
 from yieldphonon.errors import ParameterError
@@ -98,9 +99,9 @@ class Potential:
         """False for contacts whose stiffness jumps at contact (alpha <= 1)."""
         return self.exponent is None or self.exponent > 1
 
-    @property
+    @cached_property
     def cutoff_value(self) -> float:
-        """r_c in units of d."""
+        """r_c in units of d (evaluated once: a Potential is a value)."""
         return evaluate(self.cutoff, {"d": 1.0}, name="cutoff")
 
     def spacing_value(self, h=None) -> float:
