@@ -108,9 +108,26 @@ class SoftLine(_ByKey, Described):
                 "omega_minus": self.omega_minus.tolist(), "direction": self.direction.tolist()}
 
     def text(self, label="") -> str:
-        """The direction, then a table: k and omega_- at each strain."""
+        """The direction, then a table: k and omega_- at each strain, to the digits the strain supports.
+
+        A strain given as Delta_gamma from gamma_c carries gamma_c's error (``Strain.abs_error``); omega_-^2 =
+        A Delta_gamma k^2 + B k^4 + ... moves by at most that fraction of Delta_gamma, so a column shows
+        -log10(abs_error / Delta_gamma) significant digits (1 to 11; 11 where the strain is exact). The arrays
+        (``variables``, ``--json``, ``--out``) keep every digit.
+        """
         names = ["k"] + [f"gamma={s.gamma:.6g}" for s in self.strains]
         lines = [f"omega_- along u_c = {np.round(self.direction, 9).tolist()} ({label})",
                  "  ".join(f"{n:>17}" for n in names)]
-        lines += ["  ".join(f"{x: .10e}" for x in row) for row in zip(self.k.tolist(), *self.omega_minus.tolist())]
+        formats = [" .10e"] + [f" .{_digits(s) - 1}e" for s in self.strains]
+        lines += ["  ".join(f"{format(x, f):>17}" for x, f in zip(row, formats))
+                  for row in zip(self.k.tolist(), *self.omega_minus.tolist())]
         return "\n".join(lines)
+
+
+def _digits(st) -> int:
+    """The significant digits of omega_- at a resolved strain: -log10 of its relative uncertainty (1 to 11)."""
+    dg = st.dgamma
+    rel = st.abs_error / abs(dg) if dg else 0.0
+    if not rel > 1e-11:
+        return 11
+    return int(min(11, max(1, np.floor(-np.log10(rel)))))

@@ -144,6 +144,11 @@ def resolve_strain(model, gamma=None, dgamma=None, reference="continuum", cells=
     if dg > 0.5 * abs(gc):
         warnings.append(f"{dname} = {dg:.3g} is far from yield (more than half of |gamma_c| = {abs(gc):.3g}): "
                         "near-yield laws do not apply")
+    if err >= 0.1 * realised:
+        warnings.append(f"{dname} = {dg:.3g} is within 10 times the error of the float64 strain ({err:.2g}, gamma_c's "
+                        f"bound and the rounding of gamma): the distance from yield is known to "
+                        f"{min(100.0, 100 * err / max(realised, 1e-300)):.3g} % only (a larger {dname}, or the mpmath "
+                        "path where the computation has one)")
     return Strain(g, realised, gc, reference, err, warnings)
 
 

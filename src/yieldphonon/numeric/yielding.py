@@ -20,7 +20,7 @@ How it works
    (geometric from 1e-14 gamma_max, linear to gamma_max, dense just below every
    contact opening), a global search at every strain, many strains per batch
    (:func:`~yieldphonon.numeric.longwave.screen`; in 2D exactly,
-   :func:`~yieldphonon.numeric.longwave.circle_minima`, and at most strains from bounds alone), stopping
+   :func:`~yieldphonon.numeric.lambda2_2d.circle_minima`, and at most strains from bounds alone), stopping
    at the first strain where E <= 0. E(0) <= 0: unstable at rest (:class:`UnstableAtRest`);
    none: no long-wave yield on the path (:class:`~yieldphonon.errors.NoYieldError`).
 2. *Bracket.* The last strain with E > 0 and the first with E <= 0, both

@@ -17,7 +17,7 @@ How it works
 ------------
 The tensors of every scan strain of the :class:`~yieldphonon.numeric.basis.track.PathTrack` are stacked and
 searched in one batch by the Bravais machinery, fed the tensor instead of a model: in 2D exactly over the
-circle (:func:`~yieldphonon.numeric.longwave.circle_min_lambda`), in 3D on the direction grid polished by
+circle (:func:`~yieldphonon.numeric.lambda2_2d.circle_min_lambda`), in 3D on the direction grid polished by
 Newton's method (:func:`~yieldphonon.numeric.longwave.screen`; the bracket's stable end is checked again by the
 full :func:`~yieldphonon.numeric.longwave.min_over_sphere` and the scan steps back if a valley was missed).
 The first sign change is solved by :func:`~yieldphonon.numeric.roots.bracketed_root` (Illinois regula falsi
@@ -34,10 +34,10 @@ import numpy as np
 
 from yieldphonon.numeric.basis.dynmat import affine_tensor, relaxed_tensor
 from yieldphonon.numeric.elastic import born_matrix_from, born_min_from
+from yieldphonon.numeric.lambda2_2d import circle_minima
 from yieldphonon.numeric.longwave import (
     SoftDirection,
     _grid_outer,
-    circle_minima,
     min_over_sphere,
     screen,
 )
