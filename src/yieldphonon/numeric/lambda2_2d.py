@@ -76,7 +76,7 @@ def det_trig(X, Y=None, strains_last=False):
     return (x[..., :, None] * y[..., None, :]).reshape(lead + (81,)) @ _FORM_TRIG
 
 
-_det_trig = det_trig  # the name the tests and the basis module know
+_det_trig = det_trig  # its name before it moved here (re-exported by longwave; the tests import it)
 
 
 def _minima(X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
