@@ -237,7 +237,10 @@ def test_det_trig_coefficients_are_det_and_its_polar_form_on_the_circle(make, rn
         M = Z[:, None, 0] + Z[:, None, 1] * c[None, :, None, None] + Z[:, None, 2] * s[None, :, None, None]
         det = L[..., 0, 0] * L[..., 1, 1] - L[..., 0, 1] ** 2
         polar = 0.5 * (L[..., 0, 0] * M[..., 1, 1] + L[..., 1, 1] * M[..., 0, 0]) - L[..., 0, 1] * M[..., 0, 1]
-        for coef, ref, sc in ((_det_trig(X), det, np.abs(X).max() ** 2), (_det_trig(X, Z), polar,
-                                                                        np.abs(X).max() * np.abs(Z).max())):
+        Xc, Zc = X.transpose(1, 2, 3, 0).copy(), Z.transpose(1, 2, 3, 0).copy()  # strains last: the sparse terms
+        sx, sxz = np.abs(X).max() ** 2, np.abs(X).max() * np.abs(Z).max()
+        for coef, ref, sc in ((_det_trig(X), det, sx), (_det_trig(X, Z), polar, sxz),
+                              (_det_trig(Xc, strains_last=True).T, det, sx),
+                              (_det_trig(Xc, Zc, strains_last=True).T, polar, sxz)):
             f = coef[:, :1] + coef[:, 1:2] * c + coef[:, 2:3] * s + coef[:, 3:4] * np.cos(2 * phi) + coef[:, 4:5] * np.sin(2 * phi)
             assert np.max(np.abs(f - ref)) <= 64 * EPS * sc

@@ -118,6 +118,9 @@ def test_eig2x2_within_a_few_ulps_of_the_largest(spectrum, rng):
     scale = max(np.abs(spectrum)) or 1.0
     for i in range(0, 50, 5):
         assert np.max(np.abs(w[i] - _mp_eig(B[i]))) <= eigen.KERNEL_ULPS * eigen.EPS * scale
+    # the same kernel on entries stored as rows (strains last): the same numbers
+    lo, hi = eigen.eigvalsh2(*(np.ascontiguousarray(B[:, i, j]) for i, j in ((0, 0), (0, 1), (1, 1))))
+    assert np.array_equal(lo, w[:, 0]) and np.array_equal(hi, w[:, 1])
 
 
 def test_mpmath_twins_agree_with_float_kernels(rng):

@@ -117,3 +117,30 @@ def test_the_2d_solve_evaluates_the_full_search_once_at_the_root(h, monkeypatch)
     c = continuum_yield(Model("triangular", "hertz", h=h * (1 + 1e-7)), rtol=1e-8)
     assert len(calls) == 1 and calls[0] == c.gamma_c
     assert math.isfinite(c.error) and c.error <= 1e-8
+
+
+@pytest.mark.parametrize("n", [2, 5, 8, 10])
+def test_barycentric_interpolant_and_its_derivative_reproduce_a_polynomial(n):
+    """The barycentric interpolant through n samples of a polynomial of degree n - 1 is that polynomial, and its
+    one-pass derivative is its derivative, to rounding (at Chebyshev-like and at uneven abscissae, off the nodes);
+    at a node it returns the sample exactly, and without the derivative NaN in its place."""
+    rng = np.random.default_rng(11 + n)
+    coef = rng.standard_normal(n)
+    dcoef = np.polyder(coef)
+    for x in (0.3 + 0.01 * 0.5 * (1 - np.cos(np.pi * (2 * np.arange(n) + 1) / (2 * n))),
+              np.sort(rng.uniform(-2.0, 3.0, n))):
+        xs = x.tolist()
+        poly = yield_2d._barycentric(xs)
+        f = np.polyval(coef, x).tolist()
+        scale = np.abs(coef).sum() * max(1.0, np.abs(x).max()) ** (n - 1)
+        for y in np.linspace(x[0], x[-1], 23)[1:-1]:
+            if float(y) in xs:  # a node: its sample (checked below)
+                continue
+            p, dp = poly(f, float(y))
+            assert abs(p - np.polyval(coef, y)) <= 1e3 * 2.2e-16 * scale * n
+            width = x[-1] - x[0]
+            dscale = scale * n / width * (width / np.diff(x).min()) ** 2 if n > 1 else scale
+            assert abs(dp - np.polyval(dcoef, y)) <= 1e3 * 2.2e-16 * dscale
+            q, nan = poly(f, float(y), False)
+            assert q == p and math.isnan(nan)
+        assert poly(f, xs[n // 2]) == (f[n // 2], poly(f, xs[n // 2])[1]) and math.isnan(poly(f, xs[n // 2])[1])

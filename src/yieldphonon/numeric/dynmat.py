@@ -148,7 +148,7 @@ def _dgamma_parts(st: State):
     ba = st.ba
     R, r = st.R, st.r
     dR = ba.a * ba.Ge
-    dr = np.einsum("bi,bi->b", R, dR) / r
+    dr = (R * dR).sum(axis=1) / r
     _, dphi, ddphi, dddphi = st.pair
     nu = R / r[:, None]
     dnu = (dR - nu * dr[:, None]) / r[:, None]

@@ -17,7 +17,7 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["eigvalsh", "eigh", "screen_min", "relative_error_bound", "KERNEL_ULPS"]
+__all__ = ["eigvalsh", "eigvalsh2", "eigh", "screen_min", "relative_error_bound", "KERNEL_ULPS"]
 
 KERNEL_ULPS = 16.0
 """Eigenvalues are within KERNEL_ULPS eps lambda_max of the exact ones (tests/numeric/test_eigen.py)."""
@@ -61,6 +61,12 @@ def eigvalsh(L) -> np.ndarray:
     for j, w in enumerate(ws):
         out[..., j] = w
     return out
+
+
+def eigvalsh2(Lxx, Lxy, Lyy) -> tuple[np.ndarray, np.ndarray]:
+    """(lambda_min, lambda_max) of symmetric 2 x 2 matrices given by their entries, float64 arrays of one shape
+    (...): :func:`eigvalsh` without the stacking (for entries stored as rows, strains last)."""
+    return _mod("eig2x2").omega2_pm(Lxx, Lxy, Lyy)
 
 
 def screen_min(Lf, d) -> np.ndarray:

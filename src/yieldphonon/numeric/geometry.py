@@ -268,7 +268,8 @@ def gap_error(ba: BondArrays, gamma, dgamma_abs=0.0) -> np.ndarray:
 
 def gap_error_and_slope(ba: BondArrays, gamma, dgamma_abs=0.0) -> tuple[np.ndarray, np.ndarray]:
     """(:func:`gap_error`, d xi / d gamma), each shape (..., nb)."""
-    g = np.asarray(gamma, dtype=float)[..., None]
+    scalar = isinstance(gamma, (int, float)) or (isinstance(gamma, np.ndarray) and gamma.ndim == 0)
+    g = float(gamma) if scalar else np.asarray(gamma, dtype=float)[..., None]  # (one value: as a float)
     w = g * (ba.lin + g * ba.quad)
     s = np.sqrt(1 + w)
     err = 8 * EPS * (ba.gap_terms0 + ba.an * np.abs(w) / (1 + s))

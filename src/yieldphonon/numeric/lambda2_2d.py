@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from yieldphonon.numeric.circle import argmin_rows
-from yieldphonon.numeric.eigen import eigvalsh
+from yieldphonon.numeric.eigen import eigvalsh2
 
 __all__ = ["circle_coefficients", "det_trig", "circle_minima", "circle_min_lambda", "min_lambda_columns",
            "circle_local"]
@@ -40,8 +40,26 @@ _ENTRIES = np.array([0, 4, 8, 1, 5, 9, 3, 7, 11])
 _FORM_TRIG = np.einsum("kl,ijt->kiljt", _FORM[np.ix_([0, 1, 3], [0, 1, 3])], _TRIG.reshape(3, 3, 5)).reshape(81, 5)
 """The trigonometric coefficients as one quadratic form: d_t = sum_pq x_p y_q _FORM_TRIG[9 p + q, t] over the
 :data:`_ENTRIES` x, y of two triples (the polar form :data:`_FORM` on entries (xx, xy, yy), then :data:`_TRIG`)."""
-_FORM_TRIG_T = np.ascontiguousarray(_FORM_TRIG.T)
-"""(5, 81): :data:`_FORM_TRIG` for the strains-last layout."""
+
+
+def _sparse_form(symmetric):
+    """:data:`_FORM_TRIG` on its nonzero terms only, for the strains-last layout: (rows p, rows q of the flattened
+    (A, B, C) (12, n), weights (5, m)), d_t = sum_m weights[t, m] x_p[m] y_q[m]; ``symmetric`` (x = y, det itself):
+    the terms pq and qp as one."""
+    F = _FORM_TRIG.reshape(9, 9, 5)
+    if symmetric:
+        S = F + F.transpose(1, 0, 2)
+        terms = [(p, q, F[p, q] if p == q else S[p, q]) for p in range(9) for q in range(p, 9) if S[p, q].any()]
+    else:
+        terms = [(p, q, F[p, q]) for p in range(9) for q in range(9) if F[p, q].any()]
+    return (_ENTRIES[[t[0] for t in terms]], _ENTRIES[[t[1] for t in terms]],
+            np.ascontiguousarray(np.array([t[2] for t in terms]).T))
+
+
+_DET_TERMS = _sparse_form(True)
+"""det's 15 terms (6 squares, 9 cross terms) for :func:`det_trig` strains last."""
+_FORM_TERMS = _sparse_form(False)
+"""The bilinear form's 27 terms for :func:`det_trig` strains last with a second triple."""
 
 
 def circle_coefficients(T, strains_last=False) -> np.ndarray:
@@ -64,11 +82,11 @@ def det_trig(X, Y=None, strains_last=False):
     the symmetric bilinear form (X_00 Y_11 + X_11 Y_00 - 2 X_01 Y_01) / 2 of X(phi) and Y(phi) (det is the form
     of X with itself; its derivative along Y is twice it). ``strains_last``: X, Y (3, 2, 2, n), result (5, n).
     """
-    if strains_last:
+    if strains_last:  # over the nonzero terms of the form only
         n = X.shape[-1]
-        x = X.reshape(12, n)[_ENTRIES]
-        y = x if Y is None else Y.reshape(12, n)[_ENTRIES]
-        return _FORM_TRIG_T @ (x[:, None] * y[None]).reshape(81, n)
+        x = X.reshape(12, n)
+        P, Q, W = _DET_TERMS if Y is None else _FORM_TERMS
+        return W @ (x[P] * (x if Y is None else Y.reshape(12, n))[Q])
     lead = X.shape[:-3]
     x = X.reshape(lead + (12,))[..., _ENTRIES]
     y = x if Y is None else Y.reshape(lead + (12,))[..., _ENTRIES]
@@ -113,12 +131,15 @@ def min_lambda_columns(X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     the root function of the 2D continuum yield point.
     """
     c, s_, L = _minima(X)
-    w = eigvalsh(L.transpose(2, 0, 1))
+    lo, hi = eigvalsh2(L[0, 0], L[0, 1], L[1, 1])  # the rows of L (2, 2, n): contiguous along the strains
     th = 0.5 * np.mod(np.arctan2(s_, c), 2 * np.pi)
-    u = np.empty((len(th), 2))
+    n = len(th)
+    u = np.empty((n, 2))
     np.cos(th, out=u[:, 0])
     np.sin(th, out=u[:, 1])
-    return w[:, 0], u, w
+    w = np.empty((n, 2))
+    w[:, 0], w[:, 1] = lo, hi
+    return lo, u, w
 
 
 def circle_min_lambda(T) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

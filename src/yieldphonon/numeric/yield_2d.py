@@ -29,6 +29,7 @@ _PHI_GRID = np.linspace(0.0, 2 * np.pi, _N_PHI, endpoint=False)
 _TRIG_GRID = np.stack([np.ones(_N_PHI), np.cos(_PHI_GRID), np.sin(_PHI_GRID), np.cos(2 * _PHI_GRID),
                        np.sin(2 * _PHI_GRID)])
 """(5, 128): det Lambda_2 at 128 directions (phi = 2 theta, spacing Delta) from its trigonometric coefficients."""
+_TINY = np.finfo(float).tiny
 _GRID_GAP = (2 * np.pi / _N_PHI) ** 2 / 8 * (1 + 1e-9)
 """Delta^2 / 8: min over phi of det >= its minimum on the grid - Delta^2 / 8 max |det''| (a minimiser lies within
 Delta / 2 of a grid point, where det' = 0), with |det''| <= |q1| + 4 |q2| (det = d0 + Re(q1 z + q2 z^2))."""
@@ -62,21 +63,27 @@ def sign_bounds(X) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.n
     a1, a2 = np.hypot(dc[1], dc[2]), np.hypot(dc[3], dc[4])
     lb = dc[0] - a1 - a2
     n = len(lb)
-    ub = np.full(n, np.inf)
-    u = np.full((n, 2), np.nan)
-    rest = np.nonzero(~(lb > 0))[0]  # the directions only where the trigonometric bound leaves the sign open
+    ub = np.empty(n)
+    ub.fill(np.inf)
+    u = np.empty((n, 2))
+    u.fill(np.nan)
+    rest = (~(lb > 0)).nonzero()[0]  # the directions only where the trigonometric bound leaves the sign open
     if rest.size:
         on_grid = dc[:, rest].T @ _TRIG_GRID
-        k = np.argmin(on_grid, axis=1)
-        ub[rest] = on_grid[np.arange(len(rest)), k]
-        lb[rest] = np.maximum(lb[rest], ub[rest] - _GRID_GAP * (a1[rest] + 4 * a2[rest]))
+        k = on_grid.argmin(axis=1)
+        ub[rest] = on_grid_min = on_grid.min(axis=1)
+        lb[rest] = np.maximum(lb[rest], on_grid_min - _GRID_GAP * (a1[rest] + 4 * a2[rest]))
         th = 0.5 * _PHI_GRID[k]
         u[rest, 0], u[rest, 1] = np.cos(th), np.sin(th)
     positive = (lb > 0) & (tr_min > 0)
     negative = ub < 0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        lower = np.where(positive, lb / (tr0 + tr_amp), np.nan)
-        marker = np.where(negative, ub / np.abs(tr0), np.nan)
+    # NaN where neither; no division where it is not needed (tr0 + tr_amp >= tr_min > 0 where positive)
+    lower = np.empty(n)
+    lower.fill(np.nan)
+    np.divide(lb, tr0 + tr_amp, out=lower, where=positive)
+    marker = np.empty(n)
+    marker.fill(np.nan)
+    np.divide(ub, np.abs(tr0) + _TINY, out=marker, where=negative)  # + tiny: a number that keeps ub's sign at tr0 = 0
     return positive, negative, lower, marker, u
 
 
@@ -102,7 +109,8 @@ def scan_2d(E, model, grid):
     carry E's sign only, and the root solve evaluates them again (:func:`sampled_root`).
     """
     n = len(grid)
-    vals = np.full(n, np.nan)
+    vals = np.empty(n)
+    vals.fill(np.nan)
     dirs = np.zeros((n, 2))
     exact = np.zeros(n, dtype=bool)
     split = _first_part(E, grid)
@@ -129,9 +137,9 @@ def _scan_part(E, model, X, j, vals, dirs, exact):
     V[negative] = marker[negative]
     if j == 0 and negative[0]:
         raise unstable_at_rest(model)
-    neg = np.nonzero(negative)[0]
+    neg = negative.nonzero()[0]
     first_neg = int(neg[0]) if neg.size else n
-    todo = np.nonzero(~certified[:first_neg] & ~negative[:first_neg])[0]
+    todo = (~certified[:first_neg] & ~negative[:first_neg]).nonzero()[0]
     if j == 0 and not (certified[0] and V[0] > 1e-12 * E.scale0):
         todo = sorted_set([0], todo).astype(int)
     i0, size = 0, 5
@@ -141,7 +149,7 @@ def _scan_part(E, model, X, j, vals, dirs, exact):
         Q[idx] = True
         if j == 0 and idx[0] == 0 and not V[0] > 1e-12 * E.scale0:
             raise unstable_at_rest(model)
-        hit = np.nonzero(V[idx] <= 0)[0]
+        hit = (V[idx] <= 0).nonzero()[0]
         if hit.size:
             return j + int(idx[hit[0]])
         i0, size = i0 + size, 2 * size
@@ -159,7 +167,9 @@ _CHEBYSHEV = {n: np.concatenate([[0.0], 0.5 * (1 - np.cos(np.pi * (2 * np.arange
 
 def _barycentric(x):
     """The interpolating polynomials on the abscissae ``x``: a callable (f, y) -> (p(y), p'(y)) for the values f_i
-    at x_i (barycentric form, x scaled to [0, 1]; p' = sum_i w_i (p - f_i) / (y - x_i)^2 / sum_i w_i / (y - x_i))."""
+    at x_i (barycentric form, x scaled to [0, 1]; with c_i = w_i / (y - x_i), p = sum c_i f_i / sum c_i and
+    p' = (p S - sum c_i f_i / (y - x_i)) / sum c_i, S = sum c_i / (y - x_i), in one pass; ``derivative=False``:
+    (p(y), NaN))."""
     x0, sc = x[0], x[-1] - x[0]
     t = [(xi - x0) / sc for xi in x]
     w = []
@@ -169,19 +179,24 @@ def _barycentric(x):
             if j != i:
                 q *= ti - tj
         w.append(1.0 / q)
+    tw = list(zip(t, w))
 
-    def poly(f, y) -> tuple[float, float]:
+    def poly(f, y, derivative=True) -> tuple[float, float]:
         y = (y - x0) / sc
-        num = den = 0.0
-        for ti, fi, wi in zip(t, f, w):
-            if y == ti:
+        num = den = s1 = s2 = 0.0
+        for (ti, wi), fi in zip(tw, f):
+            d = y - ti
+            if d == 0:
                 return fi, math.nan
-            c = wi / (y - ti)
+            c = wi / d
             num += c * fi
             den += c
+            if derivative:
+                e = c / d
+                s1 += e * fi
+                s2 += e
         p = num / den
-        dp = sum(wi * (p - fi) / (y - ti) ** 2 for ti, fi, wi in zip(t, f, w)) / den
-        return p, dp / sc
+        return p, ((p * s2 - s1) / den / sc if derivative else math.nan)
 
     return poly
 
@@ -203,7 +218,7 @@ def _opening_variable(E, lo, hi, xi):
     if not near:
         return None
     xb = xi[:, min(near, key=lambda c: c[0])[1]]
-    if not np.all(xb > 0):
+    if not (xb > 0).all():
         return None
     return xb ** (1.0 / pot.exponent.denominator)
 
@@ -226,7 +241,7 @@ def _samples_root(gs, f, ia, ib, x=None) -> float:
     poly = _barycentric(x)
     xr = bracketed_root(lambda y: poly(f, y), x[ia], x[ib], f[ia], f[ib], derivative=lambda _, d: d,
                         method="interpolated root")[0]
-    return xr if x is gs else poly(gs, xr)[0]
+    return xr if x is gs else poly(gs, xr, False)[0]
 
 
 def sampled_root(E, lo, hi, rtol):
@@ -272,7 +287,7 @@ def sampled_root(E, lo, hi, rtol):
         return E.at(b.gamma), (a, b)
     # the run of samples around the sign change in one valley (the soft direction continuous: |u_i . u_i+1| > 0.99,
     # +-u one direction; False for a NaN direction)
-    same = (np.abs(np.einsum("ij,ij->i", dirs[1:], dirs[:-1])) > 0.99).tolist()
+    same = (np.abs((dirs[1:] * dirs[:-1]).sum(axis=1)) > 0.99).tolist()
     lo_i, hi_i = j - 1, j
     while lo_i > 0 and same[lo_i - 1]:
         lo_i -= 1

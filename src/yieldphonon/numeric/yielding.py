@@ -160,12 +160,15 @@ def error_bound(ba, st, sd, dE) -> float:
     t_r = (ddphi - dphi / r) / r
     a_r = dddphi - t_r  # dK/dr at fixed direction, projected on the soft polarisation
     mu2 = (R @ u) ** 2
-    err_E = KERNEL_ULPS * EPS * lam_max + (len(r) + 4) * EPS * float(np.sum(mu2 * np.abs(st.K).max(axis=(1, 2))))
+    err_E = KERNEL_ULPS * EPS * lam_max + (len(r) + 4) * EPS * float((mu2 * np.abs(st.K).max(axis=(1, 2))).sum())
     unresolved = (np.abs(st.xi) <= 16 * dxi) & (np.abs(dxi_dg) > 16 * EPS * ba.a * ba.norm)
     with np.errstate(divide="ignore", invalid="ignore"):
         terms = mu2 * np.abs(a_r * nu_v**2 + t_r) * dxi  # |dE/d xi_b| delta xi_b
-        err_E += float(terms[terms == terms].sum())  # NaN (0 inf of a bond at its cutoff) left out, as by nansum
-        pinned = float(np.sum(dxi[unresolved] / np.abs(dxi_dg[unresolved]))) if unresolved.any() else 0.0
+        total = float(terms.sum())
+        if total != total:  # NaN (0 inf of a bond at its cutoff) left out, as by nansum
+            total = float(terms[terms == terms].sum())
+        err_E += total
+        pinned = float((dxi[unresolved] / np.abs(dxi_dg[unresolved])).sum()) if unresolved.any() else 0.0
     dg = err_E / max(abs(dE), 1e-300) + pinned + 4 * EPS * abs(g)
     return dg / abs(g) if g != 0 else math.inf
 
