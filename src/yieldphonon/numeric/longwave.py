@@ -64,10 +64,14 @@ def sphere_grid(dim: int, n: int | None = None) -> np.ndarray:
 
 
 @lru_cache(maxsize=8)
+@lru_cache(maxsize=8)
 def _grid_outer(dim: int, n: int | None = None) -> np.ndarray:
-    """u_j u_l of the grid directions, shape (n, dim * dim) (Lambda_2 of the grid is one matrix product)."""
+    """u_j u_l of the grid directions, shape (n, dim * dim) (Lambda_2 of the grid is one matrix product; cached,
+    read-only, as the grid)."""
     U = sphere_grid(dim, n)
-    return (U[:, :, None] * U[:, None, :]).reshape(len(U), dim * dim)
+    out = (U[:, :, None] * U[:, None, :]).reshape(len(U), dim * dim)
+    out.flags.writeable = False
+    return out
 
 
 def tangent_basis(u) -> np.ndarray:

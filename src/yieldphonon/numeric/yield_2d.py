@@ -95,7 +95,7 @@ def _first_part(E, grid) -> int:
     opening = [c[0] for c in E.crossings if c[2]]
     if not opening:
         return len(grid)
-    k = int(np.searchsorted(np.abs(grid), opening[0] * (1 + 1e-12), side="right"))
+    k = int(np.abs(grid).searchsorted(opening[0] * (1 + 1e-12), side="right"))
     return k if k < len(grid) - 8 else len(grid)
 
 
