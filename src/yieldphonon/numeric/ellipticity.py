@@ -21,7 +21,7 @@ from yieldphonon.errors import NoYieldError
 from yieldphonon.numeric.dynmat import State, dgamma_omega2, lam2_tensor, lam2_tensor_dgamma, state
 from yieldphonon.numeric.eigen import screen_min
 from yieldphonon.numeric.geometry import EPS, blocks_from, bond_arrays, cutoff_crossings, geometry, geometry_columns
-from yieldphonon.numeric.lambda2_2d import _minima, circle_coefficients, circle_local, min_lambda_columns
+from yieldphonon.numeric.lambda2_2d import circle_coefficients, circle_local, circle_minima, min_lambda_columns
 from yieldphonon.numeric.longwave import SoftDirection, _grid_outer, local_expansion, min_over_sphere, screen
 
 __all__ = ["Point", "Ellipticity", "ellipticity", "rest_direction", "UnstableAtRest", "unstable_at_rest",
@@ -122,11 +122,10 @@ class Ellipticity:
         st = state(self.ba, gamma)
         if force is not None:
             st = st.with_gap(*force)
-        if self.dim == 2:  # circle_minima of the one tensor, without the stacking
-            c, s_, L = _minima(circle_coefficients(st.T)[..., None])
-            w, V = np.linalg.eigh(L[..., 0])
-            half = 0.5 * float(np.mod(np.arctan2(s_, c), 2 * np.pi)[0])  # NumPy's arctan2, as circle_minima's
-            u = np.array([math.cos(half), math.sin(half)])
+        if self.dim == 2:
+            phi, L = circle_minima(st.T[None])
+            w, V = np.linalg.eigh(L[0])
+            u = np.array([math.cos(0.5 * phi[0]), math.sin(0.5 * phi[0])])
             sd = SoftDirection(u=u, value=float(w[0]), polarisation=V[:, 0], eigenvalues=w, iterations=0)
         elif gamma == 0 and force is None:
             sd = rest_direction(self.model)

@@ -43,9 +43,9 @@ _FORM_TRIG = np.einsum("kl,ijt->kiljt", _FORM[np.ix_([0, 1, 3], [0, 1, 3])], _TR
 
 
 def _sparse_form(symmetric):
-    """:data:`_FORM_TRIG` on its nonzero terms only, for the strains-last layout: (rows p, rows q of the flattened
-    (A, B, C) (12, n), weights (5, m)), d_t = sum_m weights[t, m] x_p[m] y_q[m]; ``symmetric`` (x = y, det itself):
-    the terms pq and qp as one."""
+    """:data:`_FORM_TRIG` on its nonzero terms only, as :func:`det_trig` evaluates it: (entries p, entries q of the
+    flattened (A, B, C) (12), weights (5, m)), d_t = sum_m weights[t, m] x_p[m] y_q[m]; ``symmetric`` (x = y, det
+    itself): the terms pq and qp as one."""
     F = _FORM_TRIG.reshape(9, 9, 5)
     if symmetric:
         S = F + F.transpose(1, 0, 2)
@@ -57,9 +57,9 @@ def _sparse_form(symmetric):
 
 
 _DET_TERMS = _sparse_form(True)
-"""det's 15 terms (6 squares, 9 cross terms) for :func:`det_trig` strains last."""
+"""det's 15 terms (6 squares, 9 cross terms) for :func:`det_trig`."""
 _FORM_TERMS = _sparse_form(False)
-"""The bilinear form's 27 terms for :func:`det_trig` strains last with a second triple."""
+"""The bilinear form's 27 terms for :func:`det_trig` with a second triple."""
 
 
 def circle_coefficients(T, strains_last=False) -> np.ndarray:
@@ -82,16 +82,14 @@ def det_trig(X, Y=None, strains_last=False):
     the symmetric bilinear form (X_00 Y_11 + X_11 Y_00 - 2 X_01 Y_01) / 2 of X(phi) and Y(phi) (det is the form
     of X with itself; its derivative along Y is twice it). ``strains_last``: X, Y (3, 2, 2, n), result (5, n).
     """
-    if strains_last:  # over the nonzero terms of the form only
+    P, Q, W = _DET_TERMS if Y is None else _FORM_TERMS  # over the nonzero terms of the form only
+    if strains_last:
         n = X.shape[-1]
         x = X.reshape(12, n)
-        P, Q, W = _DET_TERMS if Y is None else _FORM_TERMS
         return W @ (x[P] * (x if Y is None else Y.reshape(12, n))[Q])
     lead = X.shape[:-3]
-    x = X.reshape(lead + (12,))[..., _ENTRIES]
-    y = x if Y is None else Y.reshape(lead + (12,))[..., _ENTRIES]
-    # one matrix product over the stack (a product per tensor, as in S = P W Q^T, costs twice as much at 76)
-    return (x[..., :, None] * y[..., None, :]).reshape(lead + (81,)) @ _FORM_TRIG
+    x = X.reshape(lead + (12,))
+    return (x[..., P] * (x if Y is None else Y.reshape(lead + (12,)))[..., Q]) @ W.T
 
 
 _det_trig = det_trig  # its name before it moved here (re-exported by longwave; the tests import it)
