@@ -50,7 +50,13 @@ def reference(repeat=5):
 def timed_against_reference(fn, args, every=4):
     """(median wall ms, median CPU ms, reference wall ms, reference CPU ms): fn(a) over ``args``, with one run
     of the reference workload before every ``every`` points and one after, the reference the median of
-    those: a machine whose speed drifts during the run moves the point and its baseline alike."""
+    those: a machine whose speed drifts during the run moves the point and its baseline alike.
+
+    A reference run (100 MB of LAPACK work) evicts the caches: the point right after it takes up to 1.7x the
+    steady cost of points run back to back (the 2D point, medians over 60 blocks of 8 in one run: 2.3, 1.6,
+    1.6, 1.5, 1.4, 1.5, 1.4, 1.4 ms by position after the reference), which a map, whose points follow one
+    another, never sees. Millisecond points therefore run in blocks of ``every`` = :data:`BLOCK_FAST`.
+    """
     args = list(args)
     wall, cpu, rw, rc = [], [], [], []
     for j in range(0, len(args), every):
@@ -67,6 +73,10 @@ def timed_against_reference(fn, args, every=4):
     rc.append(c)
     return (1e3 * statistics.median(wall), 1e3 * statistics.median(cpu), statistics.median(rw),
             statistics.median(rc))
+
+
+BLOCK_FAST = 24
+"""Points between two reference runs for the millisecond (2D) rows (:func:`timed_against_reference`)."""
 
 
 def whole(cmd, repeat):
@@ -129,10 +139,11 @@ def main(argv=None):
     cy(yp.Model("triangular", "hertz", h=0.05))
     row("2D continuum gamma_c (rtol 1e-8), h near 0.05",
         timed_against_reference(lambda h: cy(yp.Model("triangular", "hertz", h=h), rtol=1e-8),
-                                [0.0501 + 1e-4 * i for i in range(12 * n)]), 1.0)
+                                [0.0501 + 1e-4 * i / max(n, 3) for i in range(BLOCK_FAST * max(n, 3))], BLOCK_FAST), 1.0)
     row("2D continuum gamma_c (rtol 1e-8), h 1e-6..0.3, both senses",
         timed_against_reference(lambda i: cy(yp.Model("triangular", "hertz", h=10 ** (-6 + 5.5 * (i % 12) / 11) * (1 + 1e-6 * i),
-                                    sense=("positive", "negative")[i % 2]), rtol=1e-8), range(max(24, 12 * n))), 1.0)
+                                    sense=("positive", "negative")[i % 2]), rtol=1e-8), range(BLOCK_FAST * max(n, 3)),
+                                BLOCK_FAST), 1.0)
     for o in ORIENTATIONS:
         cy(yp.Model("fcc", "hertz", h=0.04, orientation=o), rtol=1e-8)
     row("fcc long-wave gamma_c (rtol 1e-8), README orientations",
