@@ -89,6 +89,11 @@ class Potential:
     source: str = field(default="", compare=False)
     power_law: bool = field(default=False, compare=False)
 
+    def __hash__(self):
+        # consistent with the field-wise equality (equal potentials share name and kernel), and cheap: every
+        # new model keys its kernel cache by its potential, and hashing the expressions took 4 us a model
+        return hash((self.name, self.kernel))
+
     @property
     def is_contact(self) -> bool:
         """A contact whose default spacing is (1 - h) d (overlap h, 0 < h < 1)."""

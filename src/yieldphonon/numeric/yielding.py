@@ -141,6 +141,10 @@ class ContinuumYield(Described):
         return LongWaveCriterion.from_yield(self).line(self.model.label)
 
 
+_TINY = np.finfo(float).tiny
+"""The gap that puts a bond just inside its cutoff (a crossing approached from the contact side, :func:`_crossing`)."""
+
+
 # ------------------------------------------------------------------------------------------ error bound
 def error_bound(ba, st, sd, dE) -> float:
     """Relative error bound of a float64 root gamma_c of E from the float64 errors there.
@@ -258,11 +262,10 @@ def _crossing(E, model, lo, hi):
     a, b = sorted((abs(lo.gamma), abs(hi.gamma)))
     inside = [c for c in E.crossings if a < c[0] <= b]
     s = model.sense
-    tiny = np.finfo(float).tiny
     for gb, bonds, opens in simultaneous_crossings(inside):
         g = s * gb
-        before = E.at(g, force=(bonds, tiny if opens else 0.0))
-        after = E.at(g, force=(bonds, 0.0 if opens else tiny))
+        before = E.at(g, force=(bonds, _TINY if opens else 0.0))
+        after = E.at(g, force=(bonds, 0.0 if opens else _TINY))
         if not before.value > 0:
             return "smooth", lo, before
         if not after.value > 0:
@@ -408,9 +411,8 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
     # the bound of the float64 evaluation, plus the residual of E at the root to first order
     err = error_bound(E.ba, p.st, p.sd, dE) + abs(p.value) / max(abs(dE), 1e-300) / max(abs(p.gamma), 1e-300)
     u = p.sd.u
-    theta = None if model.dim != 2 else float(np.mod(np.arctan2(u[1], u[0]), np.pi))
-    res = ContinuumYield(model=model, gamma_c=float(p.gamma), u_c=u, theta_c=theta, polarisation=p.sd.polarisation,
-                         error=float(err), method="float64", precise=None, dgamma_E=dE,
+    res = ContinuumYield(model=model, gamma_c=float(p.gamma), u_c=u, theta_c=_theta(model, u),
+                         polarisation=p.sd.polarisation, error=float(err), method="float64", precise=None, dgamma_E=dE,
                          seconds=time.perf_counter() - t0)
     if precise or (precise is None and err > rtol):
         need = digits or max(30, int(math.ceil(math.log10(max(err, 1e-300) / (EPS * rtol)))) + 16)
@@ -432,6 +434,11 @@ def _continuum_yield(model, *, rtol=1e-12, precise=None, digits=None) -> Continu
     return res
 
 
+def _theta(model, u):
+    """theta_c in [0, pi) of the soft direction u (2D; None in 3D)."""
+    return math.atan2(u[1], u[0]) % math.pi if model.dim == 2 else None
+
+
 def _jump_result(model, split, t0, precise, digits):
     """The ContinuumYield of a stiffness jump at a bond crossing (exact crossing strain, mpmath if asked)."""
     _, (g, bond, opens), before, after = split
@@ -448,8 +455,8 @@ def _jump_result(model, split, t0, precise, digits):
             gm = model.sense * min(xs, key=lambda c: abs(float(c[0]) - abs(g)))[0]
         gc, err, method, prec = float(gm), 10.0 ** -(digits or 30), f"mpmath ({digits or 30} digits)", (gm, None)
     u = after.sd.u
-    theta = None if model.dim != 2 else float(np.mod(np.arctan2(u[1], u[0]), np.pi))
-    return ContinuumYield(model=model, gamma_c=float(gc), u_c=u, theta_c=theta, polarisation=after.sd.polarisation,
+    return ContinuumYield(model=model, gamma_c=float(gc), u_c=u, theta_c=_theta(model, u),
+                          polarisation=after.sd.polarisation,
                           error=float(max(err, 0.5 * EPS)), method=method, precise=prec, dgamma_E=0.0,
                           seconds=time.perf_counter() - t0, kind="stiffness-jump",
                           bond=tuple(int(x) for x in model.bonds.n[bond]), jump=float(before.value - after.value))
