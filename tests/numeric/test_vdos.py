@@ -507,7 +507,10 @@ def test_an_error_in_a_counting_thread_is_raised_and_stops_the_others(monkeypatc
     monkeypatch.setattr(H._Block2, "count", failing)
     with pytest.raises(MemoryError, match="block 3"):
         vdos(paper(), 0.0, cells=2000, chunk=4096, backend="numpy", threads=2)
-    assert len(calls) < 20  # of ~490 blocks: the other thread stopped at its next block
+    # of ~490 blocks (~245 a thread): the failing thread stops the other at its next block (3-4 calls in all, with
+    # a busy core or not); the bound leaves room for the blocks of a GIL switch interval (22 were seen under load
+    # when only the thread polling the futures set the stop), never for the other thread's whole share
+    assert len(calls) < 50
 
 
 @pytest.mark.parametrize("bad", [0, -1, 1.5, "2", True, 10**6])

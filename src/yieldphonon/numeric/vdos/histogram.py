@@ -339,8 +339,15 @@ def _count_threaded(grid, Kf, bins, rects, n, chunk, progress, total):
                     stop.set()
                     raise
 
+    def part(i) -> Counts:
+        try:
+            return count_rects(grid, Kf, bins, rects[i::n], chunk=chunk, tick=tick)
+        except BaseException:  # stop the others at once, not when this thread polls the futures
+            stop.set()
+            raise
+
     ex = ThreadPoolExecutor(n, thread_name_prefix="yieldphonon-vdos")
-    futs = [ex.submit(count_rects, grid, Kf, bins, rects[i::n], chunk=chunk, tick=tick) for i in range(n)]
+    futs = [ex.submit(part, i) for i in range(n)]
     try:
         while True:  # a timeout, so that Ctrl-C reaches this thread while the others count
             finished, running = wait(futs, timeout=0.1, return_when=FIRST_EXCEPTION)
