@@ -220,7 +220,8 @@ def test_ctrl_c_stops_at_the_next_block_and_writes_nothing(argv, tmp_path):
 def test_dem_ctrl_c_writes_the_curve_so_far_and_says_so(tmp_path):
     """dem keeps the partial curve on Ctrl-C (documented) and its message says where, not 'no partial output'."""
     f = tmp_path / "c.csv"
-    p = subprocess.Popen([*PY, "dem", "--h", "0.05", "--cells", "12,12", "--gamma-end", "0.3", "--out", str(f)],
+    # ~10 s of work on a quiet machine (12 x 12 finished in 3.5 s, before the interrupt); 64-128 curve points by 4 s
+    p = subprocess.Popen([*PY, "dem", "--h", "0.05", "--cells", "24,24", "--gamma-end", "0.3", "--out", str(f)],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint,
                          env={**os.environ, "YIELDPHONON_CACHE": str(tmp_path / "cache")})
     time.sleep(4.0)

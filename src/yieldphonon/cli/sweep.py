@@ -36,7 +36,8 @@ are for Bravais lattices. About 1-5 s per hcp point.
 
 Limits: at most 1e6 points, 1000 values per list flag or file, 10000 normals, --shear-angles
 STEP in [0.1, 360] degrees, --workers at most 4 x the cores (0: in this process, no cluster).
-Time (one core, medians): about 5 ms per 2D and 0.1 s per fcc stability point.
+Time (a worker, medians): about 1 ms per 2D continuum and 10 ms per 2D stability point, 0.04 s per fcc
+stability point (--path first).
 
 JSON keys: quantity, dims, points, done, failed, failures [{point, error}], weakest {point,
 gamma_c, ... every value there} (null without gamma_c), seconds_total, seconds_median (worker
