@@ -52,6 +52,21 @@ def test_parse_number_grammar():
             parse_number(bad)
 
 
+def test_potentials_with_one_name_stay_distinct_keys():
+    """Potential hashes by (name, kernel) only: equal potentials hash equal, and two different potentials that share
+    a name collide in the hash but not in equality, so the kernel cache and the models keep them apart."""
+    a = custom("a", "2*kappa*(d - r)**(5/2)/5", "d", exponent="3/2")
+    a2 = custom("a", "2*kappa*(d - r)**(5/2)/5", "d", exponent="3/2")
+    b = custom("a", "2*kappa*(d - r)**(7/2)/7", "d", exponent="5/2")
+    assert a == a2 and hash(a) == hash(a2) and a != b and hash(a) == hash(b)
+    assert {a: 1, b: 2}[a] == 1 and {a: 1, b: 2}[b] == 2 and len({a, a2, b}) == 2
+    ma, mb = Model("triangular", a, h=0.05), Model("triangular", b, h=0.05)
+    assert ma != mb and ma.kernel is not mb.kernel
+    xi = np.array([0.01, 0.04])
+    assert np.allclose(ma.kernel.pair(xi)[1], -xi**1.5) and np.allclose(mb.kernel.pair(xi)[1], -xi**2.5)
+    assert get_potential("hertz") == get_potential("hertz") and hash(get_potential("hertz")) == hash(get_potential("hertz"))
+
+
 def test_custom_potential_from_text_is_parsed_not_executed(tmp_path):
     p = custom("lj25", "4*kappa*((d/r)**12-(d/r)**6)", "5*d/2", spacing="2**(1/6)*d - d/10")
     assert p.cutoff_value == 2.5 and abs(p.spacing_value() - (2 ** (1 / 6) - 0.1)) < 1e-15
