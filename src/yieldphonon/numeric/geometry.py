@@ -28,7 +28,7 @@ from functools import cached_property, lru_cache
 import numpy as np
 
 __all__ = ["BondArrays", "bond_arrays", "bond_arrays_mp", "geometry", "geometry_columns", "bond_blocks", "gap_error", "gap_error_and_slope",
-           "cutoff_crossings", "scan_strains", "sorted_set"]
+           "cutoff_crossings", "simultaneous_crossings", "CROSSING_GAP", "scan_strains", "sorted_set"]
 
 EPS = np.finfo(float).eps
 
@@ -330,6 +330,11 @@ def _crossings(ba, sense, gamma_max) -> list[tuple[Any, int, bool]]:
             if x > 0 and (gamma_max is None or x <= gamma_max):
                 out.append((x, b, bool(lin_b + 2 * quad_b * x > 0)))  # d(1 + w)/d|gamma| > 0: stretched through r_c
     return sorted(out, key=lambda c: (float(c[0]), c[1]))
+
+
+CROSSING_GAP = float(np.finfo(float).tiny)
+"""The gap that puts a bond just inside its cutoff: a crossing taken from the contact side (``State.with_gap``), the
+other side being gap 0 (the continuum and the lattice yield split a bracket at a crossing so)."""
 
 
 def simultaneous_crossings(crossings) -> list[tuple[float, np.ndarray, bool]]:

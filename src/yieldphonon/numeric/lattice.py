@@ -32,7 +32,7 @@ from yieldphonon.model.model import Model, check_model
 from yieldphonon.errors import NoYieldError, ParameterError, check_int
 from yieldphonon.numeric.dynmat import lam_from_factors, state
 from yieldphonon.numeric.eigen import eigvalsh
-from yieldphonon.numeric.geometry import (bond_arrays, bond_blocks, cutoff_crossings, scan_strains,
+from yieldphonon.numeric.geometry import (CROSSING_GAP, bond_arrays, bond_blocks, cutoff_crossings, scan_strains,
                                           simultaneous_crossings, sorted_set)
 from yieldphonon.outputs import Described, Variable
 from yieldphonon.numeric.roots import bracketed_root
@@ -429,11 +429,11 @@ def _jump_at(model, pt, g):
     from yieldphonon.numeric.yielding import JUMP_RTOL
 
     ba = bond_arrays(model)
-    tiny = np.finfo(float).tiny
     for gb, bonds, opens in simultaneous_crossings(cutoff_crossings(ba, model.sense, model.gamma_max)):
         if abs(gb - abs(g)) <= 1e-9 * abs(g):  # (bonds that cross together, e.g. a mirror pair, on one side each)
             st = state(ba, model.sense * float(gb))
-            before, after = st.with_gap(bonds, tiny if opens else 0.0), st.with_gap(bonds, 0.0 if opens else tiny)
+            before = st.with_gap(bonds, CROSSING_GAP if opens else 0.0)
+            after = st.with_gap(bonds, 0.0 if opens else CROSSING_GAP)
             wb, top = _kset_min(before, pt)
             wa, _ = _kset_min(after, pt)
             if wb > 0 >= wa and wb - wa > JUMP_RTOL * top:

@@ -51,7 +51,7 @@ from yieldphonon.errors import ConvergenceError, NoYieldError, ParameterError, c
 from yieldphonon.numeric.eigen import KERNEL_ULPS
 from yieldphonon.numeric.ellipticity import (Ellipticity, Point, UnstableAtRest, ellipticity, residual_tol,
                                              rest_direction, unstable_at_rest)
-from yieldphonon.numeric.geometry import (EPS, cutoff_crossings, gap_error_and_slope, scan_strains,
+from yieldphonon.numeric.geometry import (CROSSING_GAP, EPS, cutoff_crossings, gap_error_and_slope, scan_strains,
                                           simultaneous_crossings)
 from yieldphonon.numeric.roots import bordered_newton_step, bracketed_root
 from yieldphonon.numeric.yield_2d import sampled_root, scan_2d
@@ -139,10 +139,6 @@ class ContinuumYield(Described):
         from yieldphonon.numeric.criteria import LongWaveCriterion
 
         return LongWaveCriterion.from_yield(self).line(self.model.label)
-
-
-_TINY = np.finfo(float).tiny
-"""The gap that puts a bond just inside its cutoff (a crossing approached from the contact side, :func:`_crossing`)."""
 
 
 # ------------------------------------------------------------------------------------------ error bound
@@ -264,8 +260,8 @@ def _crossing(E, model, lo, hi):
     s = model.sense
     for gb, bonds, opens in simultaneous_crossings(inside):
         g = s * gb
-        before = E.at(g, force=(bonds, _TINY if opens else 0.0))
-        after = E.at(g, force=(bonds, 0.0 if opens else _TINY))
+        before = E.at(g, force=(bonds, CROSSING_GAP if opens else 0.0))
+        after = E.at(g, force=(bonds, 0.0 if opens else CROSSING_GAP))
         if not before.value > 0:
             return "smooth", lo, before
         if not after.value > 0:
